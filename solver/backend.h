@@ -1,0 +1,98 @@
+#pragma once
+// The interface every backend (CPU reference, GPU) offers the run loop, the
+// app and the tests: step, sample, snapshot.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "solver/contact_model.h"
+#include "solver/fill.h"
+#include "solver/scene.h"
+
+namespace sp {
+
+/// One row of energy.csv (design.md section 3). Energies in J.
+struct EnergySample {
+  double timeS = 0;
+  double potentialJ = 0;         // sum m g z of grain centres (z above the floor)
+  double kineticJ = 0;           // translational, all grains
+  double kineticPileJ[3] = {0, 0, 0};
+  double kineticStreamJ[3] = {0, 0, 0};
+  double rotationalJ[3] = {0, 0, 0};  // 1/2 omega_a L_a per world axis, all grains
+  int grainsPerRegion[3] = {0, 0, 0};
+  double maxOverlapRatio = 0;    // largest overlap / radius over the last sample interval
+};
+
+/// Everything a frame writer needs, in double, one entry per sphere / grain.
+struct Snapshot {
+  double timeS = 0;
+  std::int64_t step = 0;
+  // spheres
+  std::vector<Vec3d> spherePositionM, sphereVelocityMps;
+  std::vector<double> sphereRadiusM;
+  std::vector<int> sphereGrain;  // index into the grain arrays below
+  std::vector<Vec3d> sphereForceN;
+  // grains
+  std::vector<int> grainId, grainLayer, grainRegion;
+  std::vector<Vec3d> grainPositionM, grainVelocityMps, grainAngularVelocityRadps;
+  std::vector<Vec4d> grainOrientation;
+};
+
+/// A stop of the numerical watchdog: which grain, which step, what quantity.
+struct Diagnostic {
+  bool failed = false;
+  std::int64_t step = 0;
+  int grainId = -1;
+  std::string quantity;
+  double value = 0;
+  std::string message() const;
+};
+
+struct RunStats {
+  std::int64_t steps = 0;
+  std::int64_t sphereSteps = 0;
+  double contactsPerStep = 0;   // mean over the run
+  int removedGrains = 0;
+  double maxOverlapRatio = 0;   // over the whole run
+};
+
+class Backend {
+ public:
+  virtual ~Backend() = default;
+  /// Advances n steps of the integration step. Stops early on a watchdog trip.
+  virtual void step(std::int64_t n) = 0;
+  virtual EnergySample sample() = 0;
+  virtual Snapshot snapshot() = 0;
+  virtual const Diagnostic& diagnostic() const = 0;
+  virtual RunStats stats() const = 0;
+  virtual double time() const = 0;
+  virtual std::int64_t stepCount() const = 0;
+  virtual int grainCount() const = 0;
+  virtual int sphereCount() const = 0;
+  virtual std::string name() const = 0;
+  virtual std::string device() const = 0;
+};
+
+/// Parameters derived from a scene once, shared by every backend.
+struct ResolvedModel {
+  PairLawD laws[kPairKinds];
+  double reducedMassKg[kPairKinds] = {0, 0, 0};
+  double stepS = 0;      // integration step actually used (after sub-stepping)
+  int substeps = 1;      // integration steps per scene time step
+  StabilityEstimate stability;
+  std::vector<std::string> warnings;
+  std::string refusal;   // non-empty when the time-step policy refuses the scene
+};
+
+/// Resolves the contact laws and applies the time-step policy.
+ResolvedModel resolveModel(const Scene& scene, const std::vector<GrainInit>& grains);
+
+/// Largest impact speed the scene can meet: free fall from the highest grain
+/// to the floor plus the fastest explicit grain.
+double maxImpactSpeed(const Scene& scene, const std::vector<GrainInit>& grains);
+
+std::unique_ptr<Backend> makeCpuBackend(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model,
+                                        Precision precision, int threads);
+
+}  // namespace sp

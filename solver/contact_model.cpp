@@ -1,0 +1,126 @@
+#include "solver/contact_model.h"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace sp {
+
+const char* pairKindName(int kind) {
+  switch (kind) {
+    case kGrainGrain: return "grain-grain";
+    case kGrainFunnel: return "grain-funnel";
+    default: return "grain-floor";
+  }
+}
+
+double effectiveModulusPa(const Material& a, const Material& b) {
+  return 1.0 / ((1.0 - a.poissonRatio * a.poissonRatio) / a.youngsModulusPa +
+                (1.0 - b.poissonRatio * b.poissonRatio) / b.youngsModulusPa);
+}
+
+double restitutionForDampingRatio(double zeta, double beta, double alpha, bool clamp) {
+  // x'' = -(x^beta + zeta x^alpha x'), x(0) = 0, x'(0) = 1, until x < 0.
+  auto accel = [&](double x, double v) {
+    const double xp = std::max(x, 0.0);
+    double f = std::pow(xp, beta) + zeta * std::pow(xp, alpha) * v;
+    if (clamp) f = std::max(f, 0.0);
+    return -f;
+  };
+  const double h = 2e-4;
+  double x = 0, v = 1;
+  for (int i = 0; i < 2000000; ++i) {
+    const double k1x = v, k1v = accel(x, v);
+    const double k2x = v + 0.5 * h * k1v, k2v = accel(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
+    const double k3x = v + 0.5 * h * k2v, k3v = accel(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
+    const double k4x = v + h * k3v, k4v = accel(x + h * k3x, v + h * k3v);
+    const double xn = x + h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    const double vn = v + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    if (xn <= 0 && i > 0) {
+      // Interpolate the velocity at the crossing x = 0.
+      const double s = x / (x - xn);
+      return -(v + s * (vn - v));
+    }
+    if (vn <= 0 && clamp && accel(xn, vn) == 0.0) return -vn;  // force vanished: leaves at constant speed
+    x = xn;
+    v = vn;
+  }
+  return 0.0;  // never separated: fully damped
+}
+
+double dampingRatioForRestitution(double e, double beta, double alpha, bool clamp) {
+  if (e >= 1.0) return 0.0;
+  double lo = 0.0, hi = 1.0;
+  while (restitutionForDampingRatio(hi, beta, alpha, clamp) > e && hi < 1e6) hi *= 2.0;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (restitutionForDampingRatio(mid, beta, alpha, clamp) > e) lo = mid; else hi = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+PairLawD resolvePairLaw(const ContactModel& model, const PairInputs& in, double dtS, double referenceSpeedMps) {
+  PairLawD law{};
+  const double estar = effectiveModulusPa(in.a, in.b);
+  const double invR = 1.0 / in.sphereRadiusA + (in.sphereRadiusB > 0 ? 1.0 / in.sphereRadiusB : 0.0);
+  const double rstar = 1.0 / invR;
+  if (model.normal == NormalModel::Hertz) {
+    law.elasticStiffness = 4.0 / 3.0 * estar * std::sqrt(rstar);
+    law.elasticExponent = model.elasticExponent;
+  } else {
+    law.elasticStiffness = model.linearStiffnessNPerM;
+    law.elasticExponent = 1.0;
+  }
+  law.dampingExponent = model.dampingExponent;
+  law.referenceReducedMass = in.reducedMassKg;
+  const double e = in.props.restitutionCoefficient;
+  if (model.damping == DampingSource::Paper) {
+    // k_alpha = -2 m_eff ln(e_n) / (dt * 0.02), exactly as printed.
+    law.dampingCoefficient = -2.0 * in.reducedMassKg * std::log(e) / (dtS * model.paperDampingFactor);
+    law.dampingMassExponent = 1.0;
+  } else {
+    // Scale the impact to x'' = -x^beta - zeta x^alpha x' with length
+    // L = (m v^2 / k)^(1/(beta+1)) and time L / v: zeta = c L^(alpha+1) / (m v).
+    const double beta = law.elasticExponent, alpha = law.dampingExponent;
+    const double zeta = dampingRatioForRestitution(e, beta, alpha, model.clampAttraction);
+    const double m = in.reducedMassKg, v = referenceSpeedMps;
+    const double lengthScale = std::pow(m * v * v / law.elasticStiffness, 1.0 / (beta + 1.0));
+    law.dampingCoefficient = zeta * m * v / std::pow(lengthScale, alpha + 1.0);
+    law.dampingMassExponent = 1.0 - (alpha + 1.0) / (beta + 1.0);
+  }
+  law.friction = in.props.frictionCoefficient;
+  law.tangentialViscosity = in.props.tangentialViscosityNsPerM;
+  law.clampAttraction = model.clampAttraction ? 1 : 0;
+  law.tangentialEnabled = model.tangential == TangentialModel::RegularisedCoulomb ? 1 : 0;
+  return law;
+}
+
+double contactDurationS(const PairLawD& law, double m, double v) {
+  if (law.elasticExponent == 1.0) return std::numbers::pi * std::sqrt(m / law.elasticStiffness);
+  // Hertz: t_c = 3.218 (m^2 / (k_beta^2 v))^(1/5)
+  return 3.2181 * std::pow(m * m / (law.elasticStiffness * law.elasticStiffness * v), 0.2);
+}
+
+double peakOverlapM(const PairLawD& law, double m, double v) {
+  const double beta = law.elasticExponent;
+  return std::pow((beta + 1.0) * m * v * v / (2.0 * law.elasticStiffness), 1.0 / (beta + 1.0));
+}
+
+StabilityEstimate estimateStability(const Scene& scene, const PairLawD laws[kPairKinds], const double reducedMass[kPairKinds],
+                                    double radius, double vmax) {
+  StabilityEstimate s;
+  s.maxImpactSpeedMps = vmax;
+  s.stableStepS = 1e30;
+  for (int k = 0; k < kPairKinds; ++k) {
+    s.contactDurationS[k] = contactDurationS(laws[k], reducedMass[k], vmax);
+    s.peakOverlapRatio[k] = peakOverlapM(laws[k], reducedMass[k], vmax) / radius;
+    const double step = s.contactDurationS[k] / scene.integration.minStepsPerContact;
+    if (step < s.stableStepS) { s.stableStepS = step; s.limitingPair = k; }
+  }
+  const Material& g = scene.grainMaterial;
+  const double shear = g.youngsModulusPa / (2.0 * (1.0 + g.poissonRatio));
+  s.rayleighStepS = std::numbers::pi * radius * std::sqrt(g.densityKgPerM3 / shear) / (0.1631 * g.poissonRatio + 0.8766);
+  return s;
+}
+
+}  // namespace sp

@@ -1,0 +1,542 @@
+// The CPU reference backend. One step is an ordered list of named stages over
+// plain arrays (Box2D v3 style), run with OpenMP over spheres or grains:
+//
+//   [velocity-verlet: kick half, drift]
+//   updateSpheres -> buildGrid -> sphereContacts (+ walls) -> reduceToGrains
+//   -> integrate -> updateRegions -> watchdog -> removeEscaped
+//
+// Forces are gathered per sphere (each sphere sums what acts on it), so no
+// two threads write the same memory and the summation order is fixed: the
+// result does not depend on the thread count.
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "solver/backend.h"
+#include "solver/contact_law.h"
+
+namespace sp {
+namespace {
+
+template <class Real>
+class CpuSolver final : public Backend {
+  using L = Law<Real>;
+  using real3 = Vec3<Real>;
+  using real4 = Vec4<Real>;
+  using PairLaw = typename L::PairLaw;
+  using FunnelShape = typename L::FunnelShape;
+
+ public:
+  CpuSolver(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model, int threads)
+      : scene_(scene), threads_(std::max(1, threads)) {
+    for (int k = 0; k < kPairKinds; ++k) laws_[k] = convertLaw(model.laws[k]);
+    for (int k = 0; k < kPairKinds; ++k) reducedMass_[k] = Real(model.reducedMassKg[k]);
+    dt_ = Real(model.stepS);
+    substeps_ = model.substeps;
+    gravity_ = real3(scene.gravityMps2);
+    funnel_ = funnelShape(scene.funnel);
+    gateOpen_ = !(scene.funnel.enabled && !scene.hasExplicitGrains && scene.fill.mode == FillMode::Gate &&
+                  scene.fill.gateOpenTimeS > 0);
+    load(grains);
+    double maxR = 0;
+    for (Real r : radius_) maxR = std::max(maxR, double(r));
+    cellSize_ = Real(2.0 * std::max(maxR, 1e-9));
+    origin_ = real3(scene.domain.minM);
+    computeForces();  // velocity-verlet needs the forces of the initial state
+  }
+
+  // ---- Backend ----------------------------------------------------------------
+  void step(std::int64_t n) override {
+    for (std::int64_t s = 0; s < n && !diag_.failed; ++s) {
+      for (int k = 0; k < substeps_ && !diag_.failed; ++k) integrationStep();
+      ++steps_;
+    }
+  }
+  double time() const override { return double(steps_) * double(dt_) * substeps_; }
+  std::int64_t stepCount() const override { return steps_; }
+  int grainCount() const override { return int(pos_.size()); }
+  int sphereCount() const override { return int(spherePos_.size()); }
+  const Diagnostic& diagnostic() const override { return diag_; }
+  std::string name() const override { return sizeof(Real) == 4 ? "cpu-float" : "cpu-double"; }
+  std::string device() const override { return "CPU, " + std::to_string(threads_) + " OpenMP thread(s)"; }
+  RunStats stats() const override {
+    RunStats s;
+    s.steps = steps_;
+    s.sphereSteps = sphereSteps_;
+    s.contactsPerStep = substepCount_ ? double(contactSum_) / double(substepCount_) : 0.0;
+    s.removedGrains = removed_;
+    s.maxOverlapRatio = runMaxOverlap_;
+    return s;
+  }
+
+  EnergySample sample() override {
+    EnergySample e;
+    e.timeS = time();
+    const real3 g = gravity_;
+    for (size_t i = 0; i < pos_.size(); ++i) {
+      const double m = mass_[i];
+      e.potentialJ += -m * (double(g.x) * pos_[i].x + double(g.y) * pos_[i].y + double(g.z) * pos_[i].z);
+      const double k[3] = {0.5 * m * double(vel_[i].x) * vel_[i].x, 0.5 * m * double(vel_[i].y) * vel_[i].y,
+                           0.5 * m * double(vel_[i].z) * vel_[i].z};
+      e.kineticJ += k[0] + k[1] + k[2];
+      for (int a = 0; a < 3; ++a) {
+        if (region_[i] == kRegionPile) e.kineticPileJ[a] += k[a];
+        if (region_[i] == kRegionStream) e.kineticStreamJ[a] += k[a];
+        e.rotationalJ[a] += 0.5 * double(omega_[i][a]) * double(angMom_[i][a]);
+      }
+      e.grainsPerRegion[region_[i]]++;
+    }
+    e.maxOverlapRatio = sampleMaxOverlap_;
+    sampleMaxOverlap_ = 0;
+    return e;
+  }
+
+  Snapshot snapshot() override {
+    Snapshot s;
+    s.timeS = time();
+    s.step = steps_;
+    const size_t ns = spherePos_.size(), ng = pos_.size();
+    s.spherePositionM.resize(ns);
+    s.sphereVelocityMps.resize(ns);
+    s.sphereRadiusM.resize(ns);
+    s.sphereGrain.resize(ns);
+    s.sphereForceN.resize(ns);
+    for (size_t i = 0; i < ns; ++i) {
+      const int g = sphereGrain_[i];
+      s.spherePositionM[i] = Vec3d(spherePos_[i]);
+      s.sphereVelocityMps[i] = Vec3d(vel_[g] + cross(omega_[g], lever_[i]));
+      s.sphereRadiusM[i] = radius_[i];
+      s.sphereGrain[i] = g;
+      s.sphereForceN[i] = Vec3d(sphereForce_[i]);
+    }
+    s.grainId = id_;
+    s.grainLayer = layer_;
+    s.grainRegion = region_;
+    s.grainPositionM.resize(ng);
+    s.grainVelocityMps.resize(ng);
+    s.grainAngularVelocityRadps.resize(ng);
+    s.grainOrientation.resize(ng);
+    for (size_t g = 0; g < ng; ++g) {
+      s.grainPositionM[g] = Vec3d(pos_[g]);
+      s.grainVelocityMps[g] = Vec3d(vel_[g]);
+      s.grainAngularVelocityRadps[g] = Vec3d(omega_[g]);
+      s.grainOrientation[g] = Vec4d(quat_[g]);
+    }
+    return s;
+  }
+
+ private:
+  static PairLaw convertLaw(const PairLawD& d) {
+    PairLaw l;
+    l.elasticStiffness = Real(d.elasticStiffness);
+    l.elasticExponent = Real(d.elasticExponent);
+    l.dampingCoefficient = Real(d.dampingCoefficient);
+    l.dampingExponent = Real(d.dampingExponent);
+    l.dampingMassExponent = Real(d.dampingMassExponent);
+    l.referenceReducedMass = Real(d.referenceReducedMass);
+    l.friction = Real(d.friction);
+    l.tangentialViscosity = Real(d.tangentialViscosity);
+    l.clampAttraction = d.clampAttraction;
+    l.tangentialEnabled = d.tangentialEnabled;
+    return l;
+  }
+
+  static FunnelShape funnelShape(const Funnel& f) {
+    // Wall centre line: the inner surface line moved outwards (along its
+    // outward normal in the meridional plane) by half the wall thickness.
+    FunnelShape s{};
+    const double h = 0.5 * f.wallThicknessM;
+    const double dr = f.topRadiusM - f.outletRadiusM, dz = f.coneHeightM;
+    const double len = std::hypot(dr, dz);
+    const double nr = dz / len, nz = -dr / len;
+    s.centreX = Real(f.centreXM);
+    s.centreY = Real(f.centreYM);
+    s.lowerR = Real(f.outletRadiusM + nr * h);
+    s.lowerZ = Real(f.outletHeightM + nz * h);
+    s.upperR = Real(f.topRadiusM + nr * h);
+    s.upperZ = Real(f.outletHeightM + f.coneHeightM + nz * h);
+    s.topZ = f.cylinderHeightM > 0 ? Real(f.outletHeightM + f.coneHeightM + f.cylinderHeightM) : s.upperZ;
+    if (f.cylinderHeightM > 0) s.upperR = Real(f.topRadiusM + h);
+    s.halfThickness = Real(h);
+    s.enabled = f.enabled ? 1 : 0;
+    return s;
+  }
+
+  void load(const std::vector<GrainInit>& grains) {
+    for (size_t gi = 0; gi < grains.size(); ++gi) {
+      const GrainInit& g = grains[gi];
+      pos_.push_back(real3(g.positionM));
+      vel_.push_back(real3(g.velocityMps));
+      quat_.push_back(real4(normalize(g.orientation)));
+      const Vec3d& I = g.clump.principalInertiaKgM2;
+      const real3 invI(Real(1.0 / I.x), Real(1.0 / I.y), Real(1.0 / I.z));
+      invInertia_.push_back(invI);
+      // L = R I R^T omega
+      const Vec4d q = normalize(g.orientation);
+      const Vec3d wb = Law<double>::rotateVectorInverse(q, g.angularVelocityRadps);
+      angMom_.push_back(real3(Law<double>::rotateVector(q, Vec3d(wb.x * I.x, wb.y * I.y, wb.z * I.z))));
+      omega_.push_back(real3(g.angularVelocityRadps));
+      mass_.push_back(Real(g.clump.massKg));
+      force_.push_back(real3(Real(0)));
+      torque_.push_back(real3(Real(0)));
+      layer_.push_back(g.layer);
+      region_.push_back(g.region);
+      id_.push_back(int(gi));
+      firstSphere_.push_back(int(bodyOffset_.size()));
+      sphereCountOf_.push_back(int(g.clump.childOffsetsM.size()));
+      for (const Vec3d& o : g.clump.childOffsetsM) {
+        bodyOffset_.push_back(real3(o));
+        radius_.push_back(Real(g.clump.sphereRadiusM));
+        sphereGrain_.push_back(int(gi));
+      }
+    }
+    resizeSphereArrays();
+  }
+
+  void resizeSphereArrays() {
+    const size_t n = bodyOffset_.size();
+    spherePos_.assign(n, real3(Real(0)));
+    lever_.assign(n, real3(Real(0)));
+    sphereForce_.assign(n, real3(Real(0)));
+    sphereTorque_.assign(n, real3(Real(0)));
+    touchesPile_.assign(n, 0);
+    overlapRatio_.assign(n, Real(0));
+    sphereKey_.assign(n, 0);
+    sphereBucket_.assign(n, 0);
+    sorted_.assign(n, 0);
+    sortedPos_.assign(n, real4(Real(0)));
+    sortedGrain_.assign(n, 0);
+    sortedKey_.assign(n, 0);
+    size_t table = 64;
+    while (table < 2 * n) table <<= 1;
+    bucketStart_.assign(table + 1, 0);
+    tableMask_ = unsigned(table - 1);
+    touchedPile_.assign(pos_.size(), 0);
+  }
+
+  // ---- one integration step ------------------------------------------------------
+  void integrationStep() {
+    if (!gateOpen_ && time() + double(dt_) * 0.5 >= scene_.fill.gateOpenTimeS) gateOpen_ = true;
+    const bool verlet = scene_.integration.scheme == Integrator::VelocityVerlet;
+    if (verlet) kickAndDrift();
+    computeForces();
+    integrate(verlet);
+    ++substepCount_;
+    sphereSteps_ += std::int64_t(spherePos_.size());
+    updateRegions();
+    watchdog();
+    removeEscaped();
+  }
+
+  void computeForces() {
+    updateSpheres();
+    buildGrid();
+    sphereContacts();
+    reduceToGrains();
+  }
+
+  // Stage: world positions and levers of the child spheres from grain poses.
+  void updateSpheres() {
+    const int n = int(spherePos_.size());
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (int s = 0; s < n; ++s) {
+      const int g = sphereGrain_[s];
+      lever_[s] = L::rotateVector(quat_[g], bodyOffset_[s]);
+      spherePos_[s] = pos_[g] + lever_[s];
+    }
+  }
+
+  int cellCoord(Real x, Real o) const {
+    const Real c = std::floor((x - o) / cellSize_);
+    return int(std::clamp(c, Real(-1e6), Real(1e6)));
+  }
+
+  // Stage: counting sort of spheres into hashed grid buckets (stable, serial:
+  // a few ns per sphere, far below the contact stage).
+  void buildGrid() {
+    const int n = int(spherePos_.size());
+    std::fill(bucketStart_.begin(), bucketStart_.end(), 0u);
+    for (int s = 0; s < n; ++s) {
+      const real3& p = spherePos_[s];
+      const int ix = cellCoord(p.x, origin_.x), iy = cellCoord(p.y, origin_.y), iz = cellCoord(p.z, origin_.z);
+      sphereKey_[s] = L::cellKey(ix, iy, iz);
+      sphereBucket_[s] = L::hashCell(ix, iy, iz) & tableMask_;
+      bucketStart_[sphereBucket_[s] + 1]++;
+    }
+    for (size_t b = 1; b < bucketStart_.size(); ++b) bucketStart_[b] += bucketStart_[b - 1];
+    cursor_.assign(bucketStart_.begin(), bucketStart_.end() - 1);
+    for (int s = 0; s < n; ++s) {
+      const unsigned slot = cursor_[sphereBucket_[s]]++;
+      sorted_[slot] = s;
+      sortedPos_[slot] = real4(spherePos_[s], radius_[s]);
+      sortedGrain_[slot] = sphereGrain_[s];
+      sortedKey_[slot] = sphereKey_[s];
+    }
+  }
+
+  // Stage: everything that acts on each sphere: other grains' spheres, then
+  // floor, funnel and gate. Writes only sphere s's own slots.
+  void sphereContacts() {
+    const int n = int(spherePos_.size());
+    long contacts = 0;
+    Real maxRatio = 0;
+    const PairLaw lawGG = laws_[kGrainGrain], lawGW = laws_[kGrainFunnel], lawGF = laws_[kGrainFloor];
+    const bool gateClosed = !gateOpen_;
+    const Real gateZ = Real(scene_.funnel.outletHeightM);
+    const Real gateR = Real(scene_.funnel.outletRadiusM + scene_.funnel.wallThicknessM);
+#pragma omp parallel for num_threads(threads_) schedule(dynamic, 256) reduction(+ : contacts) reduction(max : maxRatio)
+    for (int s = 0; s < n; ++s) {
+      const int gi = sphereGrain_[s];
+      const real3 xi = spherePos_[s];
+      const Real ri = radius_[s];
+      const real3 Xi = pos_[gi], Vi = vel_[gi], Wi = omega_[gi];
+      const Real mi = mass_[gi];
+      real3 f(Real(0)), t(Real(0));
+      int pile = 0;
+      Real ratio = 0;
+      const int cx = cellCoord(xi.x, origin_.x), cy = cellCoord(xi.y, origin_.y), cz = cellCoord(xi.z, origin_.z);
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const unsigned key = L::cellKey(cx + dx, cy + dy, cz + dz);
+            const unsigned b = L::hashCell(cx + dx, cy + dy, cz + dz) & tableMask_;
+            for (unsigned k = bucketStart_[b]; k < bucketStart_[b + 1]; ++k) {
+              if (sortedKey_[k] != key) continue;
+              const int gj = sortedGrain_[k];
+              if (gj == gi) continue;
+              const real4 pj = sortedPos_[k];
+              const real3 d(pj.x - xi.x, pj.y - xi.y, pj.z - xi.z);
+              const Real reach = ri + pj.w;
+              const Real dist2 = dot(d, d);
+              if (dist2 >= reach * reach) continue;
+              const Real dist = std::sqrt(dist2);
+              // Coincident centres: any normal will do, as long as i and j
+              // use opposite ones (ordered by sphere index).
+              const real3 normal = dist > Real(0) ? d / dist : real3(Real(0), Real(0), s < int(sorted_[k]) ? Real(1) : Real(-1));
+              const Real overlap = reach - dist;
+              const real3 c = xi + normal * (ri - Real(0.5) * overlap);
+              const real3 vci = Vi + cross(Wi, c - Xi);
+              const real3 vcj = vel_[gj] + cross(omega_[gj], c - pos_[gj]);
+              const Real mj = mass_[gj];
+              const Real damping = L::dampingFor(lawGG, mi * mj / (mi + mj));
+              const real3 F = L::contactForce(lawGG, damping, normal, overlap, vcj - vci);
+              f += F;
+              t += cross(c - Xi, F);
+              pile |= region_[gj] == kRegionPile ? 1 : 0;
+              ratio = std::max(ratio, overlap / std::min(ri, pj.w));
+              ++contacts;
+            }
+          }
+      // Walls (static, so the partner's velocity is zero).
+      const auto wall = [&](const typename L::WallHit& hit, const PairLaw& law) {
+        if (!(hit.overlap > Real(0))) return false;
+        const real3 normal = -hit.normal;  // sphere -> wall
+        const real3 c = xi + normal * (ri - Real(0.5) * hit.overlap);
+        const real3 vci = Vi + cross(Wi, c - Xi);
+        const real3 F = L::contactForce(law, L::dampingFor(law, mi), normal, hit.overlap, -vci);
+        f += F;
+        t += cross(c - Xi, F);
+        ratio = std::max(ratio, hit.overlap / ri);
+        ++contacts;
+        return true;
+      };
+      if (wall(L::floorContact(xi, ri), lawGF)) pile = 1;
+      if (funnel_.enabled) wall(L::funnelContact(funnel_, xi, ri), lawGW);
+      if (gateClosed) wall(L::gateContact(xi, ri, funnel_.centreX, funnel_.centreY, gateZ, gateR), lawGW);
+      sphereForce_[s] = f;
+      sphereTorque_[s] = t;
+      touchesPile_[s] = std::uint8_t(pile);
+      overlapRatio_[s] = ratio;
+      maxRatio = std::max(maxRatio, ratio);
+    }
+    contactSum_ += contacts;
+    stepMaxOverlap_ = double(maxRatio);
+    sampleMaxOverlap_ = std::max(sampleMaxOverlap_, stepMaxOverlap_);
+    runMaxOverlap_ = std::max(runMaxOverlap_, stepMaxOverlap_);
+  }
+
+  // Stage: sum the children's forces and torques per grain, add gravity.
+  void reduceToGrains() {
+    const int ng = int(pos_.size());
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (int g = 0; g < ng; ++g) {
+      real3 f = gravity_ * mass_[g], t(Real(0));
+      int pile = 0;
+      for (int s = firstSphere_[g], e = firstSphere_[g] + sphereCountOf_[g]; s < e; ++s) {
+        f += sphereForce_[s];
+        t += sphereTorque_[s];
+        pile |= touchesPile_[s];
+      }
+      force_[g] = f;
+      torque_[g] = t;
+      touchedPile_[g] = std::uint8_t(pile);
+    }
+  }
+
+  // velocity-verlet first half: kick by the previous forces, drift.
+  void kickAndDrift() {
+    const int ng = int(pos_.size());
+    const Real h = Real(0.5) * dt_;
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (int g = 0; g < ng; ++g) {
+      vel_[g] += force_[g] * (h / mass_[g]);
+      pos_[g] += vel_[g] * dt_;
+      angMom_[g] += torque_[g] * h;
+      const real3 w = L::angularVelocityFromMomentum(quat_[g], invInertia_[g], angMom_[g]);
+      quat_[g] = L::integrateOrientation(quat_[g], w, dt_);
+      omega_[g] = L::angularVelocityFromMomentum(quat_[g], invInertia_[g], angMom_[g]);
+    }
+  }
+
+  // Stage: advance velocities and poses with the chosen scheme.
+  void integrate(bool verlet) {
+    const int ng = int(pos_.size());
+    const Real dt = dt_, h = Real(0.5) * dt_;
+    const Integrator scheme = scene_.integration.scheme;
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (int g = 0; g < ng; ++g) {
+      const real3 a = force_[g] / mass_[g];
+      if (verlet) {
+        vel_[g] += a * h;
+        angMom_[g] += torque_[g] * h;
+      } else if (scheme == Integrator::Euler) {
+        // Forward Euler: positions move with the old velocities.
+        pos_[g] += vel_[g] * dt;
+        quat_[g] = L::integrateOrientation(quat_[g], omega_[g], dt);
+        vel_[g] += a * dt;
+        angMom_[g] += torque_[g] * dt;
+      } else {
+        // Symplectic Euler: kick, then drift with the new velocities.
+        vel_[g] += a * dt;
+        pos_[g] += vel_[g] * dt;
+        angMom_[g] += torque_[g] * dt;
+        const real3 w = L::angularVelocityFromMomentum(quat_[g], invInertia_[g], angMom_[g]);
+        quat_[g] = L::integrateOrientation(quat_[g], w, dt);
+      }
+      omega_[g] = L::angularVelocityFromMomentum(quat_[g], invInertia_[g], angMom_[g]);
+    }
+  }
+
+  // Stage: funnel -> stream by position; pile is sticky and set by contact
+  // with the floor or with a pile grain.
+  void updateRegions() {
+    const int ng = int(pos_.size());
+    const Funnel& f = scene_.funnel;
+    const bool funnelScene = f.enabled && !scene_.hasExplicitGrains;
+    for (int g = 0; g < ng; ++g) {
+      if (region_[g] == kRegionPile) continue;
+      if (touchedPile_[g]) { region_[g] = kRegionPile; continue; }
+      if (region_[g] == kRegionFunnel && funnelScene && pos_[g].z < Real(f.outletHeightM)) region_[g] = kRegionStream;
+    }
+  }
+
+  // Stage: stop on NaN/Inf or an overlap beyond the allowed fraction of a radius.
+  void watchdog() {
+    const int ng = int(pos_.size());
+    for (int g = 0; g < ng && !diag_.failed; ++g) {
+      const auto bad = [](const real3& v) { return !std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z); };
+      const char* what = bad(pos_[g]) ? "position" : bad(vel_[g]) ? "velocity" : bad(angMom_[g]) ? "angular momentum" : nullptr;
+      if (what) fail(g, what, std::numeric_limits<double>::quiet_NaN());
+    }
+    if (!diag_.failed && stepMaxOverlap_ > scene_.integration.maxOverlapRatio) {
+      int worst = 0;
+      for (size_t s = 0; s < overlapRatio_.size(); ++s)
+        if (overlapRatio_[s] > overlapRatio_[worst]) worst = int(s);
+      fail(sphereGrain_[worst], "overlap/radius (limit integration.max_overlap_ratio = " +
+                                    std::to_string(scene_.integration.maxOverlapRatio) + ")",
+           double(overlapRatio_[worst]));
+    }
+  }
+
+  void fail(int g, const std::string& quantity, double value) {
+    diag_.failed = true;
+    diag_.step = steps_ + 1;
+    diag_.grainId = id_[g];
+    diag_.quantity = quantity;
+    diag_.value = value;
+  }
+
+  // Stage: grains whose centre left the domain box are removed and counted.
+  void removeEscaped() {
+    const real3 lo(scene_.domain.minM), hi(scene_.domain.maxM);
+    const int ng = int(pos_.size());
+    bool any = false;
+    for (int g = 0; g < ng && !any; ++g) {
+      const real3& p = pos_[g];
+      any = p.x < lo.x || p.y < lo.y || p.z < lo.z || p.x > hi.x || p.y > hi.y || p.z > hi.z;
+    }
+    if (!any) return;
+    size_t w = 0, ws = 0;
+    for (int g = 0; g < ng; ++g) {
+      const real3& p = pos_[g];
+      if (p.x < lo.x || p.y < lo.y || p.z < lo.z || p.x > hi.x || p.y > hi.y || p.z > hi.z) { ++removed_; continue; }
+      const int first = firstSphere_[g], count = sphereCountOf_[g];
+      pos_[w] = pos_[g]; vel_[w] = vel_[g]; quat_[w] = quat_[g]; invInertia_[w] = invInertia_[g];
+      angMom_[w] = angMom_[g]; omega_[w] = omega_[g]; mass_[w] = mass_[g]; force_[w] = force_[g];
+      torque_[w] = torque_[g]; layer_[w] = layer_[g]; region_[w] = region_[g]; id_[w] = id_[g];
+      firstSphere_[w] = int(ws); sphereCountOf_[w] = count;
+      for (int k = 0; k < count; ++k, ++ws) {
+        bodyOffset_[ws] = bodyOffset_[first + k];
+        radius_[ws] = radius_[first + k];
+        sphereGrain_[ws] = int(w);
+      }
+      ++w;
+    }
+    for (auto* v : {&pos_, &vel_, &invInertia_, &angMom_, &omega_, &force_, &torque_}) v->resize(w);
+    quat_.resize(w); mass_.resize(w); layer_.resize(w); region_.resize(w); id_.resize(w);
+    firstSphere_.resize(w); sphereCountOf_.resize(w);
+    bodyOffset_.resize(ws); radius_.resize(ws); sphereGrain_.resize(ws);
+    resizeSphereArrays();
+    computeForcesIfVerlet();
+  }
+
+  void computeForcesIfVerlet() {
+    if (scene_.integration.scheme == Integrator::VelocityVerlet) computeForces();
+  }
+
+  Scene scene_;
+  int threads_;
+  PairLaw laws_[kPairKinds];
+  Real reducedMass_[kPairKinds];
+  Real dt_;
+  int substeps_ = 1;
+  real3 gravity_;
+  FunnelShape funnel_;
+  bool gateOpen_ = true;
+  Real cellSize_;
+  real3 origin_;
+
+  // grains (one entry per grain)
+  std::vector<real3> pos_, vel_, angMom_, omega_, force_, torque_, invInertia_;
+  std::vector<real4> quat_;
+  std::vector<Real> mass_;
+  std::vector<int> layer_, region_, id_, firstSphere_, sphereCountOf_;
+  std::vector<std::uint8_t> touchedPile_ = {};
+  // spheres (one entry per child sphere)
+  std::vector<real3> bodyOffset_, spherePos_, lever_, sphereForce_, sphereTorque_;
+  std::vector<Real> radius_, overlapRatio_;
+  std::vector<int> sphereGrain_;
+  std::vector<std::uint8_t> touchesPile_;
+  // grid
+  std::vector<unsigned> sphereKey_, sphereBucket_, bucketStart_, cursor_, sorted_, sortedKey_;
+  std::vector<real4> sortedPos_;
+  std::vector<int> sortedGrain_;
+  unsigned tableMask_ = 0;
+
+  std::int64_t steps_ = 0, substepCount_ = 0, sphereSteps_ = 0, contactSum_ = 0;
+  int removed_ = 0;
+  double stepMaxOverlap_ = 0, sampleMaxOverlap_ = 0, runMaxOverlap_ = 0;
+  Diagnostic diag_;
+};
+
+}  // namespace
+
+std::unique_ptr<Backend> makeCpuBackend(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model,
+                                        Precision precision, int threads) {
+  if (precision == Precision::Float) return std::make_unique<CpuSolver<float>>(scene, grains, model, threads);
+  return std::make_unique<CpuSolver<double>>(scene, grains, model, threads);
+}
+
+}  // namespace sp

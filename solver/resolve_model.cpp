@@ -1,0 +1,74 @@
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "solver/backend.h"
+
+namespace sp {
+
+std::string Diagnostic::message() const {
+  std::ostringstream os;
+  os << "numerical failure at step " << step << ": grain " << grainId << " has " << quantity << " = " << value;
+  return os.str();
+}
+
+double maxImpactSpeed(const Scene& scene, const std::vector<GrainInit>& grains) {
+  const double g = length(scene.gravityMps2);
+  double top = 0, fastest = 0;
+  for (const GrainInit& gi : grains) {
+    top = std::max(top, gi.positionM.z);
+    fastest = std::max(fastest, length(gi.velocityMps) + length(gi.angularVelocityRadps) * boundingRadius(gi.clump));
+  }
+  return std::sqrt(2.0 * g * std::max(top, 0.0)) + fastest;
+}
+
+ResolvedModel resolveModel(const Scene& scene, const std::vector<GrainInit>& grains) {
+  ResolvedModel m;
+  const double radius = 0.5 * scene.shape.sphereDiameterM;
+  double grainMass = 0;
+  for (const GrainInit& g : grains) grainMass = std::max(grainMass, g.clump.massKg);
+  if (grainMass == 0) grainMass = scene.grainMaterial.densityKgPerM3 * 4.0 / 3.0 * 3.141592653589793 * radius * radius * radius * 4;
+  m.reducedMassKg[kGrainGrain] = 0.5 * grainMass;
+  m.reducedMassKg[kGrainFunnel] = grainMass;
+  m.reducedMassKg[kGrainFloor] = grainMass;
+
+  const double vmax = std::max(maxImpactSpeed(scene, grains), 1e-3);
+  const double vref = scene.contact.restitutionReferenceSpeedMps > 0 ? scene.contact.restitutionReferenceSpeedMps : vmax;
+
+  const auto resolveAll = [&](double dt) {
+    const PairInputs inputs[kPairKinds] = {
+        {scene.grainMaterial, scene.grainMaterial, scene.grainGrain, radius, radius, m.reducedMassKg[kGrainGrain]},
+        {scene.grainMaterial, scene.funnelMaterial, scene.grainFunnel, radius, 0.0, m.reducedMassKg[kGrainFunnel]},
+        {scene.grainMaterial, scene.floorMaterial, scene.grainFloor, radius, 0.0, m.reducedMassKg[kGrainFloor]},
+    };
+    for (int k = 0; k < kPairKinds; ++k) m.laws[k] = resolvePairLaw(scene.contact, inputs[k], dt, vref);
+  };
+  const double dt = scene.integration.timeStepS;
+  resolveAll(dt);
+  m.stability = estimateStability(scene, m.laws, m.reducedMassKg, radius, vmax);
+  m.stepS = dt;
+  if (dt > m.stability.stableStepS) {
+    std::ostringstream os;
+    os << "integration.time_step_s = " << dt << " s exceeds the stable step " << m.stability.stableStepS
+       << " s (" << pairKindName(m.stability.limitingPair) << " contact lasts " << m.stability.contactDurationS[m.stability.limitingPair]
+       << " s at the largest impact speed " << vmax << " m/s; integration.min_steps_per_contact = "
+       << scene.integration.minStepsPerContact << ")";
+    switch (scene.integration.policy) {
+      case TimeStepPolicy::Refuse:
+        m.refusal = os.str() + "; lower the time step, soften the material, or set integration.time_step_policy to \"warn\" or \"substep\"";
+        break;
+      case TimeStepPolicy::Warn: m.warnings.push_back(os.str()); break;
+      case TimeStepPolicy::Substep: {
+        m.substeps = static_cast<int>(std::ceil(dt / m.stability.stableStepS));
+        m.stepS = dt / m.substeps;
+        resolveAll(m.stepS);  // the paper's damping depends on the step actually taken
+        os << "; sub-stepping " << m.substeps << " x " << m.stepS << " s";
+        m.warnings.push_back(os.str());
+        break;
+      }
+    }
+  }
+  return m;
+}
+
+}  // namespace sp

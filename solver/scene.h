@@ -1,0 +1,129 @@
+#pragma once
+// The scene: everything a run needs, as plain data in SI units. Parsing,
+// defaults and validation live in io/scene_json.*; the solver only reads this.
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "solver/vec.h"
+
+namespace sp {
+
+enum class NormalModel { Hertz, Linear };
+enum class DampingSource { Paper, Restitution };
+enum class TangentialModel { RegularisedCoulomb, None };
+enum class Integrator { Euler, SymplecticEuler, VelocityVerlet };
+enum class TimeStepPolicy { Refuse, Warn, Substep };
+enum class GrainShapeKind { Tetrahedron, Sphere };
+enum class FillMode { Gate, Continuous };
+enum class Precision { Double, Float };
+
+struct Material {
+  std::string name = "sand";
+  double youngsModulusPa = 5.0e6;
+  double poissonRatio = 0.3;
+  double densityKgPerM3 = 2650.0;
+};
+
+/// Friction, restitution and tangential viscosity of one material pair.
+struct PairProperties {
+  double frictionCoefficient = 0.5;        // mu [-]
+  double restitutionCoefficient = 0.5;     // e_n in (0, 1]
+  double tangentialViscosityNsPerM = 1.0;  // k_t [N s / m]
+};
+
+/// Which sub-models make the contact law (LAMMPS GranularModel style).
+struct ContactModel {
+  NormalModel normal = NormalModel::Hertz;
+  double elasticExponent = 1.5;           // beta; 1.5 for hertz, 1 for linear
+  double linearStiffnessNPerM = 0.0;      // used by "linear" (0: derived from Hertz at the reference overlap)
+  DampingSource damping = DampingSource::Paper;
+  double dampingExponent = 0.5;           // alpha; 0.5 Kuwabara-Kono
+  double paperDampingFactor = 0.02;       // the paper's dimensionless 0.02
+  double restitutionReferenceSpeedMps = 0.0;  // impact speed the restitution damping is calibrated at (0: scene's max impact speed)
+  bool clampAttraction = true;
+  TangentialModel tangential = TangentialModel::RegularisedCoulomb;
+};
+
+struct GrainShape {
+  GrainShapeKind kind = GrainShapeKind::Tetrahedron;
+  double sphereDiameterM = 250e-6;      // P_d
+  double childDistanceRatio = 0.6124;   // a / P_d; sqrt(3/8) makes neighbouring children touch
+  double childDistanceSpread = 0.05;    // s ~ U(-spread, +spread), child distance a (1 + s)
+};
+
+struct Funnel {
+  bool enabled = true;
+  double centreXM = 0.0, centreYM = 0.0;
+  double outletRadiusM = 2.5e-3;       // inner radius at the outlet
+  double topRadiusM = 12e-3;           // inner radius at the top of the cone
+  double coneHeightM = 16e-3;          // outlet to top of the cone
+  double cylinderHeightM = 0.0;        // optional straight section above the cone
+  double outletHeightM = 30e-3;        // outlet plane above the floor
+  double wallThicknessM = 0.5e-3;
+  double halfAngleDeg() const;
+};
+
+struct Layer {
+  std::string name;
+  std::array<double, 3> colorRgb{0.8, 0.7, 0.4};  // 0..1
+  int grainCount = 0;     // grains in this layer (or from heightM)
+  double heightM = 0.0;   // alternative to grainCount: layer thickness in the funnel
+};
+
+struct Fill {
+  FillMode mode = FillMode::Gate;
+  double gateOpenTimeS = 0.02;         // settle under the closed gate, then pour
+  double insertionRateGrainsPerS = 0;  // continuous mode
+  double latticeGapRatio = 0.05;       // extra spacing between lattice sites, fraction of grain size
+  std::vector<Layer> layers;
+};
+
+struct DomainBox {
+  Vec3d minM{-0.05, -0.05, -0.005};
+  Vec3d maxM{0.05, 0.05, 0.08};
+};
+
+struct ExplicitGrain {
+  Vec3d positionM;
+  Vec3d velocityMps;
+  Vec3d angularVelocityRadps;
+  Vec4d orientation{0, 0, 0, 1};  // (x, y, z, w)
+  GrainShapeKind shape = GrainShapeKind::Sphere;
+  int layer = 0;
+};
+
+struct Integration {
+  Integrator scheme = Integrator::SymplecticEuler;
+  double timeStepS = 10e-6;
+  double sampleIntervalS = 100e-6;
+  double frameIntervalS = 10e-3;
+  double durationS = 0.5;
+  TimeStepPolicy policy = TimeStepPolicy::Refuse;
+  double minStepsPerContact = 10.0;   // stable step = contact duration / this
+  double maxOverlapRatio = 0.5;       // watchdog: overlap / radius that stops the run
+};
+
+struct Scene {
+  std::string name = "default-funnel";
+  Vec3d gravityMps2{0, 0, -9.81};
+  Material grainMaterial{"sand", 5.0e6, 0.3, 2650.0};
+  Material funnelMaterial{"steel", 5.0e6, 0.3, 7800.0};
+  Material floorMaterial{"floor", 5.0e6, 0.3, 2500.0};
+  PairProperties grainGrain{0.5, 0.5, 1.0};
+  PairProperties grainFunnel{0.3, 0.5, 1.0};
+  PairProperties grainFloor{0.8, 0.3, 1.0};
+  ContactModel contact;
+  GrainShape shape;
+  Funnel funnel;
+  Fill fill;
+  DomainBox domain;
+  Integration integration;
+  std::uint64_t seed = 1;
+  bool hasExplicitGrains = false;
+  std::vector<ExplicitGrain> grains;
+};
+
+}  // namespace sp

@@ -1,0 +1,207 @@
+// Contact law, wall geometry and rigid-body kinematics: the ONE source of these
+// formulas for both backends. This file is valid C++ (included inside
+// sp::Law<Real>, see solver/contact_law.h) and valid GLSL 4.30 (prepended to
+// every compute shader by gpu/shader_source.cpp). Keep it in the common subset:
+// no references, no templates, no swizzles, no constructors of structs,
+// literals wrapped in real(...). SP_FN / SP_CONST are defined by the includer.
+//
+// Sign conventions (design.md section 1): N points from sphere i to its
+// partner j; normalVelocity = (v_j - v_i) . N is negative while approaching;
+// f_n = k_beta xi^beta - k_alpha xi^alpha normalVelocity, force on i is
+// -f_n N + F_t, with F_t dragging i along with j's motion at the contact.
+
+// Coefficients of one material pair, resolved on the host (ContactModel).
+// All members are 4-byte scalars so the struct has the same layout in a
+// std430 buffer and in a C++ array of PairLaw<float>.
+struct PairLaw {
+  real elasticStiffness;      // k_beta [N m^-beta]: 4/3 E* sqrt(R*) for Hertz
+  real elasticExponent;       // beta: 1.5 Hertz, 1 linear
+  real dampingCoefficient;    // k_alpha [N s m^-(1+alpha)] at referenceReducedMass
+  real dampingExponent;       // alpha: 0.5 Kuwabara-Kono, 0.25 Tsuji, 0 linear dashpot
+  real dampingMassExponent;   // k_alpha scales as (m_eff / m_ref)^this: 1 paper, 0.5 restitution
+  real referenceReducedMass;  // m_ref [kg]
+  real friction;              // mu [-]
+  real tangentialViscosity;   // k_t [N s m^-1] of the regularised Coulomb law
+  int clampAttraction;        // 1: f_n >= 0 (no cohesion from damping)
+  int tangentialEnabled;      // 0: frictionless
+};
+
+// x^e for the exponents that matter, without pow() in the common cases.
+SP_FN real powerOf(real x, real e) {
+  if (e == real(1.5)) return x * sqrt(x);
+  if (e == real(0.5)) return sqrt(x);
+  if (e == real(1.0)) return x;
+  if (e == real(0.25)) return sqrt(sqrt(x));
+  if (e == real(0.0)) return real(1.0);
+  return pow(x, e);
+}
+
+// Damping coefficient for a contact between bodies of reduced mass m_eff.
+SP_FN real dampingFor(PairLaw law, real reducedMass) {
+  if (law.dampingMassExponent == real(0.0) || reducedMass == law.referenceReducedMass)
+    return law.dampingCoefficient;
+  real ratio = reducedMass / law.referenceReducedMass;
+  return law.dampingCoefficient * powerOf(ratio, law.dampingMassExponent);
+}
+
+// Normal force magnitude (positive = repulsive).
+SP_FN real normalForceMagnitude(PairLaw law, real dampingCoefficient, real overlap, real normalVelocity) {
+  real elastic = law.elasticStiffness * powerOf(overlap, law.elasticExponent);
+  real damping = dampingCoefficient * powerOf(overlap, law.dampingExponent) * normalVelocity;
+  real fn = elastic - damping;
+  if (law.clampAttraction != 0) fn = max(fn, real(0.0));
+  return fn;
+}
+
+// Regularised Coulomb friction on i: min(mu f_n, k_t |V|) along V, where V is
+// the tangential velocity of j relative to i at the contact point.
+SP_FN real3 tangentialForce(PairLaw law, real normalForce, real3 slipVelocity) {
+  real slip = length(slipVelocity);
+  if (law.tangentialEnabled == 0 || !(slip > real(0.0))) return real3(real(0.0));
+  real magnitude = min(law.friction * normalForce, law.tangentialViscosity * slip);
+  return slipVelocity * (magnitude / slip);
+}
+
+// Total contact force on i, given the unit normal N (i -> partner), the
+// overlap and the partner's velocity relative to i at the contact point.
+SP_FN real3 contactForce(PairLaw law, real dampingCoefficient, real3 normal, real overlap, real3 relativeVelocity) {
+  real normalVelocity = dot(relativeVelocity, normal);
+  real fn = normalForceMagnitude(law, dampingCoefficient, overlap, normalVelocity);
+  real3 slip = relativeVelocity - normal * normalVelocity;
+  return tangentialForce(law, fn, slip) - normal * fn;
+}
+
+// ---- Rigid-body kinematics --------------------------------------------------
+// Quaternions are (x, y, z, w) with w the scalar part; they rotate body -> world.
+SP_FN real3 rotateVector(real4 q, real3 v) {
+  real3 u = real3(q.x, q.y, q.z);
+  real3 t = cross(u, v) * real(2.0);
+  return v + t * q.w + cross(u, t);
+}
+SP_FN real3 rotateVectorInverse(real4 q, real3 v) {
+  real4 conj = real4(-q.x, -q.y, -q.z, q.w);
+  return rotateVector(conj, v);
+}
+SP_FN real4 quaternionProduct(real4 a, real4 b) {
+  real3 av = real3(a.x, a.y, a.z);
+  real3 bv = real3(b.x, b.y, b.z);
+  real3 v = bv * a.w + av * b.w + cross(av, bv);
+  return real4(v.x, v.y, v.z, a.w * b.w - dot(av, bv));
+}
+// Exact rotation by the world-frame angular velocity over dt (exponential
+// map), renormalised so round-off never accumulates into a scale.
+SP_FN real4 integrateOrientation(real4 q, real3 angularVelocity, real dt) {
+  real rate = length(angularVelocity);
+  real halfAngle = real(0.5) * rate * dt;
+  if (!(halfAngle > real(1e-12))) return normalize(q);
+  real3 axis = angularVelocity / rate;
+  real s = sin(halfAngle);
+  real4 dq = real4(axis.x * s, axis.y * s, axis.z * s, cos(halfAngle));
+  return normalize(quaternionProduct(dq, q));
+}
+// omega = R I_body^-1 R^T L, with the body frame on the principal axes.
+SP_FN real3 angularVelocityFromMomentum(real4 q, real3 inverseInertiaBody, real3 angularMomentum) {
+  real3 lb = rotateVectorInverse(q, angularMomentum);
+  real3 wb = real3(lb.x * inverseInertiaBody.x, lb.y * inverseInertiaBody.y, lb.z * inverseInertiaBody.z);
+  return rotateVector(q, wb);
+}
+
+// ---- Neighbour grid -----------------------------------------------------------
+// Spheres are counting-sorted into buckets of a hashed uniform grid (Green,
+// "Particle simulation using CUDA"). The key tells cells that share a bucket
+// apart; it wraps every 1024 cells, which only adds candidates that the
+// distance test then rejects.
+SP_FN uint hashCell(int ix, int iy, int iz) {
+  return (uint(ix) * 73856093u) ^ (uint(iy) * 19349663u) ^ (uint(iz) * 83492791u);
+}
+SP_FN uint cellKey(int ix, int iy, int iz) {
+  return (uint(ix) & 1023u) | ((uint(iy) & 1023u) << 10) | ((uint(iz) & 1023u) << 20);
+}
+
+// ---- Analytic walls ------------------------------------------------------------
+// A wall hit: unit normal from the wall into the sphere, and the overlap.
+struct WallHit {
+  real3 normal;
+  real overlap;
+};
+
+SP_FN WallHit noWallHit() {
+  WallHit h;
+  h.normal = real3(real(0.0), real(0.0), real(1.0));
+  h.overlap = real(0.0);
+  return h;
+}
+
+// Floor: the half-space z < 0.
+SP_FN WallHit floorContact(real3 p, real radius) {
+  WallHit h;
+  h.normal = real3(real(0.0), real(0.0), real(1.0));
+  h.overlap = radius - p.z;
+  return h;
+}
+
+// Funnel: a conical shell (optionally continued by a cylinder) described in
+// its meridional (r, z) plane by the centre line of the wall; the wall is
+// that line thickened by halfThickness on each side, so the inner surface,
+// the outer surface and the rounded rims all come from one distance.
+struct FunnelShape {
+  real centreX;        // axis position [m]
+  real centreY;
+  real lowerR;         // centre-line point at the outlet rim [m]
+  real lowerZ;
+  real upperR;         // centre-line point at the top of the cone [m]
+  real upperZ;
+  real topZ;           // top of the cylindrical section (== upperZ if none) [m]
+  real halfThickness;  // half the wall thickness [m]
+  int enabled;
+  int pad0;
+};
+
+// Closest point to (r, z) on the segment a-b of the meridional plane.
+SP_FN real3 closestOnSegment2(real r, real z, real ar, real az, real br, real bz) {
+  real dr = br - ar;
+  real dz = bz - az;
+  real len2 = dr * dr + dz * dz;
+  real t = len2 > real(0.0) ? ((r - ar) * dr + (z - az) * dz) / len2 : real(0.0);
+  t = clamp(t, real(0.0), real(1.0));
+  return real3(ar + t * dr, az + t * dz, real(0.0));
+}
+
+SP_FN WallHit funnelContact(FunnelShape f, real3 p, real radius) {
+  if (f.enabled == 0) return noWallHit();
+  real dx = p.x - f.centreX;
+  real dy = p.y - f.centreY;
+  real rho = sqrt(dx * dx + dy * dy);
+  real3 radial = rho > real(0.0) ? real3(dx / rho, dy / rho, real(0.0)) : real3(real(1.0), real(0.0), real(0.0));
+  real3 q = closestOnSegment2(rho, p.z, f.lowerR, f.lowerZ, f.upperR, f.upperZ);
+  if (f.topZ > f.upperZ) {
+    real3 qc = closestOnSegment2(rho, p.z, f.upperR, f.upperZ, f.upperR, f.topZ);
+    real dc = (rho - qc.x) * (rho - qc.x) + (p.z - qc.y) * (p.z - qc.y);
+    real d0 = (rho - q.x) * (rho - q.x) + (p.z - q.y) * (p.z - q.y);
+    if (dc < d0) q = qc;
+  }
+  real er = rho - q.x;
+  real ez = p.z - q.y;
+  real dist = sqrt(er * er + ez * ez);
+  WallHit h;
+  h.overlap = radius + f.halfThickness - dist;
+  if (dist > real(0.0)) {
+    h.normal = radial * (er / dist) + real3(real(0.0), real(0.0), ez / dist);
+  } else {
+    h.normal = real3(real(0.0), real(0.0), real(1.0));
+  }
+  return h;
+}
+
+// Gate: a disc of radius gateRadius in the plane z = gateZ that holds the
+// fill from below until it is opened. It pushes only spheres whose centre is
+// above the plane, so a sphere already below it is never shot upwards.
+SP_FN WallHit gateContact(real3 p, real radius, real centreX, real centreY, real gateZ, real gateRadius) {
+  real dx = p.x - centreX;
+  real dy = p.y - centreY;
+  if (dx * dx + dy * dy > gateRadius * gateRadius || p.z < gateZ) return noWallHit();
+  WallHit h;
+  h.normal = real3(real(0.0), real(0.0), real(1.0));
+  h.overlap = radius - (p.z - gateZ);
+  return h;
+}
