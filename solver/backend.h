@@ -88,9 +88,10 @@ struct ResolvedModel {
 /// Resolves the contact laws and applies the time-step policy.
 ResolvedModel resolveModel(const Scene& scene, const std::vector<GrainInit>& grains);
 
-/// Largest impact speed the scene can meet: free fall from the highest grain
-/// to the floor plus the fastest explicit grain.
-double maxImpactSpeed(const Scene& scene, const std::vector<GrainInit>& grains);
+/// Largest impact speed a contact of the given pair kind can meet: free fall
+/// from the highest grain to the floor plus the fastest explicit grain (twice
+/// that for grain-grain: two grains may meet head-on).
+double maxImpactSpeed(const Scene& scene, const std::vector<GrainInit>& grains, int pair);
 
 std::unique_ptr<Backend> makeCpuBackend(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model,
                                         Precision precision, int threads);

@@ -12,14 +12,14 @@ std::string Diagnostic::message() const {
   return os.str();
 }
 
-double maxImpactSpeed(const Scene& scene, const std::vector<GrainInit>& grains) {
+double maxImpactSpeed(const Scene& scene, const std::vector<GrainInit>& grains, int pair) {
   const double g = length(scene.gravityMps2);
   double top = 0, fastest = 0;
   for (const GrainInit& gi : grains) {
     top = std::max(top, gi.positionM.z);
     fastest = std::max(fastest, length(gi.velocityMps) + length(gi.angularVelocityRadps) * boundingRadius(gi.clump));
   }
-  return std::sqrt(2.0 * g * std::max(top, 0.0)) + fastest;
+  return std::sqrt(2.0 * g * std::max(top, 0.0)) + (pair == kGrainGrain ? 2.0 * fastest : fastest);
 }
 
 ResolvedModel resolveModel(const Scene& scene, const std::vector<GrainInit>& grains) {
@@ -32,8 +32,12 @@ ResolvedModel resolveModel(const Scene& scene, const std::vector<GrainInit>& gra
   m.reducedMassKg[kGrainFunnel] = grainMass;
   m.reducedMassKg[kGrainFloor] = grainMass;
 
-  const double vmax = std::max(maxImpactSpeed(scene, grains), 1e-3);
-  const double vref = scene.contact.restitutionReferenceSpeedMps > 0 ? scene.contact.restitutionReferenceSpeedMps : vmax;
+  double vmax = 1e-3, vref[kPairKinds];
+  for (int k = 0; k < kPairKinds; ++k) {
+    const double v = std::max(maxImpactSpeed(scene, grains, k), 1e-3);
+    vmax = std::max(vmax, v);
+    vref[k] = scene.contact.restitutionReferenceSpeedMps > 0 ? scene.contact.restitutionReferenceSpeedMps : v;
+  }
 
   const auto resolveAll = [&](double dt) {
     const PairInputs inputs[kPairKinds] = {
@@ -41,7 +45,7 @@ ResolvedModel resolveModel(const Scene& scene, const std::vector<GrainInit>& gra
         {scene.grainMaterial, scene.funnelMaterial, scene.grainFunnel, radius, 0.0, m.reducedMassKg[kGrainFunnel]},
         {scene.grainMaterial, scene.floorMaterial, scene.grainFloor, radius, 0.0, m.reducedMassKg[kGrainFloor]},
     };
-    for (int k = 0; k < kPairKinds; ++k) m.laws[k] = resolvePairLaw(scene.contact, inputs[k], dt, vref);
+    for (int k = 0; k < kPairKinds; ++k) m.laws[k] = resolvePairLaw(scene.contact, inputs[k], dt, vref[k]);
   };
   const double dt = scene.integration.timeStepS;
   resolveAll(dt);

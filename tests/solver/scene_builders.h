@@ -1,0 +1,53 @@
+#pragma once
+// Small scenes built in code for the physics tests.
+#include <memory>
+
+#include "solver/backend.h"
+
+namespace sp::test {
+
+inline Scene explicitScene(double e, DampingSource damping = DampingSource::Restitution) {
+  Scene s;
+  s.hasExplicitGrains = true;
+  s.funnel.enabled = false;
+  s.fill.layers.clear();
+  s.gravityMps2 = {0, 0, 0};
+  s.grainMaterial = {"sand", 1e7, 0.3, 2650};
+  s.floorMaterial = {"floor", 1e7, 0.3, 2650};
+  s.funnelMaterial = s.floorMaterial;
+  s.grainGrain = {0.0, e, 0.0};
+  s.grainFloor = {0.0, e, 0.0};
+  s.grainFunnel = {0.0, e, 0.0};
+  s.contact.damping = damping;
+  s.contact.tangential = TangentialModel::None;
+  s.integration.policy = TimeStepPolicy::Warn;
+  s.integration.maxOverlapRatio = 0.9;
+  s.domain.minM = {-1, -1, -1};
+  s.domain.maxM = {1, 1, 1};
+  return s;
+}
+
+inline ExplicitGrain sphereAt(Vec3d p, Vec3d v = {}, Vec3d w = {}) {
+  ExplicitGrain g;
+  g.positionM = p;
+  g.velocityMps = v;
+  g.angularVelocityRadps = w;
+  g.shape = GrainShapeKind::Sphere;
+  return g;
+}
+
+struct Built {
+  std::vector<GrainInit> grains;
+  ResolvedModel model;
+  std::unique_ptr<Backend> backend;
+};
+
+inline Built build(const Scene& s, Precision p = Precision::Double, int threads = 1) {
+  Built b;
+  b.grains = buildInitialGrains(s).grains;
+  b.model = resolveModel(s, b.grains);
+  b.backend = makeCpuBackend(s, b.grains, b.model, p, threads);
+  return b;
+}
+
+}  // namespace sp::test
