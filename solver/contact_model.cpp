@@ -115,7 +115,14 @@ StabilityEstimate estimateStability(const Scene& scene, const PairLawD laws[kPai
     s.contactDurationS[k] = contactDurationS(laws[k], reducedMass[k], vmax);
     s.peakOverlapRatio[k] = peakOverlapM(laws[k], reducedMass[k], vmax) / radius;
     const double step = s.contactDurationS[k] / scene.integration.minStepsPerContact;
-    if (step < s.stableStepS) { s.stableStepS = step; s.limitingPair = k; }
+    if (step < s.stableStepS) { s.stableStepS = step; s.limitingPair = k; s.limitedBy = "contact duration"; }
+    // The viscous friction k_t |V| is explicit: it must not reverse the slip
+    // within one step, k_t dt / m_t <= 1 with m_t = 2/7 m_eff (a sphere
+    // rolling about its contact point).
+    if (laws[k].tangentialEnabled && laws[k].tangentialViscosity > 0) {
+      s.tangentialStepS[k] = (2.0 / 7.0) * reducedMass[k] / laws[k].tangentialViscosity;
+      if (s.tangentialStepS[k] < s.stableStepS) { s.stableStepS = s.tangentialStepS[k]; s.limitingPair = k; s.limitedBy = "tangential viscosity"; }
+    }
   }
   const Material& g = scene.grainMaterial;
   const double shear = g.youngsModulusPa / (2.0 * (1.0 + g.poissonRatio));

@@ -44,9 +44,11 @@ struct StabilityEstimate {
   double maxImpactSpeedMps = 0;
   double contactDurationS[kPairKinds] = {0, 0, 0};
   double peakOverlapRatio[kPairKinds] = {0, 0, 0};  // peak overlap / sphere radius at the max impact speed
+  double tangentialStepS[kPairKinds] = {0, 0, 0};   // 2/7 m_eff / k_t (0: no viscous friction)
   double rayleighStepS = 0;                         // informational
   double stableStepS = 0;                           // min contact duration / minStepsPerContact
   int limitingPair = 0;
+  std::string limitedBy = "contact duration";
 };
 
 StabilityEstimate estimateStability(const Scene& scene, const PairLawD laws[kPairKinds], const double reducedMass[kPairKinds],

@@ -54,9 +54,10 @@ ResolvedModel resolveModel(const Scene& scene, const std::vector<GrainInit>& gra
   if (dt > m.stability.stableStepS) {
     std::ostringstream os;
     os << "integration.time_step_s = " << dt << " s exceeds the stable step " << m.stability.stableStepS
-       << " s (" << pairKindName(m.stability.limitingPair) << " contact lasts " << m.stability.contactDurationS[m.stability.limitingPair]
-       << " s at the largest impact speed " << vmax << " m/s; integration.min_steps_per_contact = "
-       << scene.integration.minStepsPerContact << ")";
+       << " s, limited by the " << pairKindName(m.stability.limitingPair) << " " << m.stability.limitedBy << " (contact lasts "
+       << m.stability.contactDurationS[m.stability.limitingPair] << " s at the largest impact speed " << vmax
+       << " m/s, integration.min_steps_per_contact = " << scene.integration.minStepsPerContact << "; tangential limit 2/7 m_eff / k_t = "
+       << m.stability.tangentialStepS[m.stability.limitingPair] << " s)";
     switch (scene.integration.policy) {
       case TimeStepPolicy::Refuse:
         m.refusal = os.str() + "; lower the time step, soften the material, or set integration.time_step_policy to \"warn\" or \"substep\"";
