@@ -1,0 +1,171 @@
+#include "io/run_writer.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+#include <system_error>
+
+#include "io/atomic_file.h"
+#include "io/funnel_mesh.h"
+#include "io/vtk_output.h"
+
+namespace fs = std::filesystem;
+
+namespace sp::io {
+
+namespace {
+
+// The files a run writes, removed by RunFolder::create(force = true).
+const char* const kRunFiles[] = {"scene.json", "run.json", "energy.csv", "sandpile.pvd", "final_grains.csv",
+                                 "funnel.vtp"};
+
+std::string g17(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+bool isFrameFile(const fs::path& p) {
+  const std::string name = p.filename().string();
+  return (name.rfind("frame_", 0) == 0 && p.extension() == ".vtu") || name.find(".tmp.") != std::string::npos;
+}
+
+bool removePreviousRun(const fs::path& dir, std::string& error) {
+  std::error_code ec;
+  for (const char* name : kRunFiles) {
+    fs::remove(dir / name, ec);
+    if (ec) { error = "cannot remove " + (dir / name).string() + ": " + ec.message(); return false; }
+  }
+  // Temporary files of an interrupted atomic write.
+  for (const auto& entry : fs::directory_iterator(dir, ec))
+    if (entry.path().filename().string().find(".tmp.") != std::string::npos) fs::remove(entry.path(), ec);
+  const fs::path frames = dir / "frames";
+  if (fs::is_directory(frames, ec)) {
+    for (const auto& entry : fs::directory_iterator(frames, ec)) {
+      if (entry.is_regular_file() && isFrameFile(entry.path())) {
+        fs::remove(entry.path(), ec);
+        if (ec) { error = "cannot remove " + entry.path().string() + ": " + ec.message(); return false; }
+      }
+    }
+  }
+  fs::remove_all(dir / "analysis", ec);
+  if (ec) { error = "cannot remove " + (dir / "analysis").string() + ": " + ec.message(); return false; }
+  return true;
+}
+
+}  // namespace
+
+const char* energyCsvHeader() {
+  return "time,potential,kinetic,kinetic_pile_x,kinetic_pile_y,kinetic_pile_z,kinetic_stream_x,kinetic_stream_y,"
+         "kinetic_stream_z,rotational_x,rotational_y,rotational_z,grains_funnel,grains_stream,grains_pile,"
+         "max_overlap_ratio";
+}
+
+std::string energyCsvRow(const EnergySample& s) {
+  std::string row = g17(s.timeS);
+  const auto add = [&row](const std::string& field) {
+    row += ',';
+    row += field;
+  };
+  add(g17(s.potentialJ));
+  add(g17(s.kineticJ));
+  for (double v : s.kineticPileJ) add(g17(v));
+  for (double v : s.kineticStreamJ) add(g17(v));
+  for (double v : s.rotationalJ) add(g17(v));
+  for (int v : s.grainsPerRegion) add(std::to_string(v));
+  add(g17(s.maxOverlapRatio));
+  return row;
+}
+
+std::optional<RunFolder> RunFolder::create(const std::string& dir, bool force, std::string& error) {
+  std::error_code ec;
+  const fs::path p(dir);
+  if (fs::exists(p, ec)) {
+    if (!fs::is_directory(p, ec)) {
+      error = "output folder " + dir + " exists and is not a folder";
+      return std::nullopt;
+    }
+    if (!fs::is_empty(p, ec)) {
+      if (!force) {
+        error = "output folder " + dir + " exists and is not empty; use --force to replace the previous run";
+        return std::nullopt;
+      }
+      if (!removePreviousRun(p, error)) return std::nullopt;
+    }
+  }
+  fs::create_directories(p / "frames", ec);
+  if (ec) {
+    error = "cannot create " + (p / "frames").string() + ": " + ec.message();
+    return std::nullopt;
+  }
+  return RunFolder(dir);
+}
+
+std::string RunFolder::path(const std::string& name) const { return (fs::path(dir_) / name).string(); }
+
+void RunFolder::writeText(const std::string& name, const std::string& text) { writeFileAtomically(path(name), text); }
+
+void RunFolder::writeScene(const nlohmann::json& scene) { writeText("scene.json", scene.dump(2) + "\n"); }
+
+void RunFolder::writeRunInfo(const nlohmann::json& info) { writeText("run.json", info.dump(2) + "\n"); }
+
+void RunFolder::appendEnergy(const EnergySample& sample) { energy_.push_back(energyCsvRow(sample)); }
+
+void RunFolder::flushEnergy() {
+  std::string text = energyCsvHeader();
+  text += "\n";
+  text.reserve(text.size() + energy_.size() * 300);
+  for (const std::string& row : energy_) (text += row) += "\n";
+  writeText("energy.csv", text);
+}
+
+std::string RunFolder::writeFrame(const Snapshot& snapshot, const std::vector<std::array<double, 3>>& colors,
+                                  const FrameOptions& options) {
+  char name[64];
+  std::snprintf(name, sizeof name, "frames/frame_%06zu.vtu", frames_.size());
+  const std::string full = path(name);
+  std::string error;
+  if (!writeSnapshotVtu(full, snapshot, colors, options, error)) throw std::runtime_error(error);
+  frames_.emplace_back(snapshot.timeS, name);
+  writePvd();
+  return full;
+}
+
+void RunFolder::writePvd() {
+  std::string xml =
+      "<?xml version=\"1.0\"?>\n"
+      "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+      "  <Collection>\n";
+  for (const auto& [time, file] : frames_)
+    xml += "    <DataSet timestep=\"" + g17(time) + "\" group=\"\" part=\"0\" file=\"" + file + "\"/>\n";
+  xml += "  </Collection>\n</VTKFile>\n";
+  writeText("sandpile.pvd", xml);
+}
+
+void RunFolder::writeFinalGrains(const Snapshot& s) {
+  const size_t n = s.grainId.size();
+  if (s.grainPositionM.size() != n || s.grainLayer.size() != n || s.grainRegion.size() != n)
+    throw std::runtime_error("cannot write " + path("final_grains.csv") + ": the snapshot's grain arrays differ in size");
+  std::string text = "grain_id,x,y,z,layer,region\n";
+  text.reserve(text.size() + n * 80);
+  for (size_t i = 0; i < n; ++i) {
+    const Vec3d& p = s.grainPositionM[i];
+    text += std::to_string(s.grainId[i]) + "," + g17(p.x) + "," + g17(p.y) + "," + g17(p.z) + "," +
+            std::to_string(s.grainLayer[i]) + "," + std::to_string(s.grainRegion[i]) + "\n";
+  }
+  writeText("final_grains.csv", text);
+}
+
+void RunFolder::writeFunnelGeometry(const Scene& scene) {
+  std::string error;
+  if (!writeGeometryVtp(path("funnel.vtp"), funnelMesh(scene.funnel), floorQuad(scene.domain), error))
+    throw std::runtime_error(error);
+}
+
+std::vector<std::array<double, 3>> layerColors(const Scene& scene) {
+  std::vector<std::array<double, 3>> c;
+  for (const Layer& l : scene.fill.layers) c.push_back(l.colorRgb);
+  return c;
+}
+
+}  // namespace sp::io

@@ -1,0 +1,76 @@
+#pragma once
+// A run folder (design.md section 3): scene.json, run.json, energy.csv,
+// sandpile.pvd, frames/frame_NNNNNN.vtu, final_grains.csv, funnel.vtp. Every
+// file is replaced atomically (io/atomic_file.h), so a run stopped at any
+// point leaves only complete files. Write failures throw std::runtime_error
+// naming the file.
+#include <array>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "solver/backend.h"
+#include "solver/scene.h"
+
+namespace sp::io {
+
+struct FrameOptions {
+  bool force = false;        // adds the point array `force` (Snapshot::sphereForceN) [N]
+  bool orientation = false;  // adds `orientation`: the grain's quaternion (x, y, z, w) per sphere
+};
+
+/// The energy.csv header (design.md section 3), without a newline.
+const char* energyCsvHeader();
+/// One energy.csv row, full precision, without a newline.
+std::string energyCsvRow(const EnergySample& s);
+
+class RunFolder {
+ public:
+  /// Makes (or reuses) `dir` and its `frames/` folder. An existing non-empty
+  /// folder is refused unless `force`; with force the previous run's files
+  /// (the ones listed above, frames/frame_*.vtu and analysis/) are removed and
+  /// anything else is left alone. On failure returns nullopt and sets `error`.
+  static std::optional<RunFolder> create(const std::string& dir, bool force, std::string& error);
+
+  const std::string& dir() const { return dir_; }
+  /// dir/name
+  std::string path(const std::string& name) const;
+
+  void writeScene(const nlohmann::json& scene);   // scene.json
+  void writeRunInfo(const nlohmann::json& info);  // run.json
+
+  /// Keeps the row in memory; flushEnergy() rewrites energy.csv with all rows.
+  void appendEnergy(const EnergySample& sample);
+  void flushEnergy();
+  size_t energyRows() const { return energy_.size(); }
+
+  /// Writes frames/frame_NNNNNN.vtu (N = frames written so far) and rewrites
+  /// sandpile.pvd listing every frame. layerColors[layer] is the RGB (0..1) of
+  /// a layer; grains of other layers are grey. Returns the frame's path.
+  std::string writeFrame(const Snapshot& snapshot, const std::vector<std::array<double, 3>>& layerColors,
+                         const FrameOptions& options = {});
+  /// (simulation time, path relative to dir) of every frame written so far.
+  const std::vector<std::pair<double, std::string>>& frames() const { return frames_; }
+
+  /// final_grains.csv: grain_id,x,y,z,layer,region of every grain centre.
+  void writeFinalGrains(const Snapshot& snapshot);
+  /// funnel.vtp: funnel wall (part 0) and floor square (part 1).
+  void writeFunnelGeometry(const Scene& scene);
+
+ private:
+  explicit RunFolder(std::string dir) : dir_(std::move(dir)) {}
+  void writeText(const std::string& name, const std::string& text);
+  void writePvd();
+
+  std::string dir_;
+  std::vector<std::string> energy_;  // formatted rows
+  std::vector<std::pair<double, std::string>> frames_;
+};
+
+/// The layer colours of a scene, indexed by layer.
+std::vector<std::array<double, 3>> layerColors(const Scene& scene);
+
+}  // namespace sp::io

@@ -1,0 +1,389 @@
+#include "io/scene_json.h"
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include "io/scene_reader.h"
+
+namespace sp::io {
+
+namespace detail {
+std::string_view defaultSceneJsonText();  // generated from resources/scenes/default.json
+}
+
+using nlohmann::json;
+using detail::EnumTable;
+using detail::Issues;
+using detail::ObjectReader;
+
+namespace {
+
+const EnumTable<NormalModel> kNormal = {{"hertz", NormalModel::Hertz}, {"linear", NormalModel::Linear}};
+const EnumTable<DampingSource> kDamping = {{"paper", DampingSource::Paper}, {"restitution", DampingSource::Restitution}};
+const EnumTable<TangentialModel> kTangential = {{"regularised-coulomb", TangentialModel::RegularisedCoulomb},
+                                                {"none", TangentialModel::None}};
+const EnumTable<Integrator> kIntegrator = {{"euler", Integrator::Euler},
+                                           {"symplectic-euler", Integrator::SymplecticEuler},
+                                           {"velocity-verlet", Integrator::VelocityVerlet}};
+const EnumTable<TimeStepPolicy> kPolicy = {
+    {"refuse", TimeStepPolicy::Refuse}, {"warn", TimeStepPolicy::Warn}, {"substep", TimeStepPolicy::Substep}};
+const EnumTable<GrainShapeKind> kShape = {{"tetrahedron", GrainShapeKind::Tetrahedron}, {"sphere", GrainShapeKind::Sphere}};
+const EnumTable<FillMode> kFillMode = {{"gate", FillMode::Gate}, {"continuous", FillMode::Continuous}};
+
+template <class E>
+std::string_view nameOf(const EnumTable<E>& table, E v) {
+  for (const auto& [name, value] : table)
+    if (value == v) return name;
+  return "?";
+}
+
+// ---- reading ---------------------------------------------------------------
+
+void readMaterial(ObjectReader&& r, Material& m) {
+  r.string("name", m.name);
+  r.number("youngs_modulus_pa", m.youngsModulusPa);
+  r.number("poisson_ratio", m.poissonRatio);
+  r.number("density_kg_per_m3", m.densityKgPerM3);
+  r.finish();
+}
+
+void readPair(ObjectReader&& r, PairProperties& p) {
+  r.number("friction", p.frictionCoefficient);
+  r.number("restitution", p.restitutionCoefficient);
+  r.number("tangential_viscosity_ns_per_m", p.tangentialViscosityNsPerM);
+  r.finish();
+}
+
+void readContact(ObjectReader&& r, ContactModel& c) {
+  r.enumeration("normal", c.normal, kNormal);
+  r.number("elastic_exponent", c.elasticExponent);
+  r.number("linear_stiffness_n_per_m", c.linearStiffnessNPerM);
+  r.enumeration("damping", c.damping, kDamping);
+  r.number("damping_exponent", c.dampingExponent);
+  r.number("paper_damping_factor", c.paperDampingFactor);
+  r.number("restitution_reference_speed_mps", c.restitutionReferenceSpeedMps);
+  r.boolean("clamp_attraction", c.clampAttraction);
+  r.enumeration("tangential", c.tangential, kTangential);
+  r.finish();
+}
+
+void readShape(ObjectReader&& r, GrainShape& s) {
+  r.enumeration("kind", s.kind, kShape);
+  r.number("sphere_diameter_m", s.sphereDiameterM);
+  r.number("child_distance_ratio", s.childDistanceRatio);
+  r.number("child_distance_spread", s.childDistanceSpread);
+  r.finish();
+}
+
+void readFunnel(ObjectReader&& r, Funnel& f) {
+  r.boolean("enabled", f.enabled);
+  r.number("centre_x_m", f.centreXM);
+  r.number("centre_y_m", f.centreYM);
+  r.number("outlet_radius_m", f.outletRadiusM);
+  r.number("cone_height_m", f.coneHeightM);
+  r.number("cylinder_height_m", f.cylinderHeightM);
+  r.number("outlet_height_m", f.outletHeightM);
+  r.number("wall_thickness_m", f.wallThicknessM);
+  r.number("top_radius_m", f.topRadiusM);
+  double halfAngle = 0;
+  const bool hasAngle = r.has("half_angle_deg");
+  r.number("half_angle_deg", halfAngle);
+  if (hasAngle && r.has("top_radius_m")) {
+    r.issue("half_angle_deg", "give either top_radius_m or half_angle_deg, not both");
+  } else if (hasAngle && r.get("half_angle_deg")->is_number()) {
+    if (!(halfAngle > 0 && halfAngle < 89))
+      r.issue("half_angle_deg", "must be > 0 and < 89 deg, got " + detail::formatNumber(halfAngle));
+    else
+      f.topRadiusM = f.outletRadiusM + f.coneHeightM * std::tan(halfAngle * std::numbers::pi / 180.0);
+  }
+  r.finish();
+}
+
+void readColor(ObjectReader& r, std::array<double, 3>& out) {
+  const json* v = r.get("color");
+  if (!v) return;
+  const std::string rule = "must be \"#rrggbb\" or [r, g, b] with components in 0..1, got ";
+  if (v->is_string()) {
+    const std::string& s = v->get_ref<const std::string&>();
+    bool ok = s.size() == 7 && s[0] == '#';
+    for (size_t i = 1; ok && i < 7; ++i) ok = std::isxdigit(static_cast<unsigned char>(s[i])) != 0;
+    if (!ok) { r.issue("color", rule + detail::describe(*v)); return; }
+    for (int c = 0; c < 3; ++c) out[c] = std::stoi(s.substr(1 + 2 * c, 2), nullptr, 16) / 255.0;
+    return;
+  }
+  if (v->is_array() && v->size() == 3) {
+    std::array<double, 3> c{};
+    bool ok = true;
+    for (int i = 0; i < 3 && ok; ++i) {
+      ok = (*v)[i].is_number();
+      if (ok) c[i] = (*v)[i].get<double>();
+      ok = ok && c[i] >= 0 && c[i] <= 1;
+    }
+    if (ok) { out = c; return; }
+  }
+  r.issue("color", rule + detail::describe(*v));
+}
+
+void readFill(ObjectReader&& r, Fill& f) {
+  r.enumeration("mode", f.mode, kFillMode);
+  r.number("gate_open_time_s", f.gateOpenTimeS);
+  r.number("insertion_rate_grains_per_s", f.insertionRateGrainsPerS);
+  r.number("lattice_gap_ratio", f.latticeGapRatio);
+  if (const json* layers = r.get("layers")) {
+    if (!layers->is_array()) {
+      r.issue("layers", "must be an array of layer objects, got " + detail::describe(*layers));
+    } else {
+      f.layers.clear();
+      for (size_t i = 0; i < layers->size(); ++i) {
+        const std::string path = r.sub("layers") + "[" + std::to_string(i) + "]";
+        const json& lj = (*layers)[i];
+        if (!lj.is_object()) { r.issues().push_back({path, "must be a layer object {...}, got " + detail::describe(lj)}); continue; }
+        Layer layer;
+        layer.name = "layer " + std::to_string(i);
+        ObjectReader lr(&lj, path, r.issues());
+        lr.string("name", layer.name);
+        readColor(lr, layer.colorRgb);
+        lr.integer("grain_count", layer.grainCount);
+        lr.number("height_m", layer.heightM);
+        lr.finish();
+        f.layers.push_back(layer);
+      }
+    }
+  }
+  r.finish();
+}
+
+void readDomain(ObjectReader&& r, DomainBox& d) {
+  r.vec3("min_m", d.minM);
+  r.vec3("max_m", d.maxM);
+  r.finish();
+}
+
+void readIntegration(ObjectReader&& r, Integration& in) {
+  r.enumeration("integrator", in.scheme, kIntegrator);
+  r.number("time_step_s", in.timeStepS);
+  r.number("sample_interval_s", in.sampleIntervalS);
+  r.number("frame_interval_s", in.frameIntervalS);
+  r.number("duration_s", in.durationS);
+  r.enumeration("time_step_policy", in.policy, kPolicy);
+  r.number("min_steps_per_contact", in.minStepsPerContact);
+  r.number("max_overlap_ratio", in.maxOverlapRatio);
+  r.finish();
+}
+
+void readGrains(ObjectReader& r, Scene& s) {
+  const json* grains = r.get("grains");
+  if (!grains) return;
+  s.hasExplicitGrains = true;
+  if (!grains->is_array()) { r.issue("grains", "must be an array of grain objects, got " + detail::describe(*grains)); return; }
+  for (size_t i = 0; i < grains->size(); ++i) {
+    const std::string path = "grains[" + std::to_string(i) + "]";
+    const json& gj = (*grains)[i];
+    if (!gj.is_object()) { r.issues().push_back({path, "must be a grain object {...}, got " + detail::describe(gj)}); continue; }
+    ExplicitGrain g;
+    ObjectReader gr(&gj, path, r.issues());
+    if (!gr.has("position_m")) gr.issue("position_m", "is required for an explicit grain ([x, y, z] in m)");
+    gr.vec3("position_m", g.positionM);
+    gr.vec3("velocity_mps", g.velocityMps);
+    gr.vec3("angular_velocity_radps", g.angularVelocityRadps);
+    gr.vec4("orientation", g.orientation);
+    gr.enumeration("shape", g.shape, kShape);
+    gr.integer("layer", g.layer);
+    gr.finish();
+    s.grains.push_back(g);
+  }
+}
+
+// ---- writing ---------------------------------------------------------------
+
+json vec(const Vec3d& v) { return json::array({v.x, v.y, v.z}); }
+json vec(const Vec4d& v) { return json::array({v.x, v.y, v.z, v.w}); }
+
+json materialJson(const Material& m) {
+  return {{"name", m.name}, {"youngs_modulus_pa", m.youngsModulusPa}, {"poisson_ratio", m.poissonRatio},
+          {"density_kg_per_m3", m.densityKgPerM3}};
+}
+
+json pairJson(const PairProperties& p) {
+  return {{"friction", p.frictionCoefficient}, {"restitution", p.restitutionCoefficient},
+          {"tangential_viscosity_ns_per_m", p.tangentialViscosityNsPerM}};
+}
+
+}  // namespace
+
+SceneParse parseScene(const json& j) {
+  SceneParse out;
+  Issues& is = out.issues;
+  Scene& s = out.scene;
+  if (!j.is_object()) {
+    is.push_back({"(root)", "a scene must be a JSON object {...}, got " + detail::describe(j)});
+    return out;
+  }
+  ObjectReader r(&j, "", is);
+  r.string("name", s.name);
+  r.vec3("gravity_mps2", s.gravityMps2);
+  r.unsignedInteger("seed", s.seed);
+  {
+    ObjectReader m = r.child("materials");
+    readMaterial(m.child("grain"), s.grainMaterial);
+    readMaterial(m.child("funnel"), s.funnelMaterial);
+    readMaterial(m.child("floor"), s.floorMaterial);
+    m.finish();
+  }
+  {
+    ObjectReader p = r.child("pairs");
+    readPair(p.child("grain_grain"), s.grainGrain);
+    readPair(p.child("grain_funnel"), s.grainFunnel);
+    readPair(p.child("grain_floor"), s.grainFloor);
+    p.finish();
+  }
+  readContact(r.child("contact"), s.contact);
+  readShape(r.child("grain_shape"), s.shape);
+  readFunnel(r.child("funnel"), s.funnel);
+  readFill(r.child("fill"), s.fill);
+  readDomain(r.child("domain"), s.domain);
+  readIntegration(r.child("integration"), s.integration);
+  readGrains(r, s);
+  r.finish();
+  for (SceneIssue& issue : validateScene(s)) {
+    // A value that already failed to parse keeps its default; do not report it twice.
+    bool seen = false;
+    for (const SceneIssue& old : is) seen = seen || old.path == issue.path;
+    if (!seen) is.push_back(std::move(issue));
+  }
+  return out;
+}
+
+SceneParse parseSceneText(const std::string& text, const std::string& sourceName) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    // e.byte is 1-based, just past the offending character.
+    size_t line = 1, column = 1;
+    const size_t end = std::min<size_t>(e.byte > 0 ? e.byte - 1 : 0, text.size());
+    for (size_t i = 0; i < end; ++i) {
+      if (text[i] == '\n') { ++line; column = 1; } else { ++column; }
+    }
+    std::string what = e.what();
+    const auto pos = what.find("parse error");
+    if (pos != std::string::npos) what = what.substr(pos);
+    SceneParse out;
+    out.issues.push_back({sourceName + ":" + std::to_string(line) + ":" + std::to_string(column),
+                          "JSON syntax error at line " + std::to_string(line) + ", column " + std::to_string(column) +
+                              ": " + what});
+    return out;
+  }
+  return parseScene(j);
+}
+
+SceneParse parseSceneFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    SceneParse out;
+    out.issues.push_back({path, "cannot open the scene file (missing or unreadable)"});
+    return out;
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parseSceneText(ss.str(), path);
+}
+
+json sceneToJson(const Scene& s) {
+  json j;
+  j["name"] = s.name;
+  j["gravity_mps2"] = vec(s.gravityMps2);
+  j["seed"] = s.seed;
+  j["materials"] = {{"grain", materialJson(s.grainMaterial)},
+                    {"funnel", materialJson(s.funnelMaterial)},
+                    {"floor", materialJson(s.floorMaterial)}};
+  j["pairs"] = {{"grain_grain", pairJson(s.grainGrain)},
+                {"grain_funnel", pairJson(s.grainFunnel)},
+                {"grain_floor", pairJson(s.grainFloor)}};
+  const ContactModel& c = s.contact;
+  j["contact"] = {{"normal", toString(c.normal)},
+                  {"elastic_exponent", c.elasticExponent},
+                  {"linear_stiffness_n_per_m", c.linearStiffnessNPerM},
+                  {"damping", toString(c.damping)},
+                  {"damping_exponent", c.dampingExponent},
+                  {"paper_damping_factor", c.paperDampingFactor},
+                  {"restitution_reference_speed_mps", c.restitutionReferenceSpeedMps},
+                  {"clamp_attraction", c.clampAttraction},
+                  {"tangential", toString(c.tangential)}};
+  j["grain_shape"] = {{"kind", toString(s.shape.kind)},
+                      {"sphere_diameter_m", s.shape.sphereDiameterM},
+                      {"child_distance_ratio", s.shape.childDistanceRatio},
+                      {"child_distance_spread", s.shape.childDistanceSpread}};
+  const Funnel& f = s.funnel;
+  j["funnel"] = {{"enabled", f.enabled},
+                 {"centre_x_m", f.centreXM},
+                 {"centre_y_m", f.centreYM},
+                 {"outlet_radius_m", f.outletRadiusM},
+                 {"top_radius_m", f.topRadiusM},
+                 {"cone_height_m", f.coneHeightM},
+                 {"cylinder_height_m", f.cylinderHeightM},
+                 {"outlet_height_m", f.outletHeightM},
+                 {"wall_thickness_m", f.wallThicknessM}};
+  json layers = json::array();
+  for (const Layer& l : s.fill.layers)
+    layers.push_back({{"name", l.name},
+                      {"color", json::array({l.colorRgb[0], l.colorRgb[1], l.colorRgb[2]})},
+                      {"grain_count", l.grainCount},
+                      {"height_m", l.heightM}});
+  j["fill"] = {{"mode", toString(s.fill.mode)},
+               {"gate_open_time_s", s.fill.gateOpenTimeS},
+               {"insertion_rate_grains_per_s", s.fill.insertionRateGrainsPerS},
+               {"lattice_gap_ratio", s.fill.latticeGapRatio},
+               {"layers", layers}};
+  j["domain"] = {{"min_m", vec(s.domain.minM)}, {"max_m", vec(s.domain.maxM)}};
+  const Integration& in = s.integration;
+  j["integration"] = {{"integrator", toString(in.scheme)},
+                      {"time_step_s", in.timeStepS},
+                      {"sample_interval_s", in.sampleIntervalS},
+                      {"frame_interval_s", in.frameIntervalS},
+                      {"duration_s", in.durationS},
+                      {"time_step_policy", toString(in.policy)},
+                      {"min_steps_per_contact", in.minStepsPerContact},
+                      {"max_overlap_ratio", in.maxOverlapRatio}};
+  if (s.hasExplicitGrains) {
+    json grains = json::array();
+    for (const ExplicitGrain& g : s.grains)
+      grains.push_back({{"position_m", vec(g.positionM)},
+                        {"velocity_mps", vec(g.velocityMps)},
+                        {"angular_velocity_radps", vec(g.angularVelocityRadps)},
+                        {"orientation", vec(g.orientation)},
+                        {"shape", toString(g.shape)},
+                        {"layer", g.layer}});
+    j["grains"] = grains;
+  }
+  return j;
+}
+
+std::string formatIssue(const SceneIssue& issue) { return issue.path + ": " + issue.message; }
+
+std::string formatIssues(const std::vector<SceneIssue>& issues) {
+  std::string s;
+  for (const SceneIssue& i : issues) s += formatIssue(i) + "\n";
+  return s;
+}
+
+std::string defaultSceneText() { return std::string(detail::defaultSceneJsonText()); }
+
+Scene defaultScene() {
+  SceneParse p = parseSceneText(defaultSceneText(), "resources/scenes/default.json");
+  if (!p.ok()) throw std::logic_error("the built-in default scene does not validate:\n" + formatIssues(p.issues));
+  return p.scene;
+}
+
+std::string_view toString(NormalModel v) { return nameOf(kNormal, v); }
+std::string_view toString(DampingSource v) { return nameOf(kDamping, v); }
+std::string_view toString(TangentialModel v) { return nameOf(kTangential, v); }
+std::string_view toString(Integrator v) { return nameOf(kIntegrator, v); }
+std::string_view toString(TimeStepPolicy v) { return nameOf(kPolicy, v); }
+std::string_view toString(GrainShapeKind v) { return nameOf(kShape, v); }
+std::string_view toString(FillMode v) { return nameOf(kFillMode, v); }
+
+}  // namespace sp::io

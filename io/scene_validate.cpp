@@ -1,0 +1,207 @@
+// Range and consistency checks of a scene; every problem is listed with the
+// JSON key path that holds it and the allowed range (docs/scene-format.md).
+#include <cmath>
+#include <string>
+
+#include "io/scene_json.h"
+#include "io/scene_reader.h"
+
+namespace sp::io {
+
+namespace {
+
+using detail::formatNumber;
+
+class Checker {
+ public:
+  explicit Checker(std::vector<SceneIssue>& issues) : issues_(issues) {}
+  /// Adds "<path>: must be <rule>, got <value>" unless ok.
+  void require(bool ok, const std::string& path, const std::string& rule, double got) {
+    if (!ok) issues_.push_back({path, "must be " + rule + ", got " + formatNumber(got)});
+  }
+  void fail(const std::string& path, const std::string& message) { issues_.push_back({path, message}); }
+
+ private:
+  std::vector<SceneIssue>& issues_;
+};
+
+bool finite(const Vec3d& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+void checkMaterial(Checker& c, const std::string& p, const Material& m) {
+  c.require(m.youngsModulusPa > 1e3 && m.youngsModulusPa <= 1e12, p + ".youngs_modulus_pa", "> 1e3 and <= 1e12 Pa",
+            m.youngsModulusPa);
+  c.require(m.poissonRatio >= 0 && m.poissonRatio < 0.5, p + ".poisson_ratio", ">= 0 and < 0.5", m.poissonRatio);
+  c.require(m.densityKgPerM3 > 0 && std::isfinite(m.densityKgPerM3), p + ".density_kg_per_m3", "> 0 kg/m^3",
+            m.densityKgPerM3);
+}
+
+void checkPair(Checker& c, const std::string& p, const PairProperties& q) {
+  c.require(q.frictionCoefficient >= 0 && std::isfinite(q.frictionCoefficient), p + ".friction", ">= 0",
+            q.frictionCoefficient);
+  c.require(q.restitutionCoefficient > 0 && q.restitutionCoefficient <= 1, p + ".restitution",
+            "> 0 and <= 1 (the damping uses ln e_n)", q.restitutionCoefficient);
+  c.require(q.tangentialViscosityNsPerM >= 0 && std::isfinite(q.tangentialViscosityNsPerM),
+            p + ".tangential_viscosity_ns_per_m", ">= 0 N s/m", q.tangentialViscosityNsPerM);
+}
+
+void checkFunnel(Checker& c, const Funnel& f) {
+  c.require(std::isfinite(f.centreXM), "funnel.centre_x_m", "a finite number of m", f.centreXM);
+  c.require(std::isfinite(f.centreYM), "funnel.centre_y_m", "a finite number of m", f.centreYM);
+  c.require(f.outletRadiusM > 0 && f.outletRadiusM <= 10, "funnel.outlet_radius_m", "> 0 and <= 10 m", f.outletRadiusM);
+  if (f.outletRadiusM > 0)
+    c.require(f.topRadiusM > f.outletRadiusM && f.topRadiusM <= 10, "funnel.top_radius_m",
+              "> funnel.outlet_radius_m (" + formatNumber(f.outletRadiusM) + " m) and <= 10 m", f.topRadiusM);
+  c.require(f.coneHeightM > 0 && f.coneHeightM <= 10, "funnel.cone_height_m", "> 0 and <= 10 m", f.coneHeightM);
+  c.require(f.cylinderHeightM >= 0 && f.cylinderHeightM <= 10, "funnel.cylinder_height_m", ">= 0 and <= 10 m",
+            f.cylinderHeightM);
+  c.require(f.outletHeightM > 0 && f.outletHeightM <= 10, "funnel.outlet_height_m", "> 0 and <= 10 m", f.outletHeightM);
+  c.require(f.wallThicknessM > 0 && f.wallThicknessM <= 1, "funnel.wall_thickness_m", "> 0 and <= 1 m",
+            f.wallThicknessM);
+}
+
+void checkDomain(Checker& c, const Scene& s) {
+  const DomainBox& d = s.domain;
+  const char* axis[3] = {"x", "y", "z"};
+  bool ordered = true;
+  for (int a = 0; a < 3; ++a) {
+    if (!(d.minM[a] < d.maxM[a])) {
+      ordered = false;
+      c.fail("domain.max_m", std::string("must be > domain.min_m in ") + axis[a] + ", got min " +
+                                 formatNumber(d.minM[a]) + " m, max " + formatNumber(d.maxM[a]) + " m");
+    }
+  }
+  if (!ordered) return;
+  if (!(d.minM.z <= 0 && d.maxM.z > 0))
+    c.fail("domain.min_m", "the floor z = 0 must lie inside the domain (min z <= 0 < max z), got min z " +
+                               formatNumber(d.minM.z) + " m, max z " + formatNumber(d.maxM.z) + " m");
+  const Funnel& f = s.funnel;
+  if (f.enabled && f.topRadiusM > f.outletRadiusM && f.wallThicknessM > 0) {
+    const double r = std::max(f.topRadiusM, f.outletRadiusM) + f.wallThicknessM;
+    const double top = f.outletHeightM + f.coneHeightM + f.cylinderHeightM + f.wallThicknessM;
+    const bool inside = d.minM.x <= f.centreXM - r && d.maxM.x >= f.centreXM + r && d.minM.y <= f.centreYM - r &&
+                        d.maxM.y >= f.centreYM + r && d.maxM.z >= top;
+    if (!inside)
+      c.fail("domain", "must contain the funnel: x in [" + formatNumber(f.centreXM - r) + ", " +
+                           formatNumber(f.centreXM + r) + "] m, y in [" + formatNumber(f.centreYM - r) + ", " +
+                           formatNumber(f.centreYM + r) + "] m, z up to " + formatNumber(top) + " m");
+  }
+}
+
+void checkFill(Checker& c, const Scene& s) {
+  const Fill& f = s.fill;
+  c.require(f.gateOpenTimeS >= 0 && std::isfinite(f.gateOpenTimeS), "fill.gate_open_time_s", ">= 0 s", f.gateOpenTimeS);
+  if (f.mode == FillMode::Continuous)
+    c.require(f.insertionRateGrainsPerS > 0 && std::isfinite(f.insertionRateGrainsPerS),
+              "fill.insertion_rate_grains_per_s", "> 0 grains/s in \"continuous\" mode", f.insertionRateGrainsPerS);
+  else
+    c.require(f.insertionRateGrainsPerS >= 0 && std::isfinite(f.insertionRateGrainsPerS),
+              "fill.insertion_rate_grains_per_s", ">= 0 grains/s", f.insertionRateGrainsPerS);
+  c.require(f.latticeGapRatio >= 0 && f.latticeGapRatio <= 1, "fill.lattice_gap_ratio", ">= 0 and <= 1",
+            f.latticeGapRatio);
+  if (!s.hasExplicitGrains && f.layers.empty())
+    c.fail("fill.layers", "must list at least one layer (with grain_count >= 1 or height_m > 0) unless the scene lists "
+                          "explicit grains");
+  for (size_t i = 0; i < f.layers.size(); ++i) {
+    const Layer& l = f.layers[i];
+    const std::string p = "fill.layers[" + std::to_string(i) + "]";
+    for (int k = 0; k < 3; ++k) {
+      if (!(l.colorRgb[k] >= 0 && l.colorRgb[k] <= 1)) {
+        c.fail(p + ".color", "must be \"#rrggbb\" or [r, g, b] with components in 0..1, got component " +
+                                 formatNumber(l.colorRgb[k]));
+        break;
+      }
+    }
+    c.require(l.grainCount >= 0, p + ".grain_count", ">= 0", l.grainCount);
+    c.require(l.heightM >= 0 && std::isfinite(l.heightM), p + ".height_m", ">= 0 m", l.heightM);
+    if (s.hasExplicitGrains) continue;  // layers only name and colour explicit grains
+    if (l.grainCount > 0 && l.heightM > 0)
+      c.fail(p, "give either grain_count >= 1 or height_m > 0, not both");
+    else if (l.grainCount <= 0 && !(l.heightM > 0))
+      c.fail(p, "needs grain_count >= 1 or height_m > 0");
+  }
+}
+
+void checkIntegration(Checker& c, const Integration& in) {
+  c.require(in.timeStepS > 0 && in.timeStepS <= 1e-3, "integration.time_step_s", "> 0 and <= 1e-3 s", in.timeStepS);
+  c.require(in.sampleIntervalS >= in.timeStepS && std::isfinite(in.sampleIntervalS), "integration.sample_interval_s",
+            ">= integration.time_step_s (" + formatNumber(in.timeStepS) + " s)", in.sampleIntervalS);
+  c.require(in.frameIntervalS >= in.sampleIntervalS && std::isfinite(in.frameIntervalS), "integration.frame_interval_s",
+            ">= integration.sample_interval_s (" + formatNumber(in.sampleIntervalS) + " s)", in.frameIntervalS);
+  c.require(in.durationS > 0 && std::isfinite(in.durationS), "integration.duration_s", "> 0 s", in.durationS);
+  c.require(in.minStepsPerContact >= 1 && std::isfinite(in.minStepsPerContact), "integration.min_steps_per_contact",
+            ">= 1", in.minStepsPerContact);
+  c.require(in.maxOverlapRatio > 0 && in.maxOverlapRatio <= 1, "integration.max_overlap_ratio", "> 0 and <= 1",
+            in.maxOverlapRatio);
+}
+
+void checkGrains(Checker& c, const Scene& s) {
+  if (s.hasExplicitGrains && s.grains.empty()) c.fail("grains", "must list at least one grain when present");
+  for (size_t i = 0; i < s.grains.size(); ++i) {
+    const ExplicitGrain& g = s.grains[i];
+    const std::string p = "grains[" + std::to_string(i) + "]";
+    if (!finite(g.positionM)) c.fail(p + ".position_m", "must be 3 finite numbers");
+    if (!finite(g.velocityMps)) c.fail(p + ".velocity_mps", "must be 3 finite numbers");
+    if (!finite(g.angularVelocityRadps)) c.fail(p + ".angular_velocity_radps", "must be 3 finite numbers");
+    const double q = length(g.orientation);
+    if (!(std::isfinite(q) && q > 1e-12))
+      c.fail(p + ".orientation", "must be a normalisable quaternion [x, y, z, w] (length > 0), got length " +
+                                     formatNumber(q));
+    c.require(g.layer >= 0, p + ".layer", ">= 0", g.layer);
+    if (!s.fill.layers.empty())
+      c.require(g.layer < int(s.fill.layers.size()), p + ".layer",
+                "< the number of fill.layers (" + std::to_string(s.fill.layers.size()) + ")", g.layer);
+    const DomainBox& d = s.domain;
+    bool inside = true;
+    for (int a = 0; a < 3; ++a) inside = inside && g.positionM[a] >= d.minM[a] && g.positionM[a] <= d.maxM[a];
+    if (finite(g.positionM) && !inside) c.fail(p + ".position_m", "must lie inside the domain box");
+  }
+}
+
+}  // namespace
+
+std::vector<SceneIssue> validateScene(const Scene& s) {
+  std::vector<SceneIssue> issues;
+  Checker c(issues);
+  if (s.name.empty()) c.fail("name", "must not be empty");
+  if (!finite(s.gravityMps2)) c.fail("gravity_mps2", "must be 3 finite numbers (m/s^2)");
+  checkMaterial(c, "materials.grain", s.grainMaterial);
+  checkMaterial(c, "materials.funnel", s.funnelMaterial);
+  checkMaterial(c, "materials.floor", s.floorMaterial);
+  checkPair(c, "pairs.grain_grain", s.grainGrain);
+  checkPair(c, "pairs.grain_funnel", s.grainFunnel);
+  checkPair(c, "pairs.grain_floor", s.grainFloor);
+
+  const ContactModel& m = s.contact;
+  c.require(m.elasticExponent >= 1 && m.elasticExponent <= 3, "contact.elastic_exponent", ">= 1 and <= 3",
+            m.elasticExponent);
+  if (m.normal == NormalModel::Linear)
+    c.require(m.linearStiffnessNPerM > 0 && std::isfinite(m.linearStiffnessNPerM), "contact.linear_stiffness_n_per_m",
+              "> 0 N/m with the \"linear\" normal model", m.linearStiffnessNPerM);
+  else
+    c.require(m.linearStiffnessNPerM >= 0 && std::isfinite(m.linearStiffnessNPerM), "contact.linear_stiffness_n_per_m",
+              ">= 0 N/m", m.linearStiffnessNPerM);
+  c.require(m.dampingExponent >= 0 && m.dampingExponent <= 2, "contact.damping_exponent", ">= 0 and <= 2",
+            m.dampingExponent);
+  c.require(m.paperDampingFactor > 0 && std::isfinite(m.paperDampingFactor), "contact.paper_damping_factor", "> 0",
+            m.paperDampingFactor);
+  c.require(m.restitutionReferenceSpeedMps >= 0 && std::isfinite(m.restitutionReferenceSpeedMps),
+            "contact.restitution_reference_speed_mps", ">= 0 m/s (0: the scene's largest impact speed)",
+            m.restitutionReferenceSpeedMps);
+
+  const GrainShape& g = s.shape;
+  c.require(g.sphereDiameterM > 1e-6 && g.sphereDiameterM <= 0.1, "grain_shape.sphere_diameter_m",
+            "> 1e-6 and <= 0.1 m", g.sphereDiameterM);
+  c.require(g.childDistanceRatio >= 0 && g.childDistanceRatio <= 2, "grain_shape.child_distance_ratio",
+            ">= 0 and <= 2", g.childDistanceRatio);
+  c.require(g.childDistanceSpread >= 0 && g.childDistanceSpread < 0.3, "grain_shape.child_distance_spread",
+            ">= 0 and < 0.3", g.childDistanceSpread);
+
+  checkFunnel(c, s.funnel);
+  checkDomain(c, s);
+  checkFill(c, s);
+  checkIntegration(c, s.integration);
+  checkGrains(c, s);
+  return issues;
+}
+
+}  // namespace sp::io
