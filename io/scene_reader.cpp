@@ -151,10 +151,12 @@ void ObjectReader::finish(const std::vector<std::string_view>& alsoKnown) {
   if (!j_) return;
   for (const auto& [key, value] : j_->items()) {
     if (known_.count(key)) continue;
+    // Suggest the closest known key: a few edits away, or the key without its unit suffix.
     std::string best;
-    size_t bestDistance = 4;
+    size_t bestDistance = std::max<size_t>(3, key.size() / 3) + 1;
     for (const std::string& k : known_) {
-      const size_t d = editDistance(key, k);
+      const bool prefix = key.size() >= 4 && (k.rfind(key, 0) == 0 || key.rfind(k, 0) == 0);
+      const size_t d = prefix ? 1 : editDistance(key, k);
       if (d < bestDistance) { bestDistance = d; best = k; }
     }
     std::string message = "unknown key";

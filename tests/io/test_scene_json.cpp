@@ -1,0 +1,209 @@
+// Scene files: the default scene, defaults of missing keys, round trips.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <set>
+#include <sstream>
+
+#include "io/scene_json.h"
+#include "solver/fill.h"
+
+using nlohmann::json;
+using namespace sp;
+using namespace sp::io;
+
+namespace {
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+const std::string kSource = SANDPILE_SOURCE_DIR;
+
+}  // namespace
+
+TEST(DefaultScene, ParsesWithoutIssues) {
+  const SceneParse p = parseSceneText(defaultSceneText(), "default.json");
+  EXPECT_TRUE(p.ok()) << formatIssues(p.issues);
+  const Scene s = defaultScene();
+  ASSERT_EQ(s.fill.layers.size(), 4u);
+  int total = 0;
+  for (const Layer& l : s.fill.layers) {
+    EXPECT_EQ(l.grainCount, 1250);
+    total += l.grainCount;
+  }
+  EXPECT_GE(total, 5000);
+  EXPECT_DOUBLE_EQ(s.shape.sphereDiameterM, 250e-6);
+  EXPECT_TRUE(s.funnel.enabled);
+  EXPECT_FALSE(s.hasExplicitGrains);
+  // Red first, white-ish last.
+  EXPECT_GT(s.fill.layers[0].colorRgb[0], 0.7);
+  EXPECT_LT(s.fill.layers[0].colorRgb[2], 0.3);
+  for (double c : s.fill.layers[3].colorRgb) EXPECT_GT(c, 0.85);
+}
+
+TEST(DefaultScene, EmbeddedTextMatchesResourceFile) {
+  EXPECT_EQ(defaultSceneText(), readFile(kSource + "/resources/scenes/default.json"))
+      << "rebuild: the embedded default scene is stale";
+}
+
+TEST(DefaultScene, FillsTheFunnel) {
+  const Scene s = defaultScene();
+  const FillResult fill = buildInitialGrains(s);
+  EXPECT_TRUE(fill.error.empty()) << fill.error;
+  EXPECT_EQ(fill.grains.size(), 5000u);
+}
+
+TEST(ExampleScenes, TwoSpheresParses) {
+  const SceneParse p = parseSceneFile(kSource + "/resources/scenes/two-spheres.json");
+  ASSERT_TRUE(p.ok()) << formatIssues(p.issues);
+  const Scene& s = p.scene;
+  EXPECT_TRUE(s.hasExplicitGrains);
+  EXPECT_FALSE(s.funnel.enabled);
+  ASSERT_EQ(s.grains.size(), 2u);
+  EXPECT_EQ(s.grains[0].shape, GrainShapeKind::Sphere);
+  EXPECT_DOUBLE_EQ(s.grains[0].velocityMps.x, 0.5);
+  EXPECT_DOUBLE_EQ(s.grains[1].velocityMps.x, -0.5);
+  EXPECT_EQ(s.grains[1].layer, 1);
+  EXPECT_EQ(s.contact.damping, DampingSource::Restitution);
+  EXPECT_EQ(s.integration.scheme, Integrator::VelocityVerlet);
+}
+
+TEST(SceneDefaults, MissingKeysTakeStructDefaults) {
+  const SceneParse p = parseSceneText(R"({"fill": {"layers": [{"grain_count": 10}]}})", "min.json");
+  ASSERT_TRUE(p.ok()) << formatIssues(p.issues);
+  Scene expected;
+  Layer l;
+  l.name = "layer 0";
+  l.grainCount = 10;
+  expected.fill.layers.push_back(l);
+  EXPECT_EQ(sceneToJson(p.scene), sceneToJson(expected));
+}
+
+TEST(SceneDefaults, HalfAngleResolvesTopRadius) {
+  const SceneParse p = parseSceneText(
+      R"({"funnel": {"outlet_radius_m": 0.002, "cone_height_m": 0.01, "half_angle_deg": 30},
+          "fill": {"layers": [{"height_m": 0.005}]}})",
+      "angle.json");
+  ASSERT_TRUE(p.ok()) << formatIssues(p.issues);
+  EXPECT_NEAR(p.scene.funnel.topRadiusM, 0.002 + 0.01 * std::tan(std::numbers::pi / 6), 1e-15);
+  EXPECT_NEAR(p.scene.funnel.halfAngleDeg(), 30.0, 1e-9);
+  EXPECT_FALSE(sceneToJson(p.scene)["funnel"].contains("half_angle_deg"));
+}
+
+TEST(SceneDefaults, ColoursByHexOrArray) {
+  const SceneParse p = parseSceneText(
+      R"({"fill": {"layers": [{"color": "#FF8000", "grain_count": 1}, {"color": [0.25, 0.5, 1], "grain_count": 2}]}})",
+      "c.json");
+  ASSERT_TRUE(p.ok()) << formatIssues(p.issues);
+  EXPECT_DOUBLE_EQ(p.scene.fill.layers[0].colorRgb[0], 1.0);
+  EXPECT_DOUBLE_EQ(p.scene.fill.layers[0].colorRgb[1], 128.0 / 255.0);
+  EXPECT_DOUBLE_EQ(p.scene.fill.layers[0].colorRgb[2], 0.0);
+  EXPECT_DOUBLE_EQ(p.scene.fill.layers[1].colorRgb[1], 0.5);
+}
+
+TEST(SceneRoundTrip, DefaultSceneExactly) {
+  const Scene s = defaultScene();
+  const json j = sceneToJson(s);
+  const SceneParse p = parseScene(j);
+  ASSERT_TRUE(p.ok()) << formatIssues(p.issues);
+  EXPECT_EQ(sceneToJson(p.scene), j);
+  // Through text as well (as scene.json is written and read back).
+  const SceneParse t = parseSceneText(j.dump(2), "scene.json");
+  ASSERT_TRUE(t.ok()) << formatIssues(t.issues);
+  EXPECT_EQ(sceneToJson(t.scene), j);
+}
+
+TEST(SceneRoundTrip, EveryFieldNonDefault) {
+  Scene s;
+  s.name = "odd";
+  s.gravityMps2 = {0.1, -0.2, -9.80665};
+  s.seed = 18446744073709551615ull;
+  s.grainMaterial = {"glass", 6.3e10, 0.22, 2500.1};
+  s.funnelMaterial = {"pmma", 3.1e9, 0.35, 1180};
+  s.floorMaterial = {"wood", 1.1e10, 0.1, 600};
+  s.grainGrain = {0.1 + 0.2, 1.0, 0.0};
+  s.grainFunnel = {0.0, 0.123456789012345678, 2.5};
+  s.grainFloor = {1.5, 1e-3, 1e-9};
+  s.contact = {NormalModel::Linear, 1.0, 1234.5, DampingSource::Restitution, 0.0, 0.03, 1.7, false,
+               TangentialModel::None};
+  s.shape = {GrainShapeKind::Sphere, 1e-3, 0.5, 0.1};
+  s.funnel = {false, 1e-3, -2e-3, 3e-3, 9e-3, 20e-3, 5e-3, 25e-3, 1e-3};
+  s.fill.mode = FillMode::Continuous;
+  s.fill.gateOpenTimeS = 0;
+  s.fill.insertionRateGrainsPerS = 1e4;
+  s.fill.latticeGapRatio = 0.2;
+  s.fill.layers = {{"a", {0.1, 0.2, 0.3}, 0, 0.004}, {"b", {1, 1, 1}, 7, 0}};
+  s.domain = {{-0.1, -0.2, -0.3}, {0.4, 0.5, 0.6}};
+  s.integration = {Integrator::Euler, 3e-7, 3e-6, 3e-5, 1.25, TimeStepPolicy::Substep, 25, 0.3};
+  s.hasExplicitGrains = true;
+  s.grains = {{{0.01, 0.02, 0.03}, {1, 2, 3}, {4, 5, 6}, {0.5, 0.5, 0.5, 0.5}, GrainShapeKind::Tetrahedron, 1},
+              {{0, 0, 0.1}, {}, {}, {0, 0, 0, 1}, GrainShapeKind::Sphere, 0}};
+  ASSERT_TRUE(validateScene(s).empty()) << formatIssues(validateScene(s));
+  const json j = sceneToJson(s);
+  const SceneParse p = parseSceneText(j.dump(), "odd.json");
+  ASSERT_TRUE(p.ok()) << formatIssues(p.issues);
+  EXPECT_EQ(sceneToJson(p.scene), j);
+  const Scene& r = p.scene;
+  EXPECT_EQ(r.seed, s.seed);
+  EXPECT_EQ(r.grainGrain.frictionCoefficient, 0.1 + 0.2);
+  EXPECT_EQ(r.grainFunnel.restitutionCoefficient, s.grainFunnel.restitutionCoefficient);
+  EXPECT_EQ(r.contact.normal, NormalModel::Linear);
+  EXPECT_EQ(r.contact.clampAttraction, false);
+  EXPECT_EQ(r.funnel.topRadiusM, 9e-3);
+  EXPECT_EQ(r.fill.layers[0].heightM, 0.004);
+  EXPECT_EQ(r.integration.policy, TimeStepPolicy::Substep);
+  EXPECT_EQ(r.grains[0].orientation.w, 0.5);
+  EXPECT_EQ(r.grains[0].shape, GrainShapeKind::Tetrahedron);
+}
+
+TEST(SceneRoundTrip, EveryKeyPresent) {
+  const json j = sceneToJson(defaultScene());
+  for (const char* key : {"name", "gravity_mps2", "seed", "materials", "pairs", "contact", "grain_shape", "funnel",
+                          "fill", "domain", "integration"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["materials"]["grain"].size(), 4u);
+  EXPECT_EQ(j["pairs"]["grain_floor"].size(), 3u);
+  EXPECT_EQ(j["contact"].size(), 9u);
+  EXPECT_EQ(j["grain_shape"].size(), 4u);
+  EXPECT_EQ(j["funnel"].size(), 9u);
+  EXPECT_EQ(j["fill"].size(), 5u);
+  EXPECT_EQ(j["fill"]["layers"][0].size(), 4u);
+  EXPECT_EQ(j["integration"].size(), 8u);
+}
+
+TEST(SceneFile, MissingFileIsAnIssue) {
+  const SceneParse p = parseSceneFile("/nonexistent/dir/scene.json");
+  ASSERT_EQ(p.issues.size(), 1u);
+  EXPECT_EQ(p.issues[0].path, "/nonexistent/dir/scene.json");
+  EXPECT_NE(p.issues[0].message.find("cannot open"), std::string::npos);
+}
+
+TEST(SceneFile, SyntaxErrorHasLineAndColumn) {
+  const SceneParse p = parseSceneText("{\n  \"name\": \"x\",\n  oops: 1\n}\n", "broken.json");
+  ASSERT_EQ(p.issues.size(), 1u);
+  EXPECT_EQ(p.issues[0].path, "broken.json:3:3");
+  EXPECT_NE(p.issues[0].message.find("line 3, column 3"), std::string::npos) << p.issues[0].message;
+}
+
+TEST(SceneValidation, ListsEveryProblem) {
+  const SceneParse p = parseSceneText(
+      R"({"integration": {"time_step_s": -1, "duration_s": 0},
+          "pairs": {"grain_grain": {"restitution": 0}},
+          "funnel": {"outlet_radius_mm": 1},
+          "fill": {"layers": [{"grain_count": 5, "color": "red"}]}})",
+      "many.json");
+  std::set<std::string> paths;
+  for (const SceneIssue& i : p.issues) paths.insert(i.path);
+  for (const char* expected : {"integration.time_step_s", "integration.duration_s", "pairs.grain_grain.restitution",
+                               "funnel.outlet_radius_mm", "fill.layers[0].color"})
+    EXPECT_TRUE(paths.count(expected)) << expected << " missing in\n" << formatIssues(p.issues);
+  EXPECT_NE(formatIssues(p.issues).find("integration.time_step_s: must be > 0 and <= 1e-3 s, got -1"),
+            std::string::npos)
+      << formatIssues(p.issues);
+}
