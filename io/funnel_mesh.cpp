@@ -85,15 +85,15 @@ TriangleMesh funnelMesh(const Funnel& f, int segments, int rimSegments) {
     const double c = std::cos(phi), sn = std::sin(phi);
     for (const P2& p : profile) mesh.points.push_back({f.centreXM + p[0] * c, f.centreYM + p[0] * sn, p[1]});
   }
-  // The profile runs clockwise in the (r, z) half-plane (seen with phi increasing
-  // towards the viewer); quads (s, i) -> (s, i+1) -> (s+1, i+1) -> (s+1, i).
+  // The profile runs clockwise in the (r, z) half-plane; the quad
+  // (s, i) -> (s, i+1) -> (s+1, i+1) -> (s+1, i) then faces out of the solid.
   for (int s = 0; s < segments; ++s) {
     const int s1 = (s + 1) % segments;
     for (int i = 0; i < np; ++i) {
       const int i1 = (i + 1) % np;
       const int a = s * np + i, b = s * np + i1, c = s1 * np + i1, d = s1 * np + i;
-      mesh.triangles.push_back({a, d, c});
-      mesh.triangles.push_back({a, c, b});
+      mesh.triangles.push_back({a, b, c});
+      mesh.triangles.push_back({a, c, d});
       mesh.part.push_back(0);
       mesh.part.push_back(0);
     }
