@@ -207,3 +207,43 @@ TEST(SceneValidation, ListsEveryProblem) {
             std::string::npos)
       << formatIssues(p.issues);
 }
+
+namespace {
+
+void collectKeys(const json& j, std::set<std::string>& keys) {
+  if (j.is_object()) {
+    for (const auto& [k, v] : j.items()) {
+      keys.insert(k);
+      collectKeys(v, keys);
+    }
+  } else if (j.is_array()) {
+    for (const json& v : j) collectKeys(v, keys);
+  }
+}
+
+}  // namespace
+
+TEST(SceneDocs, ExamplesParseAndEveryKeyIsDocumented) {
+  const std::string doc = readFile(kSource + "/docs/scene-format.md");
+  ASSERT_FALSE(doc.empty());
+  size_t blocks = 0;
+  for (size_t pos = doc.find("```json\n"); pos != std::string::npos; pos = doc.find("```json\n", pos)) {
+    pos += 8;
+    const size_t end = doc.find("```", pos);
+    ASSERT_NE(end, std::string::npos);
+    const SceneParse p = parseSceneText(doc.substr(pos, end - pos), "scene-format.md example");
+    EXPECT_TRUE(p.ok()) << formatIssues(p.issues);
+    ++blocks;
+    pos = end + 3;
+  }
+  EXPECT_GE(blocks, 2u);
+  Scene explicitScene = parseSceneFile(kSource + "/resources/scenes/two-spheres.json").scene;
+  std::set<std::string> keys;
+  collectKeys(sceneToJson(defaultScene()), keys);
+  collectKeys(sceneToJson(explicitScene), keys);
+  keys.insert("half_angle_deg");
+  for (const std::string& k : keys) {
+    const bool documented = doc.find("`" + k + "`") != std::string::npos || doc.find("." + k + "`") != std::string::npos;
+    EXPECT_TRUE(documented) << k << " undocumented";
+  }
+}
