@@ -1,0 +1,49 @@
+#pragma once
+// Host mirrors of the std430 blocks of gpu/shaders/common.glsl. Every member
+// is a 4-byte scalar (or a struct of them), so std430 and C++ agree on every
+// offset; the static_asserts pin the sizes.
+#include <cstdint>
+
+#include "solver/contact_law.h"
+
+namespace sp::gpu {
+
+struct GpuParams {
+  float dt, halfDt;
+  float gravityX, gravityY, gravityZ;
+  float originX, originY, originZ;
+  float cellSize;
+  float domainMinX, domainMinY, domainMinZ;
+  float domainMaxX, domainMaxY, domainMaxZ;
+  float outletHeight, gateZ, gateR, maxOverlapRatio;
+  std::uint32_t tableMask, grainCount, sphereCount;
+  std::int32_t scheme, funnelScene;
+  Law<float>::FunnelShape funnel;
+  Law<float>::PairLaw laws[3];
+};
+static_assert(sizeof(Law<float>::PairLaw) == 40, "PairLaw must be ten 4-byte scalars (std430 match)");
+static_assert(sizeof(Law<float>::FunnelShape) == 40, "FunnelShape must be ten 4-byte scalars (std430 match)");
+static_assert(sizeof(GpuParams) == 24 * 4 + 40 + 3 * 40, "GpuParams must match ParamsBlock");
+
+struct GpuWatch {
+  std::uint32_t failed, failStep, failGrain, failKind;
+  std::uint32_t failValueBits, stepMaxBits, sampleMaxBits, runMaxBits;
+  std::uint32_t pendingNan, pendingOverlap, removedGrains, removedSpheres;
+  std::uint32_t pad1, contactsLo, contactsHi, substepsLo;
+  std::uint32_t substepsHi, sphereStepsLo, sphereStepsHi, pad0;
+};
+static_assert(sizeof(GpuWatch) == 20 * 4, "GpuWatch must match WatchBlock");
+
+// Binding points of common.glsl and the kernels.
+enum Binding : unsigned {
+  kParams = 0, kWatch = 1,
+  kGrainPos = 2, kGrainVel, kGrainAngMom, kGrainOmega, kGrainQuat, kGrainInvInertia, kGrainForce, kGrainTorque, kGrainInfo,
+  kSphereBody = 11, kSphereGrain, kSpherePos, kSphereLever, kSphereForce, kSphereTorque, kSphereRatio, kSphereCell,
+  kBucketStart = 19, kBucketCursor, kSorted, kSortedPos, kSortedMeta,
+  kScanData = 24, kScanSums = 25, kEnergyPartials = 26, kEnergyResult = 27,
+  kBindingCount = 28
+};
+
+constexpr int kEnergyTerms = 16;  // energy_partial.comp's SP_TERMS
+
+}  // namespace sp::gpu

@@ -1,0 +1,574 @@
+// The GPU backend. One step is the CPU reference's ordered list of stages,
+// each a compute dispatch over shader storage buffers, separated by memory
+// barriers; nothing is read back during a step:
+//
+//   begin_step (removeEscaped, [velocity-verlet: kick, drift])
+//   -> update_spheres (+ bucket counts) -> scan_blocks/scan_add (prefix sum)
+//   -> scatter -> sort_buckets (sphere-index order: deterministic)
+//   -> sphere_contacts (+ walls) -> grain_update (reduce, integrate, regions,
+//   watchdog flags) -> latch (diagnostic of the step, counters)
+//
+// sample() runs energy_partial/energy_final (fixed-tree reductions in double)
+// and reads back 16 doubles and the 80-byte watch block.
+#include "gpu/gpu_solver.h"
+
+#include <epoxy/gl.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "gpu/gpu_layout.h"
+#include "gpu/shader_sources.h"
+#include "solver/contact_law.h"
+
+namespace sp {
+namespace gpu {
+namespace {
+
+using LawF = Law<float>;
+using Vec3f = Vec3<float>;
+using Vec4f = Vec4<float>;
+
+constexpr const char* kPreamble =
+    "#define real float\n#define real3 vec3\n#define real4 vec4\n#define SP_FN\n#define SP_CONST const\n";
+
+// Host geometry, as CpuSolver::funnelShape / convertLaw compute it.
+LawF::FunnelShape funnelShape(const Funnel& f) {
+  LawF::FunnelShape s{};
+  const double h = 0.5 * f.wallThicknessM;
+  const double dr = f.topRadiusM - f.outletRadiusM, dz = f.coneHeightM;
+  const double len = std::hypot(dr, dz);
+  const double nr = dz / len, nz = -dr / len;
+  s.centreX = float(f.centreXM);
+  s.centreY = float(f.centreYM);
+  s.lowerR = float(f.outletRadiusM + nr * h);
+  s.lowerZ = float(f.outletHeightM + nz * h);
+  s.upperR = float(f.topRadiusM + nr * h);
+  s.upperZ = float(f.outletHeightM + f.coneHeightM + nz * h);
+  s.topZ = f.cylinderHeightM > 0 ? float(f.outletHeightM + f.coneHeightM + f.cylinderHeightM) : s.upperZ;
+  if (f.cylinderHeightM > 0) s.upperR = float(f.topRadiusM + h);
+  s.halfThickness = float(h);
+  s.enabled = f.enabled ? 1 : 0;
+  return s;
+}
+
+LawF::PairLaw convertLaw(const PairLawD& d) {
+  LawF::PairLaw l;
+  l.elasticStiffness = float(d.elasticStiffness);
+  l.elasticExponent = float(d.elasticExponent);
+  l.dampingCoefficient = float(d.dampingCoefficient);
+  l.dampingExponent = float(d.dampingExponent);
+  l.dampingMassExponent = float(d.dampingMassExponent);
+  l.referenceReducedMass = float(d.referenceReducedMass);
+  l.friction = float(d.friction);
+  l.tangentialViscosity = float(d.tangentialViscosity);
+  l.clampAttraction = d.clampAttraction;
+  l.tangentialEnabled = d.tangentialEnabled;
+  return l;
+}
+
+struct Vec4Buffer {
+  std::vector<float> data;
+  void push(float x, float y, float z, float w) { data.insert(data.end(), {x, y, z, w}); }
+  void push(const Vec3f& v, float w = 0.f) { push(v.x, v.y, v.z, w); }
+};
+
+enum Kernel {
+  kBeginStep, kUpdateSpheres, kScanBlocks, kScanAdd, kScatter, kSortBuckets, kSphereContacts, kGrainUpdate, kLatch,
+  kEnergyPartial, kEnergyFinal, kKernelCount
+};
+constexpr const char* kKernelFiles[kKernelCount] = {
+    "gpu/shaders/begin_step.comp",     "gpu/shaders/update_spheres.comp", "gpu/shaders/scan_blocks.comp",
+    "gpu/shaders/scan_add.comp",       "gpu/shaders/scatter.comp",        "gpu/shaders/sort_buckets.comp",
+    "gpu/shaders/sphere_contacts.comp", "gpu/shaders/grain_update.comp",  "gpu/shaders/latch.comp",
+    "gpu/shaders/energy_partial.comp", "gpu/shaders/energy_final.comp"};
+
+class GpuSolver final : public Backend {
+ public:
+  GpuSolver(std::shared_ptr<GlContext> context, const Scene& scene)
+      : context_(std::move(context)), scene_(scene), profile_(std::getenv("SANDPILE_GPU_PROFILE") != nullptr) {}
+
+  ~GpuSolver() override {
+    if (profile_) {
+      std::fprintf(stderr, "[gpu profile] kernel: calls, total s, us/call (glFinish after each dispatch)\n");
+      for (int k = 0; k < kKernelCount; ++k)
+        if (profileCalls_[k])
+          std::fprintf(stderr, "  %-36s %8ld %9.3f %9.1f\n", kKernelFiles[k], profileCalls_[k], profileSeconds_[k],
+                       1e6 * profileSeconds_[k] / double(profileCalls_[k]));
+    }
+    if (context_->makeCurrent()) {
+      for (GLuint b : buffers_)
+        if (b) glDeleteBuffers(1, &b);
+      for (GLuint b : scanLevels_) glDeleteBuffers(1, &b);
+      programs_.clear();
+    }
+  }
+
+  bool init(const std::vector<GrainInit>& grains, const ResolvedModel& model, std::string& error) {
+    if (!context_->makeCurrent()) {
+      error = "cannot make the OpenGL context current";
+      return false;
+    }
+    for (int k = 0; k < kKernelCount; ++k) {
+      const char* body = embeddedShader(kKernelFiles[k]);
+      if (!body) {
+        error = std::string("kernel ") + kKernelFiles[k] + " is not embedded in this build";
+        return false;
+      }
+      ShaderProgram p;
+      if (!buildKernel(kKernelFiles[k], body, p, error)) return false;
+      programs_.push_back(std::move(p));
+    }
+    load(grains, model);
+    GLint maxGroups = 0;
+    glGetIntegeri_v(GL_MAX_COMPUTE_WORK_GROUP_COUNT, 0, &maxGroups);
+    if ((tableSize_ + 1 + 255) / 256 > unsigned(maxGroups) || (sphereCount_ + 255) / 256 > unsigned(maxGroups)) {
+      error = "the scene needs more compute work groups (" + std::to_string((tableSize_ + 256) / 256) +
+              ") than the device's GL_MAX_COMPUTE_WORK_GROUP_COUNT[0] = " + std::to_string(maxGroups);
+      return false;
+    }
+    // velocity-verlet needs the forces of the initial state (the CPU backend
+    // computes them for every scheme; so does this one).
+    computeForces(0);
+    latch(0);
+    if (const GLenum e = glGetError(); e != GL_NO_ERROR) {
+      error = "OpenGL error " + std::to_string(e) + " while setting up the GPU backend";
+      return false;
+    }
+    return true;
+  }
+
+  // ---- Backend ----------------------------------------------------------------
+  void step(std::int64_t n) override {
+    if (n <= 0 || !context_->makeCurrent()) return;
+    if (synced_ && diag_.failed) return;
+    bindAll();
+    for (std::int64_t s = 0; s < n; ++s) {
+      for (int k = 0; k < substeps_; ++k) integrationStep();
+      ++steps_;
+    }
+    synced_ = false;
+  }
+  double time() const override { return double(steps_) * double(dt_) * substeps_; }
+  std::int64_t stepCount() const override {
+    sync();
+    return steps_;
+  }
+  int grainCount() const override {
+    sync();
+    return int(grainCount_ - watch_.removedGrains);
+  }
+  int sphereCount() const override {
+    sync();
+    return int(sphereCount_ - watch_.removedSpheres);
+  }
+  const Diagnostic& diagnostic() const override {
+    sync();
+    return diag_;
+  }
+  std::string name() const override { return "gpu-float"; }
+  std::string device() const override { return context_->description(); }
+  RunStats stats() const override {
+    sync();
+    RunStats s;
+    s.steps = steps_;
+    s.sphereSteps = std::int64_t((std::uint64_t(watch_.sphereStepsHi) << 32) | watch_.sphereStepsLo);
+    const double substeps = double((std::uint64_t(watch_.substepsHi) << 32) | watch_.substepsLo);
+    const double contacts = double((std::uint64_t(watch_.contactsHi) << 32) | watch_.contactsLo);
+    s.contactsPerStep = substeps > 0 ? contacts / substeps : 0.0;
+    s.removedGrains = int(watch_.removedGrains);
+    s.maxOverlapRatio = double(bitsToFloat(watch_.runMaxBits));
+    return s;
+  }
+
+  EnergySample sample() override {
+    sync();
+    EnergySample e;
+    e.timeS = time();
+    const GLuint groups = (grainCount_ + 127) / 128;
+    use(kEnergyPartial);
+    dispatch(groups * 128, 128);
+    use(kEnergyFinal);
+    glUniform1ui(programs_[kEnergyFinal].uniform("uGroups"), groups);
+    dispatch(128, 128);
+    double r[kEnergyTerms];
+    read(kEnergyResult, 0, sizeof r, r);
+    e.potentialJ = r[0];
+    e.kineticJ = r[1];
+    for (int a = 0; a < 3; ++a) {
+      e.kineticPileJ[a] = r[2 + a];
+      e.kineticStreamJ[a] = r[5 + a];
+      e.rotationalJ[a] = r[8 + a];
+      e.grainsPerRegion[a] = int(std::lround(r[11 + a]));
+    }
+    e.maxOverlapRatio = double(bitsToFloat(watch_.sampleMaxBits));
+    const std::uint32_t zero = 0;
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, buffers_[kWatch]);
+    glBufferSubData(GL_SHADER_STORAGE_BUFFER, offsetof(GpuWatch, sampleMaxBits), sizeof zero, &zero);
+    watch_.sampleMaxBits = 0;
+    return e;
+  }
+
+  Snapshot snapshot() override {
+    sync();
+    Snapshot s;
+    s.timeS = time();
+    s.step = steps_;
+    const size_t ng = grainCount_, ns = sphereCount_;
+    std::vector<float> pos(4 * ng), vel(4 * ng), omega(4 * ng), quat(4 * ng), spos(4 * ns), lever(4 * ns), sforce(4 * ns);
+    std::vector<int> info(4 * ng);
+    read(kGrainPos, 0, pos.size() * 4, pos.data());
+    read(kGrainVel, 0, vel.size() * 4, vel.data());
+    read(kGrainOmega, 0, omega.size() * 4, omega.data());
+    read(kGrainQuat, 0, quat.size() * 4, quat.data());
+    read(kGrainInfo, 0, info.size() * 4, info.data());
+    read(kSpherePos, 0, spos.size() * 4, spos.data());
+    read(kSphereLever, 0, lever.size() * 4, lever.data());
+    read(kSphereForce, 0, sforce.size() * 4, sforce.data());
+    const auto v3 = [](const std::vector<float>& b, size_t i) { return Vec3f(b[4 * i], b[4 * i + 1], b[4 * i + 2]); };
+    // Inactive (removed) grains are left out, as the CPU backend compacts them away.
+    for (size_t g = 0; g < ng; ++g) {
+      if (info[4 * g + 3] == 0) continue;
+      const int w = int(s.grainId.size());
+      s.grainId.push_back(int(g));
+      s.grainLayer.push_back(layer_[g]);
+      s.grainRegion.push_back(info[4 * g + 2]);
+      s.grainPositionM.push_back(Vec3d(v3(pos, g)));
+      s.grainVelocityMps.push_back(Vec3d(v3(vel, g)));
+      s.grainAngularVelocityRadps.push_back(Vec3d(v3(omega, g)));
+      s.grainOrientation.push_back(Vec4d(Vec4f(quat[4 * g], quat[4 * g + 1], quat[4 * g + 2], quat[4 * g + 3])));
+      for (int k = 0; k < info[4 * g + 1]; ++k) {
+        const size_t i = size_t(info[4 * g] + k);
+        s.spherePositionM.push_back(Vec3d(v3(spos, i)));
+        s.sphereVelocityMps.push_back(Vec3d(v3(vel, g) + LawF::cross(v3(omega, g), v3(lever, i))));
+        s.sphereRadiusM.push_back(double(spos[4 * i + 3]));
+        s.sphereGrain.push_back(w);
+        s.sphereForceN.push_back(Vec3d(v3(sforce, i)));
+      }
+    }
+    return s;
+  }
+
+ private:
+  static float bitsToFloat(std::uint32_t b) {
+    float f;
+    std::memcpy(&f, &b, 4);
+    return f;
+  }
+
+  void load(const std::vector<GrainInit>& grains, const ResolvedModel& model) {
+    Vec4Buffer pos, vel, angMom, omega, quat, invInertia, zeroG, body, zeroS;
+    std::vector<int> info, sphereGrain;
+    float maxR = 0;
+    for (size_t gi = 0; gi < grains.size(); ++gi) {
+      const GrainInit& g = grains[gi];
+      const Vec4d q = normalize(g.orientation);
+      const Vec3d& I = g.clump.principalInertiaKgM2;
+      const Vec3d wb = Law<double>::rotateVectorInverse(q, g.angularVelocityRadps);
+      pos.push(Vec3f(g.positionM), float(g.clump.massKg));
+      vel.push(Vec3f(g.velocityMps));
+      angMom.push(Vec3f(Law<double>::rotateVector(q, Vec3d(wb.x * I.x, wb.y * I.y, wb.z * I.z))));
+      omega.push(Vec3f(g.angularVelocityRadps));
+      const Vec4f qf(q);
+      quat.push(qf.x, qf.y, qf.z, qf.w);
+      invInertia.push(Vec3f(float(1.0 / I.x), float(1.0 / I.y), float(1.0 / I.z)));
+      zeroG.push(0, 0, 0, 0);
+      info.insert(info.end(), {int(sphereGrain.size()), int(g.clump.childOffsetsM.size()), g.region, 1});
+      layer_.push_back(g.layer);
+      for (const Vec3d& o : g.clump.childOffsetsM) {
+        const float r = float(g.clump.sphereRadiusM);
+        body.push(Vec3f(o), r);
+        zeroS.push(0, 0, 0, 0);
+        sphereGrain.push_back(int(gi));
+        maxR = std::max(maxR, r);
+      }
+    }
+    grainCount_ = unsigned(grains.size());
+    sphereCount_ = unsigned(sphereGrain.size());
+    size_t table = 64;
+    while (table < 2 * size_t(sphereCount_)) table <<= 1;
+    tableSize_ = unsigned(table);
+    dt_ = float(model.stepS);
+    substeps_ = model.substeps;
+    gateOpen_ = !(scene_.funnel.enabled && !scene_.hasExplicitGrains && scene_.fill.mode == FillMode::Gate &&
+                  scene_.fill.gateOpenTimeS > 0);
+
+    GpuParams p{};
+    p.dt = dt_;
+    p.halfDt = 0.5f * dt_;
+    p.gravityX = float(scene_.gravityMps2.x);
+    p.gravityY = float(scene_.gravityMps2.y);
+    p.gravityZ = float(scene_.gravityMps2.z);
+    p.originX = float(scene_.domain.minM.x);
+    p.originY = float(scene_.domain.minM.y);
+    p.originZ = float(scene_.domain.minM.z);
+    p.cellSize = float(2.0 * std::max(double(maxR), 1e-9));
+    p.domainMinX = float(scene_.domain.minM.x);
+    p.domainMinY = float(scene_.domain.minM.y);
+    p.domainMinZ = float(scene_.domain.minM.z);
+    p.domainMaxX = float(scene_.domain.maxM.x);
+    p.domainMaxY = float(scene_.domain.maxM.y);
+    p.domainMaxZ = float(scene_.domain.maxM.z);
+    p.outletHeight = float(scene_.funnel.outletHeightM);
+    p.gateZ = float(scene_.funnel.outletHeightM);
+    p.gateR = float(scene_.funnel.outletRadiusM + scene_.funnel.wallThicknessM);
+    p.maxOverlapRatio = float(scene_.integration.maxOverlapRatio);
+    p.tableMask = tableSize_ - 1;
+    p.grainCount = grainCount_;
+    p.sphereCount = sphereCount_;
+    p.scheme = scene_.integration.scheme == Integrator::Euler ? 0 : scene_.integration.scheme == Integrator::SymplecticEuler ? 1 : 2;
+    p.funnelScene = scene_.funnel.enabled && !scene_.hasExplicitGrains ? 1 : 0;
+    p.funnel = funnelShape(scene_.funnel);
+    for (int k = 0; k < kPairKinds; ++k) p.laws[k] = convertLaw(model.laws[k]);
+
+    GpuWatch w{};
+    w.pendingNan = w.pendingOverlap = 0xFFFFFFFFu;
+
+    buffers_.assign(kBindingCount, 0);
+    const auto make = [&](unsigned binding, size_t bytes, const void* data) {
+      glGenBuffers(1, &buffers_[binding]);
+      glBindBuffer(GL_SHADER_STORAGE_BUFFER, buffers_[binding]);
+      glBufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(std::max<size_t>(bytes, 16)), data, GL_DYNAMIC_COPY);
+      if (!data) {
+        const std::uint32_t zero = 0;
+        glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+      }
+    };
+    const size_t ng = grainCount_, ns = sphereCount_;
+    make(kParams, sizeof p, &p);
+    make(kWatch, sizeof w, &w);
+    make(kGrainPos, ng * 16, pos.data.data());
+    make(kGrainVel, ng * 16, vel.data.data());
+    make(kGrainAngMom, ng * 16, angMom.data.data());
+    make(kGrainOmega, ng * 16, omega.data.data());
+    make(kGrainQuat, ng * 16, quat.data.data());
+    make(kGrainInvInertia, ng * 16, invInertia.data.data());
+    make(kGrainForce, ng * 16, zeroG.data.data());
+    make(kGrainTorque, ng * 16, zeroG.data.data());
+    make(kGrainInfo, ng * 16, info.data());
+    make(kSphereBody, ns * 16, body.data.data());
+    make(kSphereGrain, ns * 4, sphereGrain.data());
+    make(kSpherePos, ns * 16, nullptr);
+    make(kSphereLever, ns * 16, nullptr);
+    make(kSphereForce, ns * 16, nullptr);
+    make(kSphereTorque, ns * 16, nullptr);
+    make(kSphereRatio, ns * 4, nullptr);
+    make(kSphereCell, ns * 8, nullptr);
+    make(kBucketStart, (size_t(tableSize_) + 1) * 4, nullptr);
+    make(kBucketCursor, size_t(tableSize_) * 4, nullptr);
+    make(kSorted, ns * 4, nullptr);
+    make(kSortedPos, ns * 16, nullptr);
+    make(kSortedMeta, ns * 8, nullptr);
+    make(kEnergyPartials, ((ng + 127) / 128) * kEnergyTerms * 8, nullptr);
+    make(kEnergyResult, kEnergyTerms * 8, nullptr);
+    // Prefix-sum levels: level 0 is bucketStart (table + 1 entries), each next
+    // level holds the 1024-entry group totals of the one before.
+    scanCounts_.clear();
+    for (size_t n = size_t(tableSize_) + 1; n > 1; n = (n + 1023) / 1024) {
+      scanCounts_.push_back(unsigned(n));
+      GLuint b = 0;
+      glGenBuffers(1, &b);
+      glBindBuffer(GL_SHADER_STORAGE_BUFFER, b);
+      glBufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(((n + 1023) / 1024) * 4 + 16), nullptr, GL_DYNAMIC_COPY);
+      scanLevels_.push_back(b);
+    }
+    for (int k = 0; k < kKernelCount; ++k) {
+      uMode_[k] = programs_[size_t(k)].uniform("uMode");
+      uStep_[k] = programs_[size_t(k)].uniform("uStep");
+    }
+    uGateClosed_ = programs_[kSphereContacts].uniform("uGateClosed");
+    bindAll();
+  }
+
+  void bindAll() const {
+    for (unsigned b = 0; b < kScanData; ++b) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, b, buffers_[b]);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kEnergyPartials, buffers_[kEnergyPartials]);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kEnergyResult, buffers_[kEnergyResult]);
+  }
+
+  void use(Kernel k) const {
+    glUseProgram(programs_[size_t(k)].id());
+    current_ = k;
+  }
+  void dispatch(unsigned items, unsigned local) const {
+    if (items == 0) return;
+    const auto t0 = profile_ ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point();
+    glDispatchCompute((items + local - 1) / local, 1, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    if (profile_) {
+      glFinish();
+      profileSeconds_[current_] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      profileCalls_[current_]++;
+    }
+  }
+  void read(unsigned binding, size_t offset, size_t bytes, void* out) const {
+    if (bytes == 0) return;
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, buffers_[binding]);
+    glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, GLintptr(offset), GLsizeiptr(bytes), out);
+  }
+
+  // ---- one integration step ------------------------------------------------------
+  void integrationStep() {
+    if (!gateOpen_ && time() + double(dt_) * 0.5 >= scene_.fill.gateOpenTimeS) gateOpen_ = true;
+    use(kBeginStep);  // removeEscaped, [velocity-verlet: kick, drift]
+    dispatch(grainCount_, 256);
+    computeForces(1);
+    latch(1);
+  }
+
+  // updateSpheres -> buildGrid -> sphereContacts -> reduceToGrains (+ integrate
+  // ... removal when mode is 1).
+  void computeForces(int mode) {
+    const std::uint32_t zero = 0;
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, buffers_[kBucketStart]);
+    glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, buffers_[kBucketCursor]);
+    glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    use(kUpdateSpheres);
+    dispatch(sphereCount_, 256);
+    prefixSum();
+    use(kScatter);
+    dispatch(sphereCount_, 256);
+    use(kSortBuckets);
+    dispatch(tableSize_, 256);
+    use(kSphereContacts);
+    glUniform1i(uGateClosed_, gateOpen_ ? 0 : 1);
+    dispatch(sphereCount_, 256);
+    use(kGrainUpdate);
+    glUniform1i(uMode_[kGrainUpdate], mode);
+    dispatch(grainCount_, 256);
+  }
+
+  // Inclusive scan of bucketStart in place: scan each level's 1024-blocks,
+  // recurse on the block totals, add them back on the way down.
+  void prefixSum() {
+    const size_t levels = scanCounts_.size();
+    for (size_t l = 0; l < levels; ++l) {
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kScanData, l == 0 ? buffers_[kBucketStart] : scanLevels_[l - 1]);
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kScanSums, scanLevels_[l]);
+      use(kScanBlocks);
+      glUniform1ui(programs_[kScanBlocks].uniform("uCount"), scanCounts_[l]);
+      dispatch((scanCounts_[l] + 1023) / 1024 * 256, 256);
+      if (scanCounts_[l] <= 1024) break;
+    }
+    for (size_t l = levels; l-- > 0;) {
+      if (scanCounts_[l] <= 1024) continue;
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kScanData, l == 0 ? buffers_[kBucketStart] : scanLevels_[l - 1]);
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kScanSums, scanLevels_[l]);
+      use(kScanAdd);
+      glUniform1ui(programs_[kScanAdd].uniform("uCount"), scanCounts_[l]);
+      dispatch(scanCounts_[l], 256);
+    }
+  }
+
+  void latch(int mode) {
+    use(kLatch);
+    glUniform1i(uMode_[kLatch], mode);
+    glUniform1ui(uStep_[kLatch], GLuint(steps_ + 1));
+    dispatch(1, 1);
+  }
+
+  // Reads the watch block once after steps were dispatched (lazily: only
+  // when something asks), and turns a latched failure into the diagnostic.
+  void sync() const {
+    if (synced_) return;
+    if (!context_->makeCurrent()) return;
+    read(kWatch, 0, sizeof watch_, &watch_);
+    synced_ = true;
+    if (watch_.failed && !diag_.failed) {
+      diag_.failed = true;
+      diag_.step = std::int64_t(watch_.failStep);
+      diag_.grainId = int(watch_.failGrain);
+      static const char* const kinds[] = {"position", "velocity", "angular momentum"};
+      if (watch_.failKind < 3) {
+        diag_.quantity = kinds[watch_.failKind];
+        diag_.value = std::numeric_limits<double>::quiet_NaN();
+      } else {
+        diag_.quantity = "overlap/radius (limit integration.max_overlap_ratio = " +
+                         std::to_string(scene_.integration.maxOverlapRatio) + ")";
+        diag_.value = double(bitsToFloat(watch_.failValueBits));
+      }
+      // The kernels froze the state at the failing step, as the CPU stops there.
+      steps_ = std::min(steps_, diag_.step);
+    }
+  }
+
+  std::shared_ptr<GlContext> context_;
+  Scene scene_;
+  std::vector<ShaderProgram> programs_;
+  std::vector<GLuint> buffers_, scanLevels_;
+  std::vector<unsigned> scanCounts_;
+  GLint uMode_[kKernelCount] = {}, uStep_[kKernelCount] = {}, uGateClosed_ = -1;
+  std::vector<int> layer_;
+  unsigned grainCount_ = 0, sphereCount_ = 0, tableSize_ = 0;
+  float dt_ = 0;
+  int substeps_ = 1;
+  bool gateOpen_ = true;
+  // SANDPILE_GPU_PROFILE=1: per-kernel wall time, printed at destruction.
+  bool profile_ = false;
+  mutable Kernel current_ = kBeginStep;
+  mutable double profileSeconds_[kKernelCount] = {};
+  mutable long profileCalls_[kKernelCount] = {};
+  mutable std::int64_t steps_ = 0;
+  mutable bool synced_ = false;
+  mutable GpuWatch watch_{};
+  mutable Diagnostic diag_;
+};
+
+}  // namespace
+
+bool buildKernel(const std::string& kernelName, const std::string& body, ShaderProgram& program, std::string& error) {
+  static const char* const kShared[] = {"gpu/shaders/prelude.glsl", "solver/shared/contact_law.glsl", "gpu/shaders/common.glsl"};
+  std::vector<ShaderPart> parts;
+  for (const char* name : kShared) {
+    const char* text = embeddedShader(name);
+    if (!text) {
+      error = std::string(name) + " is not embedded in this build";
+      return false;
+    }
+    parts.push_back({name, text});
+  }
+  parts.push_back({kernelName, body});
+  return program.build(kernelName, kPreamble, parts, error);
+}
+
+std::unique_ptr<Backend> makeGpuBackend(std::shared_ptr<GlContext> context, const Scene& scene,
+                                        const std::vector<GrainInit>& grains, const ResolvedModel& model, std::string& error) {
+  error.clear();
+  if (!context) {
+    error = "GPU backend: no OpenGL context";
+    return nullptr;
+  }
+  if (!model.refusal.empty()) {
+    error = model.refusal;
+    return nullptr;
+  }
+  if (grains.empty()) {
+    error = "GPU backend: the scene has no grains";
+    return nullptr;
+  }
+  auto solver = std::make_unique<GpuSolver>(std::move(context), scene);
+  if (!solver->init(grains, model, error)) return nullptr;
+  return solver;
+}
+
+}  // namespace gpu
+
+std::unique_ptr<Backend> makeGpuBackend(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model,
+                                        std::string& error) {
+  std::shared_ptr<gpu::GlContext> context = gpu::GlContext::createHeadless(error);
+  if (!context) {
+    error = "GPU backend unavailable: " + error;
+    return nullptr;
+  }
+  return gpu::makeGpuBackend(std::move(context), scene, grains, model, error);
+}
+
+}  // namespace sp

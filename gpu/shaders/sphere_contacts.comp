@@ -1,0 +1,126 @@
+// Stage: everything that acts on each sphere: other grains' spheres from the
+// 27 neighbour cells (in the CPU's order: dz, dy, dx from -1 to 1, each bucket
+// in sphere-index order), then floor, funnel and gate. Writes only sphere s's
+// own slots; the step's contact count and max overlap ratio are reduced per
+// work group and added with one atomic each.
+SP_GRAIN_POS
+SP_GRAIN_VEL
+SP_GRAIN_OMEGA
+SP_GRAIN_INFO
+SP_SPHERE_GRAIN
+SP_SPHERE_POS
+SP_SPHERE_FORCE
+SP_SPHERE_TORQUE
+SP_SPHERE_RATIO
+SP_BUCKET_START
+SP_SORTED
+SP_SORTED_POS
+SP_SORTED_META
+layout(local_size_x = 256) in;
+uniform int uGateClosed;
+shared uint groupContacts[256];
+shared float groupRatio[256];
+
+vec3 sumF;
+vec3 sumT;
+float sphereRatio;
+uint sphereContactCount;
+
+void wallContact(WallHit hit, PairLaw law, vec3 xi, float ri, vec3 Xi, vec3 Vi, vec3 Wi, float mi) {
+  vec3 normal = -hit.normal;  // sphere -> wall
+  vec3 c = xi + normal * (ri - 0.5 * hit.overlap);
+  vec3 vci = Vi + cross(Wi, c - Xi);
+  vec3 F = contactForce(law, dampingFor(law, mi), normal, hit.overlap, -vci);
+  sumF += F;
+  sumT += cross(c - Xi, F);
+  sphereRatio = max(sphereRatio, hit.overlap / ri);
+  sphereContactCount += 1u;
+}
+
+void main() {
+  int s = int(gl_GlobalInvocationID.x);
+  uint t = gl_LocalInvocationID.x;
+  sphereContactCount = 0u;
+  sphereRatio = 0.0;
+  bool work = W.failed == 0u && s < int(P.sphereCount) && grainActive(sGrain[s]);
+  if (work) {
+    int gi = sGrain[s];
+    vec4 pi = sPos[s];
+    vec3 xi = pi.xyz;
+    float ri = pi.w;
+    vec3 Xi = gPos[gi].xyz, Vi = gVel[gi].xyz, Wi = gOmega[gi].xyz;
+    float mi = gPos[gi].w;
+    PairLaw lawGG = P.laws[0];
+    sumF = vec3(0.0);
+    sumT = vec3(0.0);
+    int pile = 0;
+    int cx = cellCoord(xi.x, P.originX), cy = cellCoord(xi.y, P.originY), cz = cellCoord(xi.z, P.originZ);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          uint key = cellKey(cx + dx, cy + dy, cz + dz);
+          uint b = hashCell(cx + dx, cy + dy, cz + dz) & P.tableMask;
+          uint end = bucketStart[b + 1u];
+          for (uint k = bucketStart[b]; k < end; ++k) {
+            uvec2 meta = sortedMeta[k];
+            if (meta.y != key) continue;
+            int gj = int(meta.x);
+            if (gj == gi) continue;
+            vec4 pj = sortedPos[k];
+            vec3 d = vec3(pj.x - xi.x, pj.y - xi.y, pj.z - xi.z);
+            float reach = ri + pj.w;
+            float dist2 = dot(d, d);
+            if (dist2 >= reach * reach) continue;
+            float dist = sqrt(dist2);
+            vec3 normal = dist > 0.0 ? d * (1.0 / dist) : vec3(0.0, 0.0, uint(s) < sorted[k] ? 1.0 : -1.0);
+            float overlap = reach - dist;
+            vec3 c = xi + normal * (ri - 0.5 * overlap);
+            vec3 vci = Vi + cross(Wi, c - Xi);
+            vec3 vcj = gVel[gj].xyz + cross(gOmega[gj].xyz, c - gPos[gj].xyz);
+            float mj = gPos[gj].w;
+            float damping = dampingFor(lawGG, mi * mj / (mi + mj));
+            vec3 F = contactForce(lawGG, damping, normal, overlap, vcj - vci);
+            sumF += F;
+            sumT += cross(c - Xi, F);
+            pile |= gInfo[gj].z == SP_REGION_PILE ? 1 : 0;
+            sphereRatio = max(sphereRatio, overlap / min(ri, pj.w));
+            sphereContactCount += 1u;
+          }
+        }
+    WallHit floorHit = floorContact(xi, ri);
+    if (floorHit.overlap > 0.0) {
+      wallContact(floorHit, P.laws[2], xi, ri, Xi, Vi, Wi, mi);
+      pile = 1;
+    }
+    if (P.funnel.enabled != 0) {
+      WallHit funnelHit = funnelContact(P.funnel, xi, ri);
+      if (funnelHit.overlap > 0.0) wallContact(funnelHit, P.laws[1], xi, ri, Xi, Vi, Wi, mi);
+    }
+    if (uGateClosed != 0) {
+      WallHit gateHit = gateContact(xi, ri, P.funnel.centreX, P.funnel.centreY, P.gateZ, P.gateR);
+      if (gateHit.overlap > 0.0) wallContact(gateHit, P.laws[1], xi, ri, Xi, Vi, Wi, mi);
+    }
+    sForce[s] = vec4(sumF, 0.0);
+    sTorque[s] = vec4(sumT, float(pile));
+    sRatio[s] = sphereRatio;
+  }
+  // Work-group reduction of the step statistics, then one atomic each.
+  groupContacts[t] = sphereContactCount;
+  groupRatio[t] = sphereRatio;
+  barrier();
+  for (uint stride = 128u; stride > 0u; stride >>= 1) {
+    if (t < stride) {
+      groupContacts[t] += groupContacts[t + stride];
+      groupRatio[t] = max(groupRatio[t], groupRatio[t + stride]);
+    }
+    barrier();
+  }
+  if (t == 0u && W.failed == 0u) {
+    uint add = groupContacts[0];
+    if (add > 0u) {
+      uint before = atomicAdd(W.contactsLo, add);
+      if (before + add < before) atomicAdd(W.contactsHi, 1u);
+    }
+    atomicMax(W.stepMaxBits, floatBitsToUint(groupRatio[0]));
+  }
+}
