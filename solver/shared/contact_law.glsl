@@ -94,7 +94,7 @@ SP_FN real4 integrateOrientation(real4 q, real3 angularVelocity, real dt) {
   real rate = length(angularVelocity);
   real halfAngle = real(0.5) * rate * dt;
   if (!(halfAngle > real(1e-12))) return normalize(q);
-  real3 axis = angularVelocity / rate;
+  real3 axis = angularVelocity * (real(1.0) / rate);  // as C++ Vec3 / scalar rounds
   real s = sin(halfAngle);
   real4 dq = real4(axis.x * s, axis.y * s, axis.z * s, cos(halfAngle));
   return normalize(quaternionProduct(dq, q));
