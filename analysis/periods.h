@@ -1,0 +1,39 @@
+#pragma once
+// Periods I..N of the pour (the paper's Fig. 3): equal parts of the pour by
+// default, or given boundary times.
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "analysis/stats.h"
+
+namespace sp::analysis {
+
+struct Period {
+  std::string label;  // "I", "II", ...
+  double tStart = 0, tEnd = 0;
+  std::size_t begin = 0, end = 0;  // sample index range [begin, end)
+  std::size_t size() const { return end - begin; }
+};
+
+struct PourInterval {
+  double tStart = 0, tEnd = 0;
+  std::string method;  // how it was found
+};
+
+// The pour: from the first sample where grains have left the funnel
+// (grains_funnel below its initial value) to the first sample after which
+// funnel and stream are both empty; the whole series when those counts are
+// absent or never change.
+PourInterval detectPour(const std::vector<double>& time, const std::vector<double>& grainsFunnel,
+                        const std::vector<double>& grainsStream);
+
+std::string romanNumeral(int n);
+
+// n equal parts of [tStart, tEnd].
+std::vector<Period> equalPeriods(const std::vector<double>& time, int n, double tStart, double tEnd);
+// Periods between consecutive boundary times (k times give k-1 periods).
+// Throws AnalysisError if fewer than 2 times, or they do not increase.
+std::vector<Period> periodsFromTimes(const std::vector<double>& time, const std::vector<double>& boundaries);
+
+}  // namespace sp::analysis

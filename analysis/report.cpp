@@ -1,0 +1,354 @@
+#include "analysis/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+
+namespace sp::analysis {
+
+namespace {
+template <class T, class F>
+Outcome<T> attempt(F&& f) {
+  Outcome<T> o;
+  try {
+    o.value = f();
+  } catch (const std::exception& e) {
+    o.error = e.what();
+  }
+  return o;
+}
+
+std::vector<double> slice(const std::vector<double>& v, std::size_t b, std::size_t e) {
+  return std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(b), v.begin() + static_cast<std::ptrdiff_t>(e));
+}
+
+std::vector<double> decimate(const std::vector<double>& v, std::size_t maxN) {
+  if (maxN == 0 || v.size() <= maxN) return v;
+  const std::size_t stride = (v.size() + maxN - 1) / maxN;
+  std::vector<double> out;
+  for (std::size_t i = 0; i < v.size(); i += stride) out.push_back(v[i]);
+  return out;
+}
+
+std::size_t blockFor(const std::vector<double>& x) {
+  return std::clamp<std::size_t>(correlationLength(x), 1, std::max<std::size_t>(1, x.size() / 20));
+}
+
+std::string num(double v, int prec = 3) {
+  if (!std::isfinite(v)) return "n/a";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", prec, v);
+  return buf;
+}
+
+std::string ci(const Interval& i, int prec = 3) {
+  std::string s("[");  // appended piecewise: GCC 12 warns falsely (-Wrestrict) on "[" + std::string
+  s += num(i.lo, prec);
+  s += ", ";
+  s += num(i.hi, prec);
+  s += "]";
+  return s;
+}
+
+bool inside(double v, const Interval& i) { return v >= i.lo && v <= i.hi; }
+
+struct SpectrumDef {
+  const char *name, *column, *group, *paper;
+};
+const SpectrumDef kSpectra[] = {{"pile_x", "kinetic_pile_x", "pile", "brown"},
+                          {"pile_y", "kinetic_pile_y", "pile", "brown"},
+                          {"pile_z", "kinetic_pile_z", "pile", "white"},
+                          {"stream_x", "kinetic_stream_x", "stream", "white"},
+                          {"stream_y", "kinetic_stream_y", "stream", "white"},
+                          {"stream_z", "kinetic_stream_z", "stream", "white"},
+                          {"rotation_x", "rotational_x", "rotation", "pink"},
+                          {"rotation_y", "rotational_y", "rotation", "pink"},
+                          {"rotation_z", "rotational_z", "rotation", "pink"}};
+
+SpectrumResult spectrumEntry(const SpectrumDef& d) {
+  SpectrumResult sr;
+  sr.name = d.name;
+  sr.column = d.column;
+  sr.group = d.group;
+  sr.paperColour = d.paper;
+  return sr;
+}
+void addComparison(Report& r) {
+  auto row = [&](std::string q, std::string paper, std::string ours, std::string verdict, std::string noteText) {
+    r.comparison.push_back({std::move(q), std::move(paper), std::move(ours), std::move(verdict), std::move(noteText)});
+  };
+  if (r.angle.ok()) {
+    const auto& a = *r.angle.value;
+    const double tol = 2.0 + 2.0 * a.stdErrDeg;
+    const bool ok = std::abs(a.angleDeg - PaperValues::angleOfReposeDeg) <= tol;
+    row("angle of repose (deg)", "≈ 34", num(a.angleDeg) + " ± " + num(a.stdErrDeg, 2) + " (sector SD " + num(a.sectorSpreadDeg, 2) + ")",
+        ok ? "agrees" : "differs", "agreement: within 2° + 2 SE of 34°");
+  } else {
+    row("angle of repose (deg)", "≈ 34", "n/a", "not available", r.angle.error);
+  }
+  if (r.overall.ok()) {
+    const auto& f = *r.overall.value;
+    const bool ok = inside(PaperValues::betaOverall, f.betaCI);
+    row("β, cumulative power law over the pour", "-0.78", num(f.beta) + " " + ci(f.betaCI), ok ? "agrees" : "differs",
+        "P(E_k ≥ x) ∝ x^β above x_min = " + num(f.xmin) + " J; agreement: paper value inside our 95 % CI");
+  } else {
+    row("β, cumulative power law over the pour", "-0.78", "n/a", "not available", r.overall.error);
+  }
+  for (std::size_t i = 0; i < 4; ++i) {
+    const std::string label = "β, truncated Pareto, period " + romanNumeral(static_cast<int>(i) + 1);
+    const std::string paper = num(PaperValues::betaPeriods[i]);
+    if (i < r.periods.size() && r.periods[i].truncatedPareto.ok()) {
+      const auto& f = *r.periods[i].truncatedPareto.value;
+      const bool ok = inside(PaperValues::betaPeriods[i], f.bCI);
+      row(label, paper, num(f.b) + " " + ci(f.bCI), ok ? "agrees" : "differs",
+          "eq. 12, E_min = " + num(f.emin) + " J, E_max = " + num(f.emax) + " J");
+    } else {
+      row(label, paper, "n/a", "not available", i < r.periods.size() ? r.periods[i].truncatedPareto.error : "fewer than 4 periods");
+    }
+  }
+  if (r.collapse.ok()) {
+    const auto& c = *r.collapse.value;
+    const bool ok = inside(PaperValues::D, c.dCI);
+    row("D, finite-size scaling", "0.56", num(c.D) + " " + ci(c.dCI), ok ? "agrees" : "differs",
+        "spread at our D " + num(c.spreadAtD) + ", at 0.56 " + num(r.spreadAtPaperD) + ", at 0 " + num(c.spreadAtZero));
+  } else {
+    row("D, finite-size scaling", "0.56", "n/a", "not available", r.collapse.error);
+  }
+  for (const auto& sr : r.spectra) {
+    const std::string q = "spectrum colour, " + sr.name;
+    if (sr.slope.ok()) {
+      const auto& f = *sr.slope.value;
+      row(q, sr.paperColour, f.colour + " (slope " + num(f.slope) + " ± " + num(f.stdErr, 2) + ")",
+          f.colour == sr.paperColour ? "agrees" : "differs",
+          "band " + num(f.fLow) + "–" + num(f.fHigh) + " Hz");
+    } else {
+      row(q, sr.paperColour, "n/a", "not available", sr.slope.error);
+    }
+  }
+}
+}  // namespace
+
+std::string Report::status() const {
+  if (energyStatus != "ok") return "failed";
+  bool all = pour.ok() && periodsError.empty() && overall.ok() && collapse.ok() && avalanches.ok() && angle.ok();
+  for (const auto& p : periods) all = all && p.powerLaw.ok() && p.truncatedPareto.ok() && p.phase.ok();
+  for (const auto& s : spectra) all = all && s.slope.ok();
+  return all ? "ok" : "partial";
+}
+
+Report buildReport(const EnergySeries* series, const std::string& energyError, const GrainPositions* grains,
+                   const std::string& grainsMessage, const ReportOptions& opt) {
+  Report r;
+  auto note = [&](const std::string& what, const std::string& err) {
+    if (!err.empty()) r.messages.push_back(what + ": " + err);
+  };
+
+  // ---- angle of repose: independent of the energy series
+  if (grains) {
+    r.grainsStatus = "ok";
+    r.grains = grains->x.size();
+    r.angle = attempt<AngleOfRepose>([&] { return fitAngleOfRepose(*grains); });
+  } else {
+    r.grainsStatus = "missing";
+    r.grainsMessage = grainsMessage;
+    r.angle.error = "skipped: " + (grainsMessage.empty() ? std::string("no final grain positions") : grainsMessage);
+  }
+  note("angle of repose", r.angle.error);
+
+  if (!series) {
+    r.energyStatus = "error";
+    r.energyMessage = energyError.empty() ? "no energy series" : energyError;
+    r.messages.insert(r.messages.begin(), "energy.csv: " + r.energyMessage + " (energy analyses skipped)");
+    const std::string skip = "skipped: no energy series";
+    r.pour.error = r.overall.error = r.collapse.error = r.avalanches.error = skip;
+    r.periodsError = skip;
+    for (const auto& d : kSpectra) {
+      SpectrumResult sr = spectrumEntry(d);
+      sr.spectrum.error = sr.slope.error = skip;
+      r.spectra.push_back(std::move(sr));
+    }
+    r.avalancheSizeFit.error = r.avalancheDurationFit.error = skip;
+    addComparison(r);
+    return r;
+  }
+  const EnergySeries& s = *series;
+  r.energyStatus = "ok";
+  r.energyColumns = s.names();
+  r.samples = s.size();
+  r.time = s.time();
+  if (!r.time.empty()) {
+    r.tStart = r.time.front();
+    r.tEnd = r.time.back();
+  }
+  try {
+    r.dt = s.sampleInterval();
+  } catch (const std::exception& e) {
+    note("sampling interval", e.what());
+  }
+  r.pileKinetic = s.pileKinetic();
+  try {
+    r.potentialNormalised = s.normalisedPotential();
+  } catch (const std::exception& e) {
+    note("normalised potential", e.what());
+  }
+
+  // ---- pour and periods
+  r.pour = attempt<PourInterval>([&] {
+    if (r.time.size() < 2) throw AnalysisError("fewer than 2 samples");
+    return detectPour(r.time, s.column("grains_funnel"), s.column("grains_stream"));
+  });
+  note("pour interval", r.pour.error);
+  const double tp0 = r.pour.ok() ? r.pour.value->tStart : r.tStart;
+  const double tp1 = r.pour.ok() ? r.pour.value->tEnd : r.tEnd;
+  try {
+    if (opt.periodTimes.size() >= 2) {
+      r.periods.clear();
+      for (const auto& p : periodsFromTimes(r.time, opt.periodTimes)) {
+        PeriodResult pr;
+        pr.period = p;
+        r.periods.push_back(std::move(pr));
+      }
+      r.periodMethod = "given boundary times";
+    } else if (!opt.periodTimes.empty()) {
+      throw AnalysisError("period times need at least 2 boundaries");
+    } else {
+      for (const auto& p : equalPeriods(r.time, opt.periods, tp0, tp1)) {
+        PeriodResult pr;
+        pr.period = p;
+        r.periods.push_back(std::move(pr));
+      }
+      r.periodMethod = std::to_string(opt.periods) + " equal parts of the pour";
+    }
+  } catch (const std::exception& e) {
+    r.periodsError = e.what();
+    note("periods", r.periodsError);
+  }
+
+  const bool havePilePotential = s.has("potential_pile");
+  r.epDefinition = havePilePotential
+                       ? "mean of potential_pile over the period (J)"
+                       : "mean over the period of the potential energy released since t = 0, potential(0) - potential(t) (J); "
+                         "energy.csv has no potential_pile column";
+  const auto& pot = s.column("potential");
+
+  std::vector<CollapseCurve> curves;
+  for (std::size_t i = 0; i < r.periods.size(); ++i) {
+    PeriodResult& p = r.periods[i];
+    p.samples = p.period.size();
+    const auto ekFull = slice(r.pileKinetic, p.period.begin, p.period.end);
+    p.ek = decimate(ekFull, opt.maxFitSamples);
+    p.ccdf = empiricalCcdf(p.ek, 300);
+    p.blockLength = blockFor(p.ek);
+    double ep = 0;
+    for (std::size_t k = p.period.begin; k < p.period.end; ++k)
+      ep += havePilePotential ? s.column("potential_pile")[k] : pot.front() - pot[k];
+    p.ep = p.samples ? ep / static_cast<double>(p.samples) : 0.0;
+    const std::string what = "period " + p.period.label;
+    p.powerLaw = attempt<PowerLawFit>([&] {
+      PowerLawOptions o;
+      o.bootstrap = opt.bootstrap;
+      o.blockLength = p.blockLength;
+      o.seed = opt.seed + i;
+      return fitPowerLaw(p.ek, o);
+    });
+    note(what + " power law", p.powerLaw.error);
+    p.truncatedPareto = attempt<TruncatedParetoFit>([&] {
+      TruncatedParetoOptions o;
+      o.searchLowerCut = true;
+      o.bootstrap = opt.bootstrap;
+      o.blockLength = p.blockLength;
+      o.seed = opt.seed + 100 + i;
+      return fitTruncatedPareto(p.ek, o);
+    });
+    note(what + " truncated Pareto", p.truncatedPareto.error);
+    p.phase = attempt<PhaseStats>([&] { return phaseStats(ekFull); });
+    note(what + " phase statistics", p.phase.error);
+    curves.push_back({p.period.label, p.ek, p.ep});
+  }
+
+  // ---- overall distribution (the whole pour)
+  {
+    std::vector<double> ek;
+    for (std::size_t k = 0; k < r.time.size(); ++k)
+      if (r.time[k] >= tp0 && r.time[k] <= tp1) ek.push_back(r.pileKinetic[k]);
+    ek = decimate(ek, opt.maxFitSamples);
+    r.overallCcdf = empiricalCcdf(ek, 400);
+    r.overallBlockLength = blockFor(ek);
+    r.overall = attempt<PowerLawFit>([&] {
+      PowerLawOptions o;
+      o.bootstrap = opt.bootstrap;
+      o.blockLength = r.overallBlockLength;
+      o.seed = opt.seed + 1000;
+      return fitPowerLaw(ek, o);
+    });
+    note("overall power law", r.overall.error);
+  }
+
+  // ---- finite-size scaling
+  r.collapse = attempt<CollapseFit>([&] {
+    CollapseOptions o;
+    o.bootstrap = opt.bootstrap;
+    std::size_t bl = 1;
+    for (const auto& p : r.periods) bl = std::max(bl, p.blockLength);
+    o.blockLength = bl;
+    o.seed = opt.seed + 2000;
+    return fitCollapse(curves, o);
+  });
+  note("finite-size scaling", r.collapse.error);
+  if (r.collapse.ok()) {
+    try {
+      r.spreadAtPaperD = collapseSpread(curves, PaperValues::D);
+    } catch (const std::exception&) {
+      r.spreadAtPaperD = std::nan("");
+    }
+  }
+
+  // ---- spectra over the pour
+  {
+    std::size_t b = 0, e = r.time.size();
+    while (b < e && r.time[b] < tp0) ++b;
+    while (e > b && r.time[e - 1] > tp1) --e;
+    for (const auto& d : kSpectra) {
+      SpectrumResult sr = spectrumEntry(d);
+      sr.spectrum = attempt<Spectrum>([&] {
+        if (!(r.dt > 0)) throw AnalysisError("no sampling interval");
+        const auto x = slice(s.column(d.column), b, e);
+        return welchPsd(x, r.dt);
+      });
+      if (sr.spectrum.ok()) sr.slope = attempt<SlopeFit>([&] { return fitSpectralSlope(*sr.spectrum.value); });
+      else sr.slope.error = sr.spectrum.error;
+      note(std::string("spectrum ") + d.name, sr.slope.error);
+      r.spectra.push_back(std::move(sr));
+    }
+  }
+
+  // ---- avalanches over the whole series
+  r.avalanches = attempt<AvalancheResult>([&] {
+    AvalancheOptions o;
+    o.k = opt.avalancheK;
+    return detectAvalanches(r.time, r.pileKinetic, o);
+  });
+  note("avalanches", r.avalanches.error);
+  if (r.avalanches.ok()) {
+    std::vector<double> sizes, durations;
+    for (const auto& a : r.avalanches.value->events) {
+      sizes.push_back(a.release);
+      durations.push_back(a.duration);
+    }
+    PowerLawOptions o;
+    o.minTail = 10;
+    o.bootstrap = opt.bootstrap;
+    o.seed = opt.seed + 3000;
+    r.avalancheSizeFit = attempt<PowerLawFit>([&] { return fitPowerLaw(sizes, o); });
+    r.avalancheDurationFit = attempt<PowerLawFit>([&] { return fitPowerLaw(durations, o); });
+    if (!r.avalancheSizeFit.ok()) r.messages.push_back("avalanche size power law: " + r.avalancheSizeFit.error);
+  } else {
+    r.avalancheSizeFit.error = r.avalancheDurationFit.error = "skipped: no avalanches";
+  }
+
+  addComparison(r);
+  return r;
+}
+
+}  // namespace sp::analysis

@@ -1,0 +1,135 @@
+#pragma once
+// The analysis report of one run: every analysis of design.md section 4 run
+// on an EnergySeries (and the final grain positions when there are any),
+// each with its own status so one failure never stops the others; and its
+// JSON and markdown text (schema and methods: docs/analysis-report.md).
+// No files here: run_folder reads the inputs and writes the outputs.
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "analysis/angle_of_repose.h"
+#include "analysis/avalanches.h"
+#include "analysis/energy_series.h"
+#include "analysis/finite_size_scaling.h"
+#include "analysis/periods.h"
+#include "analysis/phase_plots.h"
+#include "analysis/power_law_fit.h"
+#include "analysis/spectrum.h"
+#include "analysis/truncated_pareto_fit.h"
+
+namespace sp::analysis {
+
+inline constexpr int kReportSchemaVersion = 1;
+
+// The outcome of one analysis: a value, or why there is none.
+template <class T>
+struct Outcome {
+  std::optional<T> value;
+  std::string error;  // empty when value is set
+  bool ok() const { return value.has_value(); }
+};
+
+struct ReportOptions {
+  int periods = 4;
+  std::vector<double> periodTimes;  // boundaries; overrides periods when >= 2
+  std::size_t maxFitSamples = 20000;  // longer series are decimated for the fits
+  std::size_t bootstrap = 100;
+  double avalancheK = 3.0;
+  std::uint64_t seed = 20240601;
+};
+
+struct PeriodResult {
+  Period period;
+  double ep = 0;  // the size variable used for the collapse (J)
+  std::size_t samples = 0;
+  std::vector<double> ek;  // pile kinetic energy samples of the period (decimated)
+  Ccdf ccdf;
+  std::size_t blockLength = 1;
+  Outcome<PowerLawFit> powerLaw;
+  Outcome<TruncatedParetoFit> truncatedPareto;
+  Outcome<PhaseStats> phase;
+};
+
+struct SpectrumResult {
+  std::string name;        // e.g. "pile_x"
+  std::string column;      // energy.csv column
+  std::string group;       // "pile", "stream", "rotation"
+  std::string paperColour; // the paper's reading
+  Outcome<Spectrum> spectrum;
+  Outcome<SlopeFit> slope;
+};
+
+struct ComparisonRow {
+  std::string quantity;
+  std::string paper;
+  std::string ours;
+  std::string verdict;  // "agrees", "differs", "not available"
+  std::string note;
+};
+
+struct FigureEntry {
+  std::string file, title;
+};
+
+struct Report {
+  std::string runDir;
+  std::vector<std::string> messages;  // warnings and errors, in order
+
+  // inputs
+  std::string energyStatus = "missing", energyMessage;
+  std::vector<std::string> energyColumns;
+  std::size_t samples = 0;
+  double tStart = 0, tEnd = 0, dt = 0;
+  std::string grainsStatus = "missing", grainsMessage;
+  std::size_t grains = 0;
+
+  // series for the figures (full resolution)
+  std::vector<double> time, potentialNormalised, pileKinetic;
+  Outcome<PourInterval> pour;
+  std::string periodMethod;
+  std::vector<PeriodResult> periods;
+  std::string periodsError;
+
+  Outcome<PowerLawFit> overall;
+  Ccdf overallCcdf;
+  std::size_t overallBlockLength = 1;
+
+  std::string epDefinition;
+  Outcome<CollapseFit> collapse;
+  double spreadAtPaperD = 0;
+
+  std::vector<SpectrumResult> spectra;
+
+  Outcome<AvalancheResult> avalanches;
+  Outcome<PowerLawFit> avalancheSizeFit;
+  Outcome<PowerLawFit> avalancheDurationFit;
+
+  Outcome<AngleOfRepose> angle;
+
+  std::vector<ComparisonRow> comparison;
+  std::vector<FigureEntry> figures;
+
+  // "ok": every analysis ran; "partial": some did not; "failed": no energy data.
+  std::string status() const;
+};
+
+// series may be null (energy.csv missing or malformed: energyError says why);
+// grains may be null (final_grains.csv missing: grainsMessage says why).
+Report buildReport(const EnergySeries* series, const std::string& energyError, const GrainPositions* grains,
+                   const std::string& grainsMessage, const ReportOptions& opt = {});
+
+std::string reportJson(const Report& r);
+std::string reportMarkdown(const Report& r);
+
+// Paper values (Results section of the reference).
+struct PaperValues {
+  static constexpr double angleOfReposeDeg = 34.0;
+  static constexpr double betaOverall = -0.78;
+  static constexpr double betaPeriods[4] = {0.21, 0.16, -0.29, -0.81};
+  static constexpr double D = 0.56;
+};
+
+}  // namespace sp::analysis

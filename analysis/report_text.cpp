@@ -1,0 +1,317 @@
+// JSON and markdown text of a Report (schema: docs/analysis-report.md).
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "analysis/report.h"
+
+namespace sp::analysis {
+
+namespace {
+using Json = nlohmann::ordered_json;
+
+Json number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+Json interval(const Interval& i) { return Json::array({number(i.lo), number(i.hi)}); }
+
+template <class T, class F>
+Json section(const Outcome<T>& o, F&& body) {
+  Json j = Json::object();
+  j["status"] = o.ok() ? "ok" : (o.error.rfind("skipped", 0) == 0 ? "skipped" : "error");
+  j["message"] = o.error;
+  if (o.ok()) body(j, *o.value);
+  return j;
+}
+
+void powerLawJson(Json& j, const PowerLawFit& f) {
+  j["method"] = "continuous power-law MLE, x_min by minimum KS distance (Clauset et al. 2009), moving-block bootstrap CI";
+  j["alpha"] = number(f.alpha);
+  j["alpha_stderr"] = number(f.alphaStdErr);
+  j["alpha_ci"] = interval(f.alphaCI);
+  j["beta"] = number(f.beta);
+  j["beta_ci"] = interval(f.betaCI);
+  j["xmin"] = number(f.xmin);
+  j["xmin_ci"] = interval(f.xminCI);
+  j["ks"] = number(f.ks);
+  j["n_tail"] = f.nTail;
+  j["n_used"] = f.nUsed;
+  j["n_dropped"] = f.nDropped;
+  j["bootstrap_replicates"] = f.bootstrapReplicates;
+}
+
+void truncatedJson(Json& j, const TruncatedParetoFit& f) {
+  j["method"] = "upper-truncated Pareto MLE (eq. 12), E_min by minimum KS distance, bootstrap CI for beta, exact one-sided CI for the bounds";
+  j["beta"] = number(f.b);
+  j["beta_stderr"] = number(f.bStdErr);
+  j["beta_ci"] = interval(f.bCI);
+  j["beta_least_squares"] = number(f.bLeastSquares);
+  j["emin"] = number(f.emin);
+  j["emin_ci"] = interval(f.eminCI);
+  j["emax"] = number(f.emax);
+  j["emax_ci"] = interval(f.emaxCI);
+  j["log_likelihood"] = number(f.logLikelihood);
+  j["ks"] = number(f.ks);
+  j["n"] = f.n;
+  j["bootstrap_replicates"] = f.bootstrapReplicates;
+}
+
+std::string num(double v, int prec = 3) {
+  if (!std::isfinite(v)) return "n/a";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", prec, v);
+  return buf;
+}
+std::string ci(const Interval& i, int prec = 3) {
+  std::string s("[");  // appended piecewise: GCC 12 warns falsely (-Wrestrict) on "[" + std::string
+  s += num(i.lo, prec);
+  s += ", ";
+  s += num(i.hi, prec);
+  s += "]";
+  return s;
+}
+}  // namespace
+
+std::string reportJson(const Report& r) {
+  Json j;
+  j["schema"] = "sandpile-analysis-report";
+  j["schema_version"] = kReportSchemaVersion;
+  j["run_dir"] = r.runDir;
+  j["status"] = r.status();
+  j["messages"] = r.messages;
+  j["input"] = {{"energy_csv",
+                 {{"status", r.energyStatus},
+                  {"message", r.energyMessage},
+                  {"samples", r.samples},
+                  {"columns", r.energyColumns},
+                  {"t_start", number(r.tStart)},
+                  {"t_end", number(r.tEnd)},
+                  {"dt", number(r.dt)}}},
+                {"final_grains_csv", {{"status", r.grainsStatus}, {"message", r.grainsMessage}, {"grains", r.grains}}}};
+  j["pour"] = section(r.pour, [](Json& o, const PourInterval& p) {
+    o["t_start"] = number(p.tStart);
+    o["t_end"] = number(p.tEnd);
+    o["method"] = p.method;
+  });
+  Json periods = Json::array();
+  for (const auto& p : r.periods) {
+    Json q;
+    q["label"] = p.period.label;
+    q["t_start"] = number(p.period.tStart);
+    q["t_end"] = number(p.period.tEnd);
+    q["samples"] = p.samples;
+    q["samples_fitted"] = p.ek.size();
+    q["ep"] = number(p.ep);
+    q["bootstrap_block_length"] = p.blockLength;
+    q["power_law"] = section(p.powerLaw, powerLawJson);
+    q["truncated_pareto"] = section(p.truncatedPareto, truncatedJson);
+    q["phase"] = section(p.phase, [](Json& o, const PhaseStats& s) {
+      o["n"] = s.n;
+      o["ek_mean"] = number(s.ekMean);
+      o["ek_max"] = number(s.ekMax);
+      o["dek_std"] = number(s.dEkStd);
+      o["dek_max_abs"] = number(s.dEkMaxAbs);
+      o["d2ek_std"] = number(s.d2EkStd);
+      o["d2ek_max_abs"] = number(s.d2EkMaxAbs);
+    });
+    periods.push_back(q);
+  }
+  j["periods"] = {{"status", r.periodsError.empty() ? "ok" : "error"},
+                  {"message", r.periodsError},
+                  {"method", r.periodMethod},
+                  {"items", periods}};
+  j["power_law_overall"] = section(r.overall, [&](Json& o, const PowerLawFit& f) {
+    powerLawJson(o, f);
+    o["bootstrap_block_length"] = r.overallBlockLength;
+  });
+  j["finite_size_scaling"] = section(r.collapse, [&](Json& o, const CollapseFit& c) {
+    o["method"] = "D minimising the mean variance over periods of ln(x_P / E_p^D) at log-spaced levels P of P(E_k >= x)";
+    o["ep_definition"] = r.epDefinition;
+    o["D"] = number(c.D);
+    o["D_stderr"] = number(c.dStdErr);
+    o["D_ci"] = interval(c.dCI);
+    o["spread_at_D"] = number(c.spreadAtD);
+    o["spread_at_zero"] = number(c.spreadAtZero);
+    o["spread_at_paper_D"] = number(r.spreadAtPaperD);
+    o["periods_used"] = c.curves;
+    o["p_range"] = Json::array({number(c.pLowUsed), number(c.pHighUsed)});
+    o["bootstrap_replicates"] = c.bootstrapReplicates;
+  });
+  Json spectra = Json::array();
+  for (const auto& s : r.spectra) {
+    Json q = section(s.slope, [&](Json& o, const SlopeFit& f) {
+      o["slope"] = number(f.slope);
+      o["slope_stderr"] = number(f.stdErr);
+      o["r2"] = number(f.r2);
+      o["band_hz"] = Json::array({number(f.fLow), number(f.fHigh)});
+      o["log_bins"] = f.bins;
+      o["colour"] = f.colour;
+    });
+    q["name"] = s.name;
+    q["column"] = s.column;
+    q["group"] = s.group;
+    q["paper_colour"] = s.paperColour;
+    if (s.spectrum.ok()) {
+      q["segment_length"] = s.spectrum.value->segmentLength;
+      q["segments"] = s.spectrum.value->segments;
+      q["df_hz"] = number(s.spectrum.value->df);
+    }
+    spectra.push_back(q);
+  }
+  j["spectra"] = {{"method", "Welch PSD (FFTW), linear detrend and Hann window per segment, 50 % overlap; slope by least "
+                             "squares on 30 log-spaced bin averages of log10 PSD; white >= -0.5, pink [-1.5, -0.5), "
+                             "brown [-2.5, -1.5)"},
+                  {"items", spectra}};
+  j["avalanches"] = section(r.avalanches, [&](Json& o, const AvalancheResult& a) {
+    o["method"] = "runs of pile kinetic energy above median + k * 1.4826 * MAD";
+    o["median"] = number(a.median);
+    o["mad"] = number(a.mad);
+    o["threshold"] = number(a.threshold);
+    o["count"] = a.events.size();
+    Json ev = Json::array();
+    for (const auto& e : a.events)
+      ev.push_back({{"t_start", number(e.tStart)},
+                    {"duration", number(e.duration)},
+                    {"peak", number(e.peak)},
+                    {"release", number(e.release)},
+                    {"excess", number(e.excess)}});
+    o["events"] = ev;
+    o["size_power_law"] = section(r.avalancheSizeFit, powerLawJson);
+    o["duration_power_law"] = section(r.avalancheDurationFit, powerLawJson);
+  });
+  j["angle_of_repose"] = section(r.angle, [](Json& o, const AngleOfRepose& a) {
+    o["method"] = "line fit of the surface profile (per radial bin, the mean over azimuthal cells of the highest grain centre) over 0.15..0.85 of the radius of the fitted cone's foot";
+    o["angle_deg"] = number(a.angleDeg);
+    o["angle_stderr_deg"] = number(a.stdErrDeg);
+    o["sector_spread_deg"] = number(a.sectorSpreadDeg);
+    Json sec = Json::array();
+    for (double v : a.sectorAnglesDeg) sec.push_back(number(v));
+    o["sector_angles_deg"] = sec;
+    o["apex"] = Json::array({number(a.apexX), number(a.apexY)});
+    o["height"] = number(a.height);
+    o["radius"] = number(a.radius);
+    o["fit_r_range"] = Json::array({number(a.fitRMin), number(a.fitRMax)});
+    o["grains"] = a.grains;
+  });
+  Json cmp = Json::array();
+  for (const auto& c : r.comparison)
+    cmp.push_back({{"quantity", c.quantity}, {"paper", c.paper}, {"ours", c.ours}, {"verdict", c.verdict}, {"note", c.note}});
+  j["paper_comparison"] = cmp;
+  Json figs = Json::array();
+  for (const auto& f : r.figures) figs.push_back({{"file", f.file}, {"title", f.title}});
+  j["figures"] = figs;
+  return j.dump(2) + "\n";
+}
+
+std::string reportMarkdown(const Report& r) {
+  std::ostringstream m;
+  auto fig = [&](const std::string& file) {
+    for (const auto& f : r.figures)
+      if (f.file == file) m << "\n![" << f.title << "](" << f.file << ")\n";
+  };
+  m << "# Analysis of `" << r.runDir << "`\n\n";
+  m << "Status: **" << r.status() << "**. Written by `sandpile analyze`; every number has its method and "
+    << "uncertainty in `report.json` (schema: docs/analysis-report.md).\n\n";
+  if (!r.messages.empty()) {
+    m << "## Messages\n\n";
+    for (const auto& s : r.messages) m << "- " << s << "\n";
+    m << "\n";
+  }
+  m << "## Comparison with the paper\n\n| quantity | paper | this run | verdict | note |\n|---|---|---|---|---|\n";
+  for (const auto& c : r.comparison)
+    m << "| " << c.quantity << " | " << c.paper << " | " << c.ours << " | " << c.verdict << " | " << c.note << " |\n";
+  std::size_t differ = 0;
+  for (const auto& c : r.comparison) differ += c.verdict == "differs";
+  m << "\n" << differ << " of " << r.comparison.size() << " quantities differ from the paper's values.\n";
+
+  if (r.energyStatus == "ok") {
+    m << "\n## Energy\n\n" << r.samples << " samples from t = " << num(r.tStart) << " s to " << num(r.tEnd)
+      << " s, sampling interval " << num(r.dt) << " s.";
+    if (r.pour.ok())
+      m << " The pour runs from " << num(r.pour.value->tStart) << " s to " << num(r.pour.value->tEnd) << " s ("
+        << r.pour.value->method << ").";
+    m << " Periods: " << r.periodMethod << ".\n";
+    fig("potential_energy.png");
+    fig("pile_kinetic_energy.png");
+    m << "\n## Frequency-magnitude distribution\n\n";
+    if (r.overall.ok()) {
+      const auto& f = *r.overall.value;
+      m << "Over the pour the cumulative distribution of the pile kinetic energy follows P(E_k ≥ x) ∝ x^β with β = "
+        << num(f.beta) << " (95 % CI " << ci(f.betaCI) << ", " << f.nTail << " samples above x_min = " << num(f.xmin)
+        << " J, KS distance " << num(f.ks) << "); the paper reports β = -0.78.\n\n";
+    } else {
+      m << "Overall power law: " << r.overall.error << "\n\n";
+    }
+    m << "| period | t (s) | samples | E_p (J) | power-law β [CI] | x_min (J) | truncated Pareto β [CI] | E_min (J) | E_max (J) |\n"
+      << "|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto& p : r.periods) {
+      m << "| " << p.period.label << " | " << num(p.period.tStart) << "–" << num(p.period.tEnd) << " | " << p.samples
+        << " | " << num(p.ep) << " | ";
+      if (p.powerLaw.ok()) m << num(p.powerLaw.value->beta) << " " << ci(p.powerLaw.value->betaCI) << " | " << num(p.powerLaw.value->xmin);
+      else m << "n/a | n/a";
+      m << " | ";
+      if (p.truncatedPareto.ok())
+        m << num(p.truncatedPareto.value->b) << " " << ci(p.truncatedPareto.value->bCI) << " | "
+          << num(p.truncatedPareto.value->emin) << " | " << num(p.truncatedPareto.value->emax);
+      else m << "n/a | n/a | n/a";
+      m << " |\n";
+    }
+    fig("ccdf_periods.png");
+    m << "\n## Finite-size scaling\n\n";
+    if (r.collapse.ok()) {
+      const auto& c = *r.collapse.value;
+      m << "The periods' distributions collapse best against E_k / E_p^D with D = " << num(c.D) << " (95 % CI "
+        << ci(c.dCI) << "; paper 0.56). Spread of the collapsed curves: " << num(c.spreadAtD) << " at our D, "
+        << num(r.spreadAtPaperD) << " at D = 0.56, " << num(c.spreadAtZero) << " without rescaling. E_p is the "
+        << r.epDefinition << ".\n";
+    } else {
+      m << "Not available: " << r.collapse.error << "\n";
+    }
+    fig("collapse.png");
+    m << "\n## Phase plots\n\n| period | std δE_k (J) | max abs δE_k (J) | std δ²E_k (J) |\n|---|---|---|---|\n";
+    for (const auto& p : r.periods)
+      if (p.phase.ok())
+        m << "| " << p.period.label << " | " << num(p.phase.value->dEkStd) << " | " << num(p.phase.value->dEkMaxAbs)
+          << " | " << num(p.phase.value->d2EkStd) << " |\n";
+    fig("phase_ek_dek.png");
+    fig("phase_dek_d2ek.png");
+    m << "\n## Power spectra\n\n| series | slope | colour | paper |\n|---|---|---|---|\n";
+    for (const auto& s : r.spectra) {
+      m << "| " << s.name << " | ";
+      if (s.slope.ok()) m << num(s.slope.value->slope) << " ± " << num(s.slope.value->stdErr, 2) << " | " << s.slope.value->colour;
+      else m << "n/a | " << s.slope.error;
+      m << " | " << s.paperColour << " |\n";
+    }
+    fig("spectrum_pile.png");
+    fig("spectrum_stream.png");
+    fig("spectrum_rotation.png");
+    m << "\n## Avalanches\n\n";
+    if (r.avalanches.ok()) {
+      const auto& a = *r.avalanches.value;
+      m << a.events.size() << " avalanches: runs of the pile kinetic energy above " << num(a.threshold)
+        << " J (median " << num(a.median) << " J + 3 × 1.4826 × MAD " << num(a.mad) << " J).";
+      if (r.avalancheSizeFit.ok())
+        m << " Released energy: power-law tail β = " << num(r.avalancheSizeFit.value->beta) << " "
+          << ci(r.avalancheSizeFit.value->betaCI) << " above " << num(r.avalancheSizeFit.value->xmin) << " J.";
+      else m << " Size distribution fit: " << r.avalancheSizeFit.error << ".";
+      m << "\n";
+    } else {
+      m << "Not available: " << r.avalanches.error << "\n";
+    }
+    fig("avalanche_sizes.png");
+    fig("avalanche_durations.png");
+  }
+  m << "\n## Angle of repose\n\n";
+  if (r.angle.ok()) {
+    const auto& a = *r.angle.value;
+    m << "The surface profile of the final pile (" << a.grains << " grains, radius " << num(a.radius) << " m, height "
+      << num(a.height) << " m) gives an angle of repose of " << num(a.angleDeg) << "° ± " << num(a.stdErrDeg, 2)
+      << "° (standard deviation over " << a.sectorAnglesDeg.size() << " azimuthal sectors " << num(a.sectorSpreadDeg, 2)
+      << "°); the paper reports about 34°.\n";
+  } else {
+    m << "Not available: " << r.angle.error << "\n";
+  }
+  fig("pile_profile.png");
+  return m.str();
+}
+
+}  // namespace sp::analysis

@@ -1,0 +1,88 @@
+#include "app/analyze_command.h"
+
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <filesystem>
+#include <iostream>
+
+#include "analysis/report.h"
+#include "analysis/report_figures.h"
+#include "analysis/run_folder.h"
+#include "plot/render_png.h"
+
+namespace sp {
+
+namespace fs = std::filesystem;
+using namespace sp::analysis;
+
+int runAnalyzeCommand(const AnalyzeOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto say = [&](const std::string& s) {
+    if (!options.quiet) std::cout << s << std::endl;
+  };
+  const fs::path dir(options.runDir);
+  std::error_code ec;
+  if (options.runDir.empty() || !fs::is_directory(dir, ec)) {
+    std::cerr << "sandpile analyze: run folder '" << options.runDir << "' does not exist or is not a directory\n";
+    return 2;
+  }
+  if (options.periodTimes.empty() && options.periods < 1) {
+    std::cerr << "sandpile analyze: --periods must be at least 1 (got " << options.periods << ")\n";
+    return 2;
+  }
+  if (options.periodTimes.size() == 1) {
+    std::cerr << "sandpile analyze: --period-times needs at least 2 boundary times\n";
+    return 2;
+  }
+  for (std::size_t i = 1; i < options.periodTimes.size(); ++i)
+    if (!(options.periodTimes[i] > options.periodTimes[i - 1])) {
+      std::cerr << "sandpile analyze: --period-times must increase strictly\n";
+      return 2;
+    }
+  try {
+    int code = 0;
+    std::optional<EnergySeries> series;
+    std::string energyError;
+    try {
+      series = readEnergyCsv(dir);
+      say("read " + (dir / "energy.csv").string() + ": " + std::to_string(series->size()) + " samples");
+    } catch (const InputError& e) {
+      energyError = e.what();
+      std::cerr << "sandpile analyze: " << e.what() << "\n";
+      code = 2;
+    }
+    std::string grainsMessage;
+    const std::optional<GrainPositions> grains = readFinalGrains(dir, grainsMessage);
+    if (!grains) say("note: " + grainsMessage);
+
+    ReportOptions ro;
+    ro.periods = options.periods;
+    ro.periodTimes = options.periodTimes;
+    Report report = buildReport(series ? &*series : nullptr, energyError, grains ? &*grains : nullptr, grainsMessage, ro);
+    report.runDir = dir.string();
+
+    const fs::path out = ensureAnalysisDir(dir);
+    for (const auto& f : reportFigures(report)) {
+      try {
+        const auto png = sp::plot::renderPlotPng(f.spec);
+        writeFileAtomic(out / f.file, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+        report.figures.push_back({f.file, f.spec.title});
+      } catch (const std::exception& e) {
+        report.messages.push_back("figure " + f.file + ": " + e.what());
+      }
+    }
+    writeFileAtomic(out / "report.json", reportJson(report));
+    writeFileAtomic(out / "report.md", reportMarkdown(report));
+    for (const auto& m : report.messages) say("note: " + m);
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    say("wrote " + out.string() + " (report.json, report.md, " + std::to_string(report.figures.size()) +
+        " figures; status " + report.status() + ") in " + std::to_string(std::lround(secs * 10) / 10.0).substr(0, 4) + " s");
+    return code;
+  } catch (const std::exception& e) {
+    std::cerr << "sandpile analyze: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace sp

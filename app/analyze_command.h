@@ -1,0 +1,24 @@
+#pragma once
+// `sandpile analyze DIR [--periods N | --period-times t1,t2,...]`: reads the
+// run folder, runs every analysis of design.md section 4, writes
+// DIR/analysis/report.json, report.md and the PNG figures
+// (docs/analysis-report.md). app/main.cpp wires this into the CLI.
+#include <string>
+#include <vector>
+
+namespace sp {
+
+struct AnalyzeOptions {
+  std::string runDir;
+  int periods = 4;                  // equal parts of the pour
+  std::vector<double> periodTimes;  // boundary times (s); >= 2 override `periods`
+  bool quiet = false;               // no progress lines on stdout (errors still go to stderr)
+};
+
+// Exit codes: 0 ok (some analyses may be skipped; the report says which),
+// 2 bad input (missing folder, missing or malformed energy.csv: the message
+// names the file, line and column; the report is still written with what
+// could be done), 1 anything else (e.g. the output cannot be written).
+int runAnalyzeCommand(const AnalyzeOptions& options);
+
+}  // namespace sp

@@ -1,0 +1,309 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "app/analyze_command.h"
+#include "synthetic_run.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace sp::analysis::test;
+
+namespace {
+fs::path freshDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("sandpile-analysis-test-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+json readJson(const fs::path& p) {
+  std::ifstream in(p);
+  return json::parse(in);
+}
+
+// The schema of docs/analysis-report.md, checked by hand (no JSON-schema
+// package on this system): required keys and their types.
+void expectKeys(const json& j, const std::string& where, std::initializer_list<std::pair<const char*, json::value_t>> keys) {
+  ASSERT_TRUE(j.is_object()) << where << " is not an object";
+  for (const auto& [k, type] : keys) {
+    ASSERT_TRUE(j.contains(k)) << where << " lacks '" << k << "'";
+    const json& v = j.at(k);
+    const bool numberOk = type == json::value_t::number_float && (v.is_number() || v.is_null());
+    const bool intOk = type == json::value_t::number_unsigned && v.is_number_integer();
+    EXPECT_TRUE(numberOk || intOk || v.type() == type) << where << "." << k << " has type " << v.type_name();
+  }
+}
+constexpr auto S = json::value_t::string;
+constexpr auto N = json::value_t::number_float;  // a number or null (NaN)
+constexpr auto I = json::value_t::number_unsigned;
+constexpr auto A = json::value_t::array;
+constexpr auto O = json::value_t::object;
+
+void expectInterval(const json& j, const std::string& where) {
+  ASSERT_TRUE(j.is_array() && j.size() == 2) << where << " is not a [lo, hi] pair";
+}
+
+void expectSection(const json& j, const std::string& where) {
+  expectKeys(j, where, {{"status", S}, {"message", S}});
+  const std::string st = j.at("status");
+  EXPECT_TRUE(st == "ok" || st == "error" || st == "skipped") << where << ".status = " << st;
+  if (st != "ok") {
+    EXPECT_FALSE(j.at("message").get<std::string>().empty()) << where << " failed without a message";
+  }
+}
+
+void expectPowerLaw(const json& j, const std::string& where) {
+  expectSection(j, where);
+  if (j.at("status") != "ok") return;
+  expectKeys(j, where, {{"method", S}, {"alpha", N}, {"alpha_ci", A}, {"beta", N}, {"beta_ci", A}, {"xmin", N},
+                        {"xmin_ci", A}, {"ks", N}, {"n_tail", I}, {"bootstrap_replicates", I}});
+  expectInterval(j.at("beta_ci"), where + ".beta_ci");
+}
+
+void validateReport(const json& r) {
+  expectKeys(r, "report", {{"schema", S}, {"schema_version", I}, {"run_dir", S}, {"status", S}, {"messages", A},
+                           {"input", O}, {"pour", O}, {"periods", O}, {"power_law_overall", O},
+                           {"finite_size_scaling", O}, {"spectra", O}, {"avalanches", O}, {"angle_of_repose", O},
+                           {"paper_comparison", A}, {"figures", A}});
+  EXPECT_EQ(r.at("schema"), "sandpile-analysis-report");
+  EXPECT_EQ(r.at("schema_version"), 1);
+  expectKeys(r.at("input"), "input", {{"energy_csv", O}, {"final_grains_csv", O}});
+  expectKeys(r.at("input").at("energy_csv"), "input.energy_csv", {{"status", S}, {"message", S}, {"samples", I}, {"columns", A}});
+  expectKeys(r.at("input").at("final_grains_csv"), "input.final_grains_csv", {{"status", S}, {"message", S}, {"grains", I}});
+  expectSection(r.at("pour"), "pour");
+  expectKeys(r.at("periods"), "periods", {{"status", S}, {"message", S}, {"method", S}, {"items", A}});
+  for (const auto& p : r.at("periods").at("items")) {
+    expectKeys(p, "period", {{"label", S}, {"t_start", N}, {"t_end", N}, {"samples", I}, {"ep", N},
+                             {"power_law", O}, {"truncated_pareto", O}, {"phase", O}});
+    expectPowerLaw(p.at("power_law"), "period.power_law");
+    expectSection(p.at("truncated_pareto"), "period.truncated_pareto");
+    if (p.at("truncated_pareto").at("status") == "ok")
+      expectKeys(p.at("truncated_pareto"), "period.truncated_pareto",
+                 {{"beta", N}, {"beta_ci", A}, {"emin", N}, {"emin_ci", A}, {"emax", N}, {"emax_ci", A}, {"beta_least_squares", N}});
+    expectSection(p.at("phase"), "period.phase");
+  }
+  expectPowerLaw(r.at("power_law_overall"), "power_law_overall");
+  expectSection(r.at("finite_size_scaling"), "finite_size_scaling");
+  if (r.at("finite_size_scaling").at("status") == "ok")
+    expectKeys(r.at("finite_size_scaling"), "finite_size_scaling",
+               {{"D", N}, {"D_ci", A}, {"ep_definition", S}, {"spread_at_D", N}, {"spread_at_paper_D", N}});
+  expectKeys(r.at("spectra"), "spectra", {{"method", S}, {"items", A}});
+  EXPECT_EQ(r.at("spectra").at("items").size(), 9u);
+  for (const auto& s : r.at("spectra").at("items")) {
+    expectKeys(s, "spectrum", {{"name", S}, {"column", S}, {"group", S}, {"paper_colour", S}});
+    expectSection(s, "spectrum " + s.at("name").get<std::string>());
+    if (s.at("status") == "ok")
+      expectKeys(s, "spectrum", {{"slope", N}, {"slope_stderr", N}, {"band_hz", A}, {"colour", S}});
+  }
+  expectSection(r.at("avalanches"), "avalanches");
+  if (r.at("avalanches").at("status") == "ok")
+    expectKeys(r.at("avalanches"), "avalanches", {{"threshold", N}, {"count", I}, {"events", A}, {"size_power_law", O}});
+  expectSection(r.at("angle_of_repose"), "angle_of_repose");
+  if (r.at("angle_of_repose").at("status") == "ok")
+    expectKeys(r.at("angle_of_repose"), "angle_of_repose", {{"angle_deg", N}, {"angle_stderr_deg", N}, {"sector_spread_deg", N}});
+  for (const auto& c : r.at("paper_comparison"))
+    expectKeys(c, "paper_comparison", {{"quantity", S}, {"paper", S}, {"ours", S}, {"verdict", S}, {"note", S}});
+  for (const auto& f : r.at("figures")) expectKeys(f, "figure", {{"file", S}, {"title", S}});
+}
+
+std::string section(const json& r, const std::string& key) { return r.at(key).at("status"); }
+}  // namespace
+
+TEST(AnalyzeCommand, EndToEndOnASyntheticRun) {
+  const fs::path dir = freshDir("e2e");
+  SyntheticRun cfg;
+  writeEnergyCsv(dir / "energy.csv", cfg);
+  writeFinalGrainsCsv(dir / "final_grains.csv", cfg);
+  sp::AnalyzeOptions o;
+  o.runDir = dir.string();
+  o.quiet = true;
+  ASSERT_EQ(sp::runAnalyzeCommand(o), 0);
+  const fs::path out = dir / "analysis";
+  ASSERT_TRUE(fs::exists(out / "report.json"));
+  ASSERT_TRUE(fs::exists(out / "report.md"));
+  const std::vector<std::string> expected = {
+      "potential_energy.png", "pile_kinetic_energy.png", "ccdf_periods.png",   "ccdf_overall.png",
+      "collapse.png",         "phase_ek_dek.png",        "phase_dek_d2ek.png", "spectrum_pile.png",
+      "spectrum_stream.png",  "spectrum_rotation.png",   "avalanche_sizes.png", "avalanche_durations.png",
+      "pile_profile.png"};
+  for (const auto& f : expected) {
+    ASSERT_TRUE(fs::exists(out / f)) << f;
+    EXPECT_GT(fs::file_size(out / f), 5000u) << f;
+  }
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << "left a temporary file " << e.path();
+  const json r = readJson(out / "report.json");
+  validateReport(r);
+  EXPECT_EQ(r.at("status"), "ok") << r.at("messages").dump(2);
+  std::set<std::string> listed;
+  for (const auto& f : r.at("figures")) listed.insert(f.at("file").get<std::string>());
+  for (const auto& f : expected) EXPECT_TRUE(listed.count(f)) << f << " not listed in report.json";
+  // the synthetic run's known features come back
+  EXPECT_EQ(r.at("periods").at("items").size(), 4u);
+  EXPECT_NEAR(r.at("pour").at("t_start").get<double>(), cfg.pourStart, 2e-3);
+  EXPECT_NEAR(r.at("pour").at("t_end").get<double>(), cfg.pourEnd, 2e-3);
+  EXPECT_NEAR(r.at("angle_of_repose").at("angle_deg").get<double>(), cfg.angleDeg, 0.5);
+  EXPECT_EQ(r.at("input").at("final_grains_csv").at("grains").get<std::size_t>() > 1000, true);
+  EXPECT_GT(r.at("avalanches").at("count").get<std::size_t>(), 10u);
+  for (const auto& s : r.at("spectra").at("items"))
+    if (s.at("group") == "stream") {
+      EXPECT_EQ(s.at("colour"), "white") << s.dump();
+    }
+  for (const auto& s : r.at("spectra").at("items"))
+    if (s.at("group") == "rotation") {
+      EXPECT_EQ(s.at("colour"), "pink") << s.dump();
+    }
+  EXPECT_EQ(r.at("paper_comparison").size(), 1u + 1u + 4u + 1u + 9u);
+  // the markdown reads like a results section and has the paper's values beside ours
+  std::ifstream md(out / "report.md");
+  std::stringstream ss;
+  ss << md.rdbuf();
+  const std::string text = ss.str();
+  for (const char* s : {"## Comparison with the paper", "-0.78", "0.56", "≈ 34", "## Power spectra", "ccdf_periods.png"})
+    EXPECT_NE(text.find(s), std::string::npos) << s;
+  fs::remove_all(dir);
+}
+
+TEST(AnalyzeCommand, GivenPeriodTimes) {
+  const fs::path dir = freshDir("times");
+  SyntheticRun cfg;
+  cfg.duration = 0.5;
+  cfg.pourEnd = 0.45;
+  writeEnergyCsv(dir / "energy.csv", cfg);
+  sp::AnalyzeOptions o;
+  o.runDir = dir.string();
+  o.quiet = true;
+  o.periodTimes = {0.05, 0.2, 0.45};
+  ASSERT_EQ(sp::runAnalyzeCommand(o), 0);
+  const json r = readJson(dir / "analysis" / "report.json");
+  validateReport(r);
+  ASSERT_EQ(r.at("periods").at("items").size(), 2u);
+  EXPECT_NEAR(r.at("periods").at("items")[1].at("t_start").get<double>(), 0.2, 1e-12);
+  // no final_grains.csv: the angle of repose is skipped with a message, the rest runs
+  EXPECT_EQ(section(r, "angle_of_repose"), "skipped");
+  EXPECT_NE(r.at("angle_of_repose").at("message").get<std::string>().find("final_grains.csv"), std::string::npos);
+  EXPECT_EQ(r.at("status"), "partial");
+  EXPECT_EQ(section(r, "power_law_overall"), "ok");
+  fs::remove_all(dir);
+}
+
+TEST(AnalyzeCommand, MissingFolderIsBadInput) {
+  sp::AnalyzeOptions o;
+  o.runDir = "/nonexistent/sandpile/run";
+  o.quiet = true;
+  EXPECT_EQ(sp::runAnalyzeCommand(o), 2);
+  o.runDir = "";
+  EXPECT_EQ(sp::runAnalyzeCommand(o), 2);
+}
+
+TEST(AnalyzeCommand, BadOptionsAreBadInput) {
+  const fs::path dir = freshDir("opts");
+  sp::AnalyzeOptions o;
+  o.runDir = dir.string();
+  o.quiet = true;
+  o.periods = 0;
+  EXPECT_EQ(sp::runAnalyzeCommand(o), 2);
+  o.periods = 4;
+  o.periodTimes = {1.0};
+  EXPECT_EQ(sp::runAnalyzeCommand(o), 2);
+  o.periodTimes = {1.0, 0.5};
+  EXPECT_EQ(sp::runAnalyzeCommand(o), 2);
+  fs::remove_all(dir);
+}
+
+TEST(AnalyzeCommand, MissingEnergyCsvStillFitsTheAngle) {
+  const fs::path dir = freshDir("noenergy");
+  SyntheticRun cfg;
+  writeFinalGrainsCsv(dir / "final_grains.csv", cfg);
+  sp::AnalyzeOptions o;
+  o.runDir = dir.string();
+  o.quiet = true;
+  EXPECT_EQ(sp::runAnalyzeCommand(o), 2);
+  const json r = readJson(dir / "analysis" / "report.json");
+  validateReport(r);
+  EXPECT_EQ(r.at("status"), "failed");
+  const std::string msg = r.at("input").at("energy_csv").at("message");
+  EXPECT_NE(msg.find("energy.csv"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("does not exist"), std::string::npos) << msg;
+  EXPECT_EQ(section(r, "angle_of_repose"), "ok");
+  EXPECT_TRUE(fs::exists(dir / "analysis" / "pile_profile.png"));
+  EXPECT_TRUE(fs::exists(dir / "analysis" / "report.md"));
+  fs::remove_all(dir);
+}
+
+TEST(AnalyzeCommand, MalformedEnergyCsvNamesLineAndColumn) {
+  const fs::path dir = freshDir("malformed");
+  SyntheticRun cfg;
+  cfg.duration = 0.01;
+  writeEnergyCsv(dir / "energy.csv", cfg);
+  // corrupt the third field of line 5
+  std::ifstream in(dir / "energy.csv");
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  in.close();
+  auto& l = lines[4];
+  const auto c1 = l.find(','), c2 = l.find(',', c1 + 1), c3 = l.find(',', c2 + 1);
+  l = l.substr(0, c2 + 1) + "1.2.3" + l.substr(c3);
+  std::ofstream outFile(dir / "energy.csv");
+  for (const auto& s : lines) outFile << s << "\n";
+  outFile.close();
+  sp::AnalyzeOptions o;
+  o.runDir = dir.string();
+  o.quiet = true;
+  EXPECT_EQ(sp::runAnalyzeCommand(o), 2);
+  const json r = readJson(dir / "analysis" / "report.json");
+  validateReport(r);
+  const std::string msg = r.at("input").at("energy_csv").at("message");
+  EXPECT_NE(msg.find("line 5, column 3"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'kinetic'"), std::string::npos) << msg;
+  EXPECT_EQ(section(r, "angle_of_repose"), "skipped");  // no final_grains.csv either
+  fs::remove_all(dir);
+}
+
+TEST(AnalyzeCommand, TooFewSamplesAndConstantSeries) {
+  {
+    const fs::path dir = freshDir("short");
+    SyntheticRun cfg;
+    cfg.duration = 0.001;  // 11 samples
+    writeEnergyCsv(dir / "energy.csv", cfg);
+    writeFinalGrainsCsv(dir / "final_grains.csv", cfg);
+    sp::AnalyzeOptions o;
+    o.runDir = dir.string();
+    o.quiet = true;
+    EXPECT_EQ(sp::runAnalyzeCommand(o), 0);
+    const json r = readJson(dir / "analysis" / "report.json");
+    validateReport(r);
+    EXPECT_EQ(r.at("status"), "partial");
+    EXPECT_EQ(section(r, "power_law_overall"), "error");
+    EXPECT_NE(r.at("power_law_overall").at("message").get<std::string>().find("too few"), std::string::npos);
+    EXPECT_NE(r.at("spectra").at("items")[0].at("message").get<std::string>().find("too few samples"), std::string::npos);
+    EXPECT_EQ(section(r, "angle_of_repose"), "ok");  // the other analyses still run
+    fs::remove_all(dir);
+  }
+  {
+    const fs::path dir = freshDir("constant");
+    SyntheticRun cfg;
+    cfg.duration = 0.2;
+    cfg.constantPile = true;
+    writeEnergyCsv(dir / "energy.csv", cfg);
+    sp::AnalyzeOptions o;
+    o.runDir = dir.string();
+    o.quiet = true;
+    EXPECT_EQ(sp::runAnalyzeCommand(o), 0);
+    const json r = readJson(dir / "analysis" / "report.json");
+    validateReport(r);
+    EXPECT_EQ(section(r, "avalanches"), "error");
+    EXPECT_NE(r.at("avalanches").at("message").get<std::string>().find("constant"), std::string::npos);
+    EXPECT_NE(r.at("spectra").at("items")[0].at("message").get<std::string>().find("constant"), std::string::npos);
+    EXPECT_NE(r.at("power_law_overall").at("message").get<std::string>().find("constant"), std::string::npos);
+    // the stream and rotation are not constant: their spectra still run
+    EXPECT_EQ(r.at("spectra").at("items")[3].at("status"), "ok");
+    EXPECT_EQ(r.at("spectra").at("items")[6].at("status"), "ok");
+    fs::remove_all(dir);
+  }
+}
