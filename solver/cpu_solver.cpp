@@ -1,9 +1,10 @@
 // The CPU reference backend. One step is an ordered list of named stages over
 // plain arrays (Box2D v3 style), run with OpenMP over spheres or grains:
 //
-//   [velocity-verlet: kick half, drift]
-//   updateSpheres -> buildGrid -> sphereContacts (+ walls) -> reduceToGrains
-//   -> integrate -> updateRegions -> watchdog -> removeEscaped
+//   removeEscaped (and every 200 steps: reorder grains along the grid)
+//   -> [velocity-verlet: kick half, drift]
+//   -> updateSpheres -> buildGrid -> sphereContacts (+ walls) -> reduceToGrains
+//   -> integrate -> updateRegions -> watchdog
 //
 // Forces are gathered per sphere (each sphere sums what acts on it), so no
 // two threads write the same memory and the summation order is fixed: the
@@ -210,7 +211,7 @@ class CpuSolver final : public Backend {
     sortedGrain_.assign(n, 0);
     sortedKey_.assign(n, 0);
     size_t table = 64;
-    while (table < 2 * n) table <<= 1;
+    while (table < 4 * n) table <<= 1;
     bucketStart_.assign(table + 1, 0);
     tableMask_ = unsigned(table - 1);
     touchedPile_.assign(pos_.size(), 0);
@@ -220,6 +221,9 @@ class CpuSolver final : public Backend {
   void integrationStep() {
     if (!gateOpen_ && time() + double(dt_) * 0.5 >= scene_.fill.gateOpenTimeS) gateOpen_ = true;
     const bool verlet = scene_.integration.scheme == Integrator::VelocityVerlet;
+    // Removal and reordering come first, so that the sphere arrays a
+    // snapshot reads after the step belong to the grain order they show.
+    removeEscaped();
     if (verlet) kickAndDrift();
     computeForces();
     integrate(verlet);
@@ -227,7 +231,6 @@ class CpuSolver final : public Backend {
     sphereSteps_ += std::int64_t(spherePos_.size());
     updateRegions();
     watchdog();
-    removeEscaped();
   }
 
   void computeForces() {
@@ -298,12 +301,17 @@ class CpuSolver final : public Backend {
       Real ratio = 0;
       const int cx = cellCoord(xi.x, origin_.x), cy = cellCoord(xi.y, origin_.y), cz = cellCoord(xi.z, origin_.z);
       for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            const unsigned key = L::cellKey(cx + dx, cy + dy, cz + dz);
-            const unsigned b = L::hashCell(cx + dx, cy + dy, cz + dz) & tableMask_;
-            for (unsigned k = bucketStart_[b]; k < bucketStart_[b + 1]; ++k) {
-              if (sortedKey_[k] != key) continue;
+        for (int dy = -1; dy <= 1; ++dy) {
+          // Cells cx-1..cx+1 of this row are buckets b0..b0+2 (wrapping at
+          // the table end): one run of the sorted arrays, scanned in order.
+          const unsigned rowKey = L::cellKey(0, cy + dy, cz + dz);
+          const unsigned b0 = L::hashCell(cx - 1, cy + dy, cz + dz) & tableMask_;
+          const unsigned runs = b0 + 2 <= tableMask_ ? 1u : 2u;
+          for (unsigned run = 0; run < runs; ++run) {
+            const unsigned first = run == 0 ? bucketStart_[b0] : bucketStart_[0];
+            const unsigned last = runs == 1 ? bucketStart_[b0 + 3] : (run == 0 ? bucketStart_[tableMask_ + 1] : bucketStart_[(b0 + 3) & tableMask_]);
+            for (unsigned k = first; k < last; ++k) {
+              if (!L::keyInRun(sortedKey_[k], rowKey, cx)) continue;
               const int gj = sortedGrain_[k];
               if (gj == gi) continue;
               const real4 pj = sortedPos_[k];
@@ -329,6 +337,7 @@ class CpuSolver final : public Backend {
               ++contacts;
             }
           }
+        }
       // Walls (static, so the partner's velocity is zero).
       const auto wall = [&](const typename L::WallHit& hit, const PairLaw& law) {
         if (!(hit.overlap > Real(0))) return false;
@@ -462,38 +471,63 @@ class CpuSolver final : public Backend {
   void removeEscaped() {
     const real3 lo(scene_.domain.minM), hi(scene_.domain.maxM);
     const int ng = int(pos_.size());
+    const auto outside = [&](const real3& p) { return p.x < lo.x || p.y < lo.y || p.z < lo.z || p.x > hi.x || p.y > hi.y || p.z > hi.z; };
+    std::vector<int> keep;
     bool any = false;
-    for (int g = 0; g < ng && !any; ++g) {
-      const real3& p = pos_[g];
-      any = p.x < lo.x || p.y < lo.y || p.z < lo.z || p.x > hi.x || p.y > hi.y || p.z > hi.z;
-    }
-    if (!any) return;
-    size_t w = 0, ws = 0;
-    for (int g = 0; g < ng; ++g) {
-      const real3& p = pos_[g];
-      if (p.x < lo.x || p.y < lo.y || p.z < lo.z || p.x > hi.x || p.y > hi.y || p.z > hi.z) { ++removed_; continue; }
-      const int first = firstSphere_[g], count = sphereCountOf_[g];
-      pos_[w] = pos_[g]; vel_[w] = vel_[g]; quat_[w] = quat_[g]; invInertia_[w] = invInertia_[g];
-      angMom_[w] = angMom_[g]; omega_[w] = omega_[g]; mass_[w] = mass_[g]; force_[w] = force_[g];
-      torque_[w] = torque_[g]; layer_[w] = layer_[g]; region_[w] = region_[g]; id_[w] = id_[g];
-      firstSphere_[w] = int(ws); sphereCountOf_[w] = count;
-      for (int k = 0; k < count; ++k, ++ws) {
-        bodyOffset_[ws] = bodyOffset_[first + k];
-        radius_[ws] = radius_[first + k];
-        sphereGrain_[ws] = int(w);
+    for (int g = 0; g < ng && !any; ++g) any = outside(pos_[g]);
+    if (any) {
+      for (int g = 0; g < ng; ++g) {
+        if (outside(pos_[g])) ++removed_;
+        else keep.push_back(g);
       }
-      ++w;
+      permuteGrains(keep);
+      return;
     }
-    for (auto* v : {&pos_, &vel_, &invInertia_, &angMom_, &omega_, &force_, &torque_}) v->resize(w);
-    quat_.resize(w); mass_.resize(w); layer_.resize(w); region_.resize(w); id_.resize(w);
-    firstSphere_.resize(w); sphereCountOf_.resize(w);
-    bodyOffset_.resize(ws); radius_.resize(ws); sphereGrain_.resize(ws);
-    resizeSphereArrays();
-    computeForcesIfVerlet();
+    // Every so often, renumber grains along the grid so that neighbours in
+    // space are neighbours in memory (the contact stage reads partners'
+    // grain data at random otherwise). Results do not depend on the order.
+    if (++stepsSinceReorder_ >= kReorderInterval) {
+      stepsSinceReorder_ = 0;
+      std::vector<std::pair<unsigned, int>> order(ng);
+      for (int g = 0; g < ng; ++g) {
+        const int ix = cellCoord(pos_[g].x, origin_.x), iy = cellCoord(pos_[g].y, origin_.y), iz = cellCoord(pos_[g].z, origin_.z);
+        order[g] = {(unsigned(iz) << 20) ^ (unsigned(iy) << 10) ^ unsigned(ix), g};
+      }
+      std::stable_sort(order.begin(), order.end());
+      for (int g = 0; g < ng; ++g) keep.push_back(order[g].second);
+      permuteGrains(keep);
+    }
   }
 
-  void computeForcesIfVerlet() {
-    if (scene_.integration.scheme == Integrator::VelocityVerlet) computeForces();
+  // Rebuilds the grain and sphere arrays in the order given (a subset drops grains).
+  void permuteGrains(const std::vector<int>& order) {
+    const auto gather = [&](auto& v) {
+      std::remove_reference_t<decltype(v)> out;
+      out.reserve(order.size());
+      for (int g : order) out.push_back(v[g]);
+      v.swap(out);
+    };
+    std::vector<real3> offsets;
+    std::vector<Real> radii;
+    std::vector<int> owner, first, count;
+    for (size_t w = 0; w < order.size(); ++w) {
+      const int g = order[w];
+      first.push_back(int(offsets.size()));
+      count.push_back(sphereCountOf_[g]);
+      for (int k = 0; k < sphereCountOf_[g]; ++k) {
+        offsets.push_back(bodyOffset_[firstSphere_[g] + k]);
+        radii.push_back(radius_[firstSphere_[g] + k]);
+        owner.push_back(int(w));
+      }
+    }
+    gather(pos_); gather(vel_); gather(quat_); gather(invInertia_); gather(angMom_); gather(omega_);
+    gather(mass_); gather(force_); gather(torque_); gather(layer_); gather(region_); gather(id_);
+    firstSphere_.swap(first);
+    sphereCountOf_.swap(count);
+    bodyOffset_.swap(offsets);
+    radius_.swap(radii);
+    sphereGrain_.swap(owner);
+    resizeSphereArrays();
   }
 
   Scene scene_;
@@ -524,6 +558,8 @@ class CpuSolver final : public Backend {
   std::vector<real4> sortedPos_;
   std::vector<int> sortedGrain_;
   unsigned tableMask_ = 0;
+  static constexpr int kReorderInterval = 200;
+  int stepsSinceReorder_ = 0;
 
   std::int64_t steps_ = 0, substepCount_ = 0, sphereSteps_ = 0, contactSum_ = 0;
   int removed_ = 0;

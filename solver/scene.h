@@ -31,7 +31,7 @@ struct Material {
 struct PairProperties {
   double frictionCoefficient = 0.5;        // mu [-]
   double restitutionCoefficient = 0.5;     // e_n in (0, 1]
-  double tangentialViscosityNsPerM = 1.0;  // k_t [N s / m]
+  double tangentialViscosityNsPerM = 1e-3; // k_t [N s / m]; explicit limit: k_t dt < 2/7 m_eff
 };
 
 /// Which sub-models make the contact law (LAMMPS GranularModel style).
@@ -112,9 +112,9 @@ struct Scene {
   Material grainMaterial{"sand", 5.0e6, 0.3, 2650.0};
   Material funnelMaterial{"steel", 5.0e6, 0.3, 7800.0};
   Material floorMaterial{"floor", 5.0e6, 0.3, 2500.0};
-  PairProperties grainGrain{0.5, 0.5, 1.0};
-  PairProperties grainFunnel{0.3, 0.5, 1.0};
-  PairProperties grainFloor{0.8, 0.3, 1.0};
+  PairProperties grainGrain{0.5, 0.5, 1e-3};
+  PairProperties grainFunnel{0.3, 0.5, 1e-3};
+  PairProperties grainFloor{0.8, 0.3, 1e-3};
   ContactModel contact;
   GrainShape shape;
   Funnel funnel;

@@ -108,14 +108,24 @@ SP_FN real3 angularVelocityFromMomentum(real4 q, real3 inverseInertiaBody, real3
 
 // ---- Neighbour grid -----------------------------------------------------------
 // Spheres are counting-sorted into buckets of a hashed uniform grid (Green,
-// "Particle simulation using CUDA"). The key tells cells that share a bucket
-// apart; it wraps every 1024 cells, which only adds candidates that the
-// distance test then rejects.
+// "Particle simulation using CUDA"). A row of cells along x maps to
+// consecutive buckets (row hash + ix), so the three cells ix-1..ix+1 of a
+// neighbourhood are one contiguous run of the sorted array. The key tells
+// cells that share a bucket apart; it wraps every 1024 cells, which only adds
+// candidates that the distance test then rejects.
+SP_FN uint hashRow(int iy, int iz) {
+  return (uint(iy) * 19349663u) ^ (uint(iz) * 83492791u);
+}
 SP_FN uint hashCell(int ix, int iy, int iz) {
-  return (uint(ix) * 73856093u) ^ (uint(iy) * 19349663u) ^ (uint(iz) * 83492791u);
+  return hashRow(iy, iz) + uint(ix);
 }
 SP_FN uint cellKey(int ix, int iy, int iz) {
   return (uint(ix) & 1023u) | ((uint(iy) & 1023u) << 10) | ((uint(iz) & 1023u) << 20);
+}
+// True when key is one of the cells (cx-1..cx+1, cy, cz) given by rowKey =
+// cellKey(0, cy, cz) and cx.
+SP_FN bool keyInRun(uint key, uint rowKey, int cx) {
+  return (key & ~1023u) == rowKey && (((key & 1023u) - (uint(cx - 1) & 1023u)) & 1023u) <= 2u;
 }
 
 // ---- Analytic walls ------------------------------------------------------------
