@@ -51,6 +51,13 @@ std::string ci(const Interval& i, int prec = 3) {
   return s;
 }
 
+std::string fixed(double v, int decimals) {
+  if (!std::isfinite(v)) return "n/a";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
 bool inside(double v, const Interval& i) { return v >= i.lo && v <= i.hi; }
 
 struct SpectrumDef {
@@ -82,7 +89,7 @@ void addComparison(Report& r) {
     const auto& a = *r.angle.value;
     const double tol = 2.0 + 2.0 * a.stdErrDeg;
     const bool ok = std::abs(a.angleDeg - PaperValues::angleOfReposeDeg) <= tol;
-    row("angle of repose (deg)", "≈ 34", num(a.angleDeg) + " ± " + num(a.stdErrDeg, 2) + " (sector SD " + num(a.sectorSpreadDeg, 2) + ")",
+    row("angle of repose (deg)", "≈ 34", fixed(a.angleDeg, 1) + " ± " + fixed(a.stdErrDeg, 1) + " (sector SD " + fixed(a.sectorSpreadDeg, 1) + ")",
         ok ? "agrees" : "differs", "agreement: within 2° + 2 SE of 34°");
   } else {
     row("angle of repose (deg)", "≈ 34", "n/a", "not available", r.angle.error);

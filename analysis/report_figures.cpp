@@ -247,6 +247,7 @@ std::vector<Figure> reportFigures(const Report& r) {
       s.y.label = "PSD (J²/Hz)";
       s.x.log = s.y.log = true;
       std::size_t k = 0;
+      std::string paperColour;
       for (const auto& sr : r.spectra) {
         if (sr.group != group || !sr.spectrum.ok()) continue;
         const auto& sp = *sr.spectrum.value;
@@ -259,7 +260,8 @@ std::vector<Figure> reportFigures(const Report& r) {
         line.y.assign(sp.psd.begin() + 1, sp.psd.end());
         if (sr.slope.ok()) {
           const auto& f = *sr.slope.value;
-          line.name += ": slope " + num(f.slope, 2) + " (" + f.colour + "; paper " + sr.paperColour + ")";
+          line.name += ": slope " + num(f.slope, 2) + " (" + f.colour + ")";
+          paperColour = sr.paperColour;
           s.series.push_back(line);
           Series fit;
           fit.name = "";
@@ -280,8 +282,9 @@ std::vector<Figure> reportFigures(const Report& r) {
         ++k;
       }
       if (k > 0) {
+        if (!paperColour.empty()) s.title += " (paper: " + paperColour + ")";
         s.legend = LegendPosition::Bottom;
-        s.series.push_back({"fitted slope over the band (dashed)", {}, {}, SeriesStyle::DashedLine, "#000000", 2.5, 6, true});
+        s.series.push_back({"fitted slope over the band", {}, {}, SeriesStyle::DashedLine, "#000000", 2.5, 6, true});
         figs.push_back({"spectrum_" + group + ".png", s});
       }
     }
@@ -313,11 +316,11 @@ std::vector<Figure> reportFigures(const Report& r) {
   if (r.angle.ok()) {
     const auto& a = *r.angle.value;
     PlotSpec s;
-    s.title = "Final pile surface profile, angle of repose " + num(a.angleDeg, 3) + "° (paper ≈ 34°)";
+    s.title = "Final pile surface profile, angle of repose " + num(a.angleDeg, 3) + "° ± " + num(a.stdErrDeg, 2) + "° (paper ≈ 34°)";
     s.x.label = "distance from the pile axis r (mm)";
     s.y.label = "height z (mm)";
     Series prof;
-    prof.name = "surface (top grain centres per bin)";
+    prof.name = "surface: highest grain centre per cell, mean per radial bin";
     prof.style = SeriesStyle::Scatter;
     prof.markerSize = 8;
     for (std::size_t i = 0; i < a.profileR.size(); ++i) {

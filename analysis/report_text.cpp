@@ -304,7 +304,7 @@ std::string reportMarkdown(const Report& r) {
   if (r.angle.ok()) {
     const auto& a = *r.angle.value;
     m << "The surface profile of the final pile (" << a.grains << " grains, radius " << num(a.radius) << " m, height "
-      << num(a.height) << " m) gives an angle of repose of " << num(a.angleDeg) << "° ± " << num(a.stdErrDeg, 2)
+      << num(a.height) << " m) gives an angle of repose of " << num(a.angleDeg, 4) << "° ± " << num(a.stdErrDeg, 2)
       << "° (standard deviation over " << a.sectorAnglesDeg.size() << " azimuthal sectors " << num(a.sectorSpreadDeg, 2)
       << "°); the paper reports about 34°.\n";
   } else {

@@ -8,6 +8,7 @@
 #include <QtGui/QFont>
 #include <QtGui/QPen>
 #include <QtWidgets/QGraphicsScene>
+#include <QtWidgets/QGraphicsRectItem>
 #include <QtWidgets/QGraphicsSimpleTextItem>
 #include <algorithm>
 #include <cmath>
@@ -23,7 +24,27 @@ struct Range {
 
 QString q(const std::string& s) { return QString::fromStdString(s); }
 
-QAbstractAxis* makeAxis(const Axis& a, Range r, Qt::Orientation o) {
+double niceStep(double range, int targetTicks) {
+  const double raw = range / std::max(1, targetTicks);
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  const double f = raw / mag;
+  const double nice = f < 1.5 ? 1 : f < 3 ? 2 : f < 7 ? 5 : 10;
+  return nice * mag;
+}
+
+// Qt Charts treats ranges below ~1e-12 as empty (qFuzzyIsNull), so values
+// are shown scaled by a power of 1000 when they are very small or large, and
+// the axis title says so.
+int scaleExponent(const Range& r, bool log) {
+  if (r.empty()) return 0;
+  const double m = std::max(std::abs(r.lo), std::abs(r.hi));
+  if (!(m > 0)) return 0;
+  if (!log && m >= 1e-3 && m < 1e6) return 0;
+  if (log && r.lo >= 1e-6 && r.hi < 1e9) return 0;
+  return 3 * static_cast<int>(std::floor(std::log10(m) / 3.0));
+}
+
+QAbstractAxis* makeAxis(const Axis& a, Range r, bool dataNonNegative, int exponent) {
   QFont labelFont;
   labelFont.setPointSizeF(10);
   QFont titleFont;
@@ -34,11 +55,11 @@ QAbstractAxis* makeAxis(const Axis& a, Range r, Qt::Orientation o) {
   if (a.log) {
     auto* la = new QLogValueAxis;
     la->setBase(10.0);
-    if (!a.min) lo = std::pow(10.0, std::floor(std::log10(lo)));
-    if (!a.max) hi = std::pow(10.0, std::ceil(std::log10(hi)));
+    if (!a.min) lo = std::pow(10.0, std::floor(std::log10(lo) + 1e-9));
+    if (!a.max) hi = std::pow(10.0, std::ceil(std::log10(hi) - 1e-9));
     if (hi <= lo) hi = lo * 10;
     const double decades = std::log10(hi / lo);
-    la->setLabelFormat(decades > 3 || hi >= 1e4 || lo < 1e-3 ? "%.0e" : "%g");
+    la->setLabelFormat(decades > 3 || hi > 1e4 || lo < 1e-3 ? "%.0e" : "%g");
     la->setMinorTickCount(decades <= 8 ? 8 : 0);
     la->setRange(lo, hi);
     axis = la;
@@ -48,21 +69,26 @@ QAbstractAxis* makeAxis(const Axis& a, Range r, Qt::Orientation o) {
       const double pad = lo == 0 ? 1.0 : std::abs(lo) * 0.1;
       lo -= pad;
       hi += pad;
-    } else if (!a.min && !a.max) {
+    } else {
       const double pad = 0.03 * (hi - lo);
-      lo -= pad;
-      hi += pad;
+      if (!a.min) lo -= pad;
+      if (!a.max) hi += pad;
+      if (!a.min && dataNonNegative && lo < 0 && r.lo >= 0) lo = 0;
     }
     va->setRange(lo, hi);
-    if (!a.min && !a.max) va->applyNiceNumbers();
-    va->setLabelFormat("%.3g");
+    const double step = niceStep(hi - lo, 7);
+    va->setTickType(QValueAxis::TicksDynamic);
+    va->setTickAnchor(std::ceil(lo / step) * step);
+    va->setTickInterval(step);
+    va->setLabelFormat("%.4g");
     va->setMinorTickCount(1);
     axis = va;
   }
-  axis->setTitleText(q(a.label));
+  std::string title = a.label;
+  if (exponent != 0) title += "   [× 1e" + std::to_string(exponent) + "]";
+  axis->setTitleText(q(title));
   axis->setTitleFont(titleFont);
   axis->setLabelsFont(labelFont);
-  (void)o;
   return axis;
 }
 
@@ -96,8 +122,23 @@ QChart* buildChart(const PlotSpec& spec) {
       rx.lo = std::min(rx.lo, v.x);
       rx.hi = std::max(rx.hi, v.x);
     }
-  QAbstractAxis* ax = makeAxis(spec.x, rx, Qt::Horizontal);
-  QAbstractAxis* ay = makeAxis(spec.y, ry, Qt::Vertical);
+  // scale very small or large values (see scaleExponent)
+  const int ex = scaleExponent(rx, spec.x.log), ey = scaleExponent(ry, spec.y.log);
+  const double sx = std::pow(10.0, -ex), sy = std::pow(10.0, -ey);
+  for (auto& s : series) {
+    for (double& v : s.x) v *= sx;
+    for (double& v : s.y) v *= sy;
+  }
+  Axis axX = spec.x, axY = spec.y;
+  if (axX.min) *axX.min *= sx;
+  if (axX.max) *axX.max *= sx;
+  if (axY.min) *axY.min *= sy;
+  if (axY.max) *axY.max *= sy;
+  const Range rxs{rx.lo * sx, rx.hi * sx}, rys{ry.lo * sy, ry.hi * sy};
+  QAbstractAxis* ax = makeAxis(axX, rxs, rx.lo >= 0, ex);
+  QAbstractAxis* ay = makeAxis(axY, rys, ry.lo >= 0, ey);
+  chart->setProperty("sandpile_scale_x", sx);
+  chart->setProperty("sandpile_scale_y", sy);
   chart->addAxis(ax, Qt::AlignBottom);
   chart->addAxis(ay, Qt::AlignLeft);
 
@@ -150,8 +191,8 @@ QChart* buildChart(const PlotSpec& spec) {
     pen.setWidthF(1.5);
     pen.setStyle(Qt::DashLine);
     ls->setPen(pen);
-    ls->append(v.x, y0);
-    ls->append(v.x, y1);
+    ls->append(v.x * sx, y0);
+    ls->append(v.x * sx, y1);
     ls->setName(q(spec.verticalLinesName));
     chart->addSeries(ls);
     ls->attachAxis(ax);
@@ -181,12 +222,19 @@ void addAnnotations(QChart* chart, const PlotSpec& spec) {
   f.setBold(true);
   for (const auto& a : spec.annotations) {
     if (!std::isfinite(a.x) || !std::isfinite(a.y)) continue;
-    const QPointF p = chart->mapToPosition(QPointF(a.x, a.y), ref);
-    auto* t = new QGraphicsSimpleTextItem(q(a.text), chart);
+    const double sx = chart->property("sandpile_scale_x").toDouble(), sy = chart->property("sandpile_scale_y").toDouble();
+    const QPointF p = chart->mapToPosition(QPointF(a.x * (sx > 0 ? sx : 1), a.y * (sy > 0 ? sy : 1)), ref);
+    // text on a white box so grid lines do not run through it
+    auto* box = new QGraphicsRectItem(chart);
+    box->setPen(Qt::NoPen);
+    box->setBrush(QColor(255, 255, 255, 230));
+    box->setZValue(100);
+    auto* t = new QGraphicsSimpleTextItem(q(a.text), box);
     t->setFont(f);
     t->setBrush(QColor("#333333"));
     const QRectF b = t->boundingRect();
-    t->setPos(p.x() - b.width() / 2, p.y());
+    box->setRect(b.adjusted(-3, -1, 3, 1));
+    box->setPos(p.x() - b.width() / 2, p.y());
   }
 }
 

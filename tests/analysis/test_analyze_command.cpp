@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <cstdlib>
 #include <set>
 #include <sstream>
 
@@ -166,7 +167,8 @@ TEST(AnalyzeCommand, EndToEndOnASyntheticRun) {
   const std::string text = ss.str();
   for (const char* s : {"## Comparison with the paper", "-0.78", "0.56", "≈ 34", "## Power spectra", "ccdf_periods.png"})
     EXPECT_NE(text.find(s), std::string::npos) << s;
-  fs::remove_all(dir);
+  if (std::getenv("SANDPILE_KEEP_TEST_OUTPUT")) std::printf("kept %s\n", dir.c_str());  // to look at the figures
+  else fs::remove_all(dir);
 }
 
 TEST(AnalyzeCommand, GivenPeriodTimes) {
