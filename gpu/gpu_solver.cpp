@@ -8,7 +8,7 @@
 //   -> sphere_contacts (+ walls) -> grain_update (reduce, integrate, regions,
 //   watchdog flags) -> latch (diagnostic of the step, counters)
 //
-// sample() runs energy_partial/energy_final (fixed-tree reductions in double)
+// sample() runs energy_partial/energy_final (fixed-order sums in double)
 // and reads back 16 doubles and the 80-byte watch block.
 #include "gpu/gpu_solver.h"
 
@@ -190,12 +190,12 @@ class GpuSolver final : public Backend {
     sync();
     EnergySample e;
     e.timeS = time();
-    const GLuint groups = (grainCount_ + 127) / 128;
+    const GLuint groups = (grainCount_ + 255) / 256;
     use(kEnergyPartial);
-    dispatch(groups * 128, 128);
+    dispatch(groups * 16, 16);
     use(kEnergyFinal);
     glUniform1ui(programs_[kEnergyFinal].uniform("uGroups"), groups);
-    dispatch(128, 128);
+    dispatch(16, 16);
     double r[kEnergyTerms];
     read(kEnergyResult, 0, sizeof r, r);
     e.potentialJ = r[0];
@@ -364,7 +364,7 @@ class GpuSolver final : public Backend {
     make(kSorted, ns * 4, nullptr);
     make(kSortedPos, ns * 16, nullptr);
     make(kSortedMeta, ns * 8, nullptr);
-    make(kEnergyPartials, ((ng + 127) / 128) * kEnergyTerms * 8, nullptr);
+    make(kEnergyPartials, ((ng + 255) / 256) * kEnergyTerms * 8, nullptr);
     make(kEnergyResult, kEnergyTerms * 8, nullptr);
     // Prefix-sum levels: level 0 is bucketStart (table + 1 entries), each next
     // level holds the 1024-entry group totals of the one before.
@@ -455,7 +455,7 @@ class GpuSolver final : public Backend {
       glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kScanSums, scanLevels_[l]);
       use(kScanBlocks);
       glUniform1ui(programs_[kScanBlocks].uniform("uCount"), scanCounts_[l]);
-      dispatch((scanCounts_[l] + 1023) / 1024 * 256, 256);
+      dispatch((scanCounts_[l] + 1023) / 1024 * 64, 64);
       if (scanCounts_[l] <= 1024) break;
     }
     for (size_t l = levels; l-- > 0;) {

@@ -45,8 +45,13 @@ std::string ShaderProgram::mapLog(const std::string& log, const std::vector<Shad
         break;
       }
     }
-    out += m[1].str() + where;
-    if (m[4].matched) out += "(" + m[4].str() + ")";
+    out += m[1].str();
+    out += where;
+    if (m[4].matched) {
+      out += '(';
+      out += m[4].str();
+      out += ')';
+    }
     last = size_t(m.position(0) + m.length(0));
   }
   out.append(log, last, std::string::npos);

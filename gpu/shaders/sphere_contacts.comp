@@ -1,8 +1,8 @@
 // Stage: everything that acts on each sphere: other grains' spheres from the
 // 27 neighbour cells (in the CPU's order: dz, dy, dx from -1 to 1, each bucket
 // in sphere-index order), then floor, funnel and gate. Writes only sphere s's
-// own slots; the step's contact count and max overlap ratio are reduced per
-// work group and added with one atomic each.
+// own slots; the step's contact count and max overlap ratio are gathered per
+// work group with shared-memory atomics, then added with one global atomic each.
 SP_GRAIN_POS
 SP_GRAIN_VEL
 SP_GRAIN_OMEGA
@@ -18,8 +18,8 @@ SP_SORTED_POS
 SP_SORTED_META
 layout(local_size_x = 256) in;
 uniform int uGateClosed;
-shared uint groupContacts[256];
-shared float groupRatio[256];
+shared uint groupContacts;
+shared uint groupRatioBits;
 
 vec3 sumF;
 vec3 sumT;
@@ -42,6 +42,11 @@ void main() {
   uint t = gl_LocalInvocationID.x;
   sphereContactCount = 0u;
   sphereRatio = 0.0;
+  if (t == 0u) {
+    groupContacts = 0u;
+    groupRatioBits = 0u;
+  }
+  barrier();
   bool work = W.failed == 0u && s < int(P.sphereCount) && grainActive(sGrain[s]);
   if (work) {
     int gi = sGrain[s];
@@ -104,23 +109,19 @@ void main() {
     sTorque[s] = vec4(sumT, float(pile));
     sRatio[s] = sphereRatio;
   }
-  // Work-group reduction of the step statistics, then one atomic each.
-  groupContacts[t] = sphereContactCount;
-  groupRatio[t] = sphereRatio;
-  barrier();
-  for (uint stride = 128u; stride > 0u; stride >>= 1) {
-    if (t < stride) {
-      groupContacts[t] += groupContacts[t + stride];
-      groupRatio[t] = max(groupRatio[t], groupRatio[t + stride]);
-    }
-    barrier();
+  // Work-group reduction of the step statistics, then one atomic each
+  // (integer and non-negative float bits: order-independent).
+  if (sphereContactCount > 0u) {
+    atomicAdd(groupContacts, sphereContactCount);
+    atomicMax(groupRatioBits, floatBitsToUint(sphereRatio));
   }
+  barrier();
   if (t == 0u && W.failed == 0u) {
-    uint add = groupContacts[0];
+    uint add = groupContacts;
     if (add > 0u) {
       uint before = atomicAdd(W.contactsLo, add);
       if (before + add < before) atomicAdd(W.contactsHi, 1u);
+      atomicMax(W.stepMaxBits, groupRatioBits);
     }
-    atomicMax(W.stepMaxBits, floatBitsToUint(groupRatio[0]));
   }
 }

@@ -59,6 +59,47 @@ TEST(GpuFunnel, PositionsMatchCpuForFirstThousandSteps) {
   for (int r = 0; r < 3; ++r) EXPECT_EQ(eg.grainsPerRegion[r], ec.grainsPerRegion[r]);
 }
 
+bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+bool sameSample(const EnergySample& a, const EnergySample& b) {
+  bool same = sameBits(a.timeS, b.timeS) && sameBits(a.potentialJ, b.potentialJ) && sameBits(a.kineticJ, b.kineticJ) &&
+              sameBits(a.maxOverlapRatio, b.maxOverlapRatio);
+  for (int k = 0; k < 3; ++k)
+    same = same && sameBits(a.kineticPileJ[k], b.kineticPileJ[k]) && sameBits(a.kineticStreamJ[k], b.kineticStreamJ[k]) &&
+           sameBits(a.rotationalJ[k], b.rotationalJ[k]) && a.grainsPerRegion[k] == b.grainsPerRegion[k];
+  return same;
+}
+
+// Two GPU runs of the same scene agree bit for bit: the grid's buckets are
+// sorted by sphere index, per-sphere gathers have a fixed order, and every
+// reduction (energies, counters) has a fixed order or is order-free.
+TEST(GpuFunnel, TwoGpuRunsAreIdentical) {
+  SP_REQUIRE_EGL_DISPLAY();
+  const Scene s = smallFunnelScene();
+  Pair a = buildPair(s, false);
+  ASSERT_TRUE(a.gpu);
+  auto b = makeGpu(s, a.grains, a.model);
+  ASSERT_TRUE(b);
+  for (int chunk = 0; chunk < 15; ++chunk) {  // through the gate opening at step 500
+    a.gpu->step(100);
+    b->step(100);
+    const EnergySample ea = a.gpu->sample(), eb = b->sample();
+    ASSERT_TRUE(sameSample(ea, eb)) << "energy samples differ after " << (chunk + 1) * 100 << " steps";
+  }
+  const Snapshot sa = a.gpu->snapshot(), sb = b->snapshot();
+  ASSERT_EQ(sa.grainPositionM.size(), sb.grainPositionM.size());
+  int differing = 0;
+  for (size_t g = 0; g < sa.grainPositionM.size(); ++g)
+    differing += std::memcmp(&sa.grainPositionM[g], &sb.grainPositionM[g], sizeof(Vec3d)) != 0 ||
+                 std::memcmp(&sa.grainAngularVelocityRadps[g], &sb.grainAngularVelocityRadps[g], sizeof(Vec3d)) != 0;
+  for (size_t i = 0; i < sa.sphereForceN.size(); ++i)
+    differing += std::memcmp(&sa.sphereForceN[i], &sb.sphereForceN[i], sizeof(Vec3d)) != 0;
+  EXPECT_EQ(differing, 0);
+  EXPECT_EQ(a.gpu->stats().contactsPerStep, b->stats().contactsPerStep);
+  std::printf("[ gpu ] two GPU runs, 1500 steps: %d differing values; %.1f contacts per step\n", differing,
+              a.gpu->stats().contactsPerStep);
+}
+
 struct Series {
   std::vector<double> pile;  // pile kinetic energy per sample [J]
   int finalPile = 0;
@@ -106,6 +147,15 @@ TEST(GpuFunnel, PileKineticEnergyStatisticsMatchCpu) {
   std::printf("[ gpu ] pile E_k over %.1f-%.1f ms: mean cpu %.6g gpu %.6g (rel %.3g), variance cpu %.6g gpu %.6g (rel %.3g)\n",
               windowStart * stepsPerSample * s.integration.timeStepS * 1e3, samples * stepsPerSample * s.integration.timeStepS * 1e3,
               mc, mg, std::abs(mg - mc) / mc, vc, vg, std::abs(vg - vc) / vc);
+  std::printf("[ gpu ] dt %.3g s, stable step %.3g s\n", p.model.stepS, p.model.stability.stableStepS);
+  if (std::getenv("SP_GPU_CONTROL")) {
+    auto dbl = makeCpuBackend(s, p.grains, p.model, Precision::Double, 1);
+    const Series d = pour(*dbl, samples, stepsPerSample);
+    double md, vd;
+    meanVariance(d.pile, windowStart, md, vd);
+    std::printf("[ gpu ] control cpu-double vs cpu-float: mean rel %.3g, variance rel %.3g\n", std::abs(md - mc) / mc,
+                std::abs(vd - vc) / vc);
+  }
   EXPECT_GT(mc, 0);
   EXPECT_LT(std::abs(mg - mc) / mc, 0.05);
   EXPECT_LT(std::abs(vg - vc) / vc, 0.05);
