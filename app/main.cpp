@@ -1,0 +1,77 @@
+// sandpile: the command-line front end (design.md section 3).
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdlib>
+#include <iostream>
+
+#include "app/run_command.h"
+#ifdef SANDPILE_HAVE_ANALYSIS
+#include "app/analyze_command.h"
+#endif
+
+int main(int argc, char** argv) {
+  // libgomp reads OMP_WAIT_POLICY when it loads, before main. Its default
+  // spins at every barrier, which on a shared 2-core machine (CI, a laptop
+  // running anything else) makes 2 threads several times slower than 1.
+  // Passive waiting costs ~1 % when the cores are free, so make it the
+  // default by re-executing once with it set; a user's own setting wins.
+  if (std::getenv("OMP_WAIT_POLICY") == nullptr) {
+    setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+    execv("/proc/self/exe", argv);  // returns only on failure: carry on as we are
+  }
+  CLI::App app{"Sandpile: DEM simulation of a sand pile poured from a funnel"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", SANDPILE_VERSION);
+
+  sp::RunOptions run;
+  CLI::App* runCmd = app.add_subcommand("run", "simulate a scene and write a run folder (VTU/PVD frames, energy.csv, run.json)");
+  runCmd->add_option("scene", run.scenePath, "scene JSON file (default: the built-in funnel scene)");
+  runCmd->add_option("-o,--output", run.outputDir, "run folder (default: runs/<scene name>)");
+  runCmd->add_option("--backend", run.backend, "cpu | gpu | auto");
+  runCmd->add_option("--precision", run.precision, "CPU precision: double | float");
+  runCmd->add_option("--duration", run.durationS, "simulated time [s], overrides integration.duration_s");
+  runCmd->add_option("--threads", run.threads, "CPU threads (0: all cores)");
+  runCmd->add_flag("--force", run.force, "overwrite an existing run folder");
+  runCmd->add_flag("-q,--quiet", run.quiet, "no progress or summary output");
+  runCmd->add_flag("--frame-forces", run.frameForces, "add the per-sphere contact force array to the frames");
+  runCmd->add_flag("--frame-orientation", run.frameOrientation, "add the grain orientation quaternion to the frames");
+
+  std::string validatePath;
+  CLI::App* validateCmd = app.add_subcommand("validate", "check a scene file and list every problem");
+  validateCmd->add_option("scene", validatePath, "scene JSON file")->required();
+
+#ifdef SANDPILE_HAVE_ANALYSIS
+  sp::AnalyzeOptions analyze;
+  std::vector<double> periodTimes;
+  CLI::App* analyzeCmd = app.add_subcommand("analyze", "energy, avalanche, power-law and spectrum analysis of a run folder");
+  analyzeCmd->add_option("dir", analyze.runDir, "run folder")->required();
+  auto* periodsOpt = analyzeCmd->add_option("--periods", analyze.periods, "number of equal periods of the pour")->check(CLI::Range(1, 100));
+  analyzeCmd->add_option("--period-times", periodTimes, "period boundary times [s], comma separated")->delimiter(',')->excludes(periodsOpt);
+  analyzeCmd->add_flag("-q,--quiet", analyze.quiet, "no progress output");
+#endif
+
+  CLI::App* benchCmd = app.add_subcommand("bench", "speed against error sweep (not implemented yet, see README)");
+  benchCmd->allow_extras();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    // CLI11 returns 0 for --help/--version, non-zero for bad flags: those are bad input (exit 2).
+    return code == 0 ? 0 : 2;
+  }
+  if (*runCmd) return sp::runRunCommand(run);
+  if (*validateCmd) return sp::runValidateCommand(validatePath);
+#ifdef SANDPILE_HAVE_ANALYSIS
+  if (*analyzeCmd) {
+    analyze.periodTimes = periodTimes;
+    return sp::runAnalyzeCommand(analyze);
+  }
+#endif
+  if (*benchCmd) {
+    std::cerr << "sandpile bench: not implemented yet (issue 6); the Google Benchmark binaries in build/bench/ measure the solvers\n";
+    return 1;
+  }
+  return 1;
+}

@@ -1,0 +1,271 @@
+#include "app/run_command.h"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "io/run_writer.h"
+#include "io/scene_json.h"
+#include "solver/backend.h"
+#ifdef SANDPILE_HAVE_GPU
+#include "gpu/gpu_solver.h"
+#endif
+
+namespace sp {
+namespace {
+
+constexpr int kExitOk = 0, kExitOther = 1, kExitBadInput = 2, kExitNumerical = 3;
+
+struct Loaded {
+  Scene scene;
+  std::vector<GrainInit> grains;
+  ResolvedModel model;
+  std::vector<io::SceneIssue> issues;
+};
+
+// Parse, validate, fill and resolve: every problem is collected before anything is written.
+Loaded load(const std::string& scenePath, const std::optional<double>& duration) {
+  Loaded l;
+  io::SceneParse parse = scenePath.empty() ? io::parseSceneText(io::defaultSceneText(), "built-in default scene")
+                                           : io::parseSceneFile(scenePath);
+  l.issues = parse.issues;
+  l.scene = parse.scene;
+  if (duration) {
+    if (!(*duration > 0) || !std::isfinite(*duration) || *duration > 1e4)
+      l.issues.push_back({"--duration", "must be > 0 and <= 1e4 s, got " + std::to_string(*duration)});
+    else
+      l.scene.integration.durationS = *duration;
+  }
+  if (!l.issues.empty()) return l;
+  FillResult fill = buildInitialGrains(l.scene);
+  if (!fill.error.empty()) {
+    l.issues.push_back({"fill.layers", fill.error});
+    return l;
+  }
+  l.grains = std::move(fill.grains);
+  if (l.grains.empty()) {
+    l.issues.push_back({"fill.layers", "the scene has no grains"});
+    return l;
+  }
+  l.model = resolveModel(l.scene, l.grains);
+  if (!l.model.refusal.empty()) l.issues.push_back({"integration.time_step_s", l.model.refusal});
+  return l;
+}
+
+void printIssues(const std::vector<io::SceneIssue>& issues, const std::string& source) {
+  std::cerr << "sandpile: " << source << " has " << issues.size() << " problem" << (issues.size() == 1 ? "" : "s") << ":\n";
+  for (const auto& i : issues) std::cerr << "  " << io::formatIssue(i) << "\n";
+}
+
+nlohmann::json stabilityJson(const ResolvedModel& m) {
+  nlohmann::json j;
+  j["estimated_stable_time_step_s"] = m.stability.stableStepS;
+  j["limited_by"] = std::string(pairKindName(m.stability.limitingPair)) + " " + m.stability.limitedBy;
+  j["max_impact_speed_mps"] = m.stability.maxImpactSpeedMps;
+  j["rayleigh_time_step_s"] = m.stability.rayleighStepS;
+  for (int k = 0; k < kPairKinds; ++k) {
+    nlohmann::json p;
+    p["contact_duration_s"] = m.stability.contactDurationS[k];
+    p["peak_overlap_ratio_at_max_impact"] = m.stability.peakOverlapRatio[k];
+    p["tangential_step_limit_s"] = m.stability.tangentialStepS[k];
+    p["elastic_stiffness"] = m.laws[k].elasticStiffness;
+    p["damping_coefficient"] = m.laws[k].dampingCoefficient;
+    j["pairs"][pairKindName(k)] = p;
+  }
+  return j;
+}
+
+std::string formatDuration(double s) {
+  char buf[32];
+  if (s < 60) std::snprintf(buf, sizeof buf, "%.0fs", s);
+  else std::snprintf(buf, sizeof buf, "%dm%02ds", int(s) / 60, int(s) % 60);
+  return buf;
+}
+
+std::unique_ptr<Backend> makeBackend(const RunOptions& o, const Loaded& l, std::string& error) {
+  const int threads = o.threads > 0 ? o.threads : omp_get_num_procs();
+  const Precision precision = o.precision == "float" ? Precision::Float : Precision::Double;
+  if (o.backend == "gpu" || o.backend == "auto") {
+#ifdef SANDPILE_HAVE_GPU
+    std::string gpuError;
+    auto gpu = makeGpuBackend(l.scene, l.grains, l.model, gpuError);
+    if (gpu) {
+      if (o.backend == "auto" && !o.quiet) std::cerr << "sandpile: --backend auto picked the GPU (" << gpu->device() << ")\n";
+      return gpu;
+    }
+    if (o.backend == "gpu") {
+      error = "--backend gpu: " + gpuError;
+      return nullptr;
+    }
+    if (!o.quiet) std::cerr << "sandpile: --backend auto picked the CPU (GPU unavailable: " << gpuError << ")\n";
+#else
+    if (o.backend == "gpu") {
+      error = "--backend gpu: this build has no GPU backend (gpu/ was not built)";
+      return nullptr;
+    }
+#endif
+  }
+  return makeCpuBackend(l.scene, l.grains, l.model, precision, threads);
+}
+
+}  // namespace
+
+int runValidateCommand(const std::string& scenePath) {
+  const Loaded l = load(scenePath, std::nullopt);
+  if (!l.issues.empty()) {
+    printIssues(l.issues, scenePath);
+    return kExitBadInput;
+  }
+  std::cout << scenePath << ": ok (" << l.grains.size() << " grains, time step " << l.model.stepS << " s, estimated stable step "
+            << l.model.stability.stableStepS << " s)\n";
+  for (const auto& w : l.model.warnings) std::cout << "warning: " << w << "\n";
+  return kExitOk;
+}
+
+int runRunCommand(const RunOptions& o) {
+  if (o.backend != "cpu" && o.backend != "gpu" && o.backend != "auto") {
+    std::cerr << "sandpile: --backend must be cpu, gpu or auto, got '" << o.backend << "'\n";
+    return kExitBadInput;
+  }
+  if (o.precision != "double" && o.precision != "float") {
+    std::cerr << "sandpile: --precision must be double or float, got '" << o.precision << "'\n";
+    return kExitBadInput;
+  }
+  if (o.threads < 0 || o.threads > 1024) {
+    std::cerr << "sandpile: --threads must be in [0, 1024] (0: all cores), got " << o.threads << "\n";
+    return kExitBadInput;
+  }
+  Loaded l = load(o.scenePath, o.durationS);
+  if (!l.issues.empty()) {
+    printIssues(l.issues, o.scenePath.empty() ? "the built-in default scene" : o.scenePath);
+    return kExitBadInput;
+  }
+  std::string error;
+  std::unique_ptr<Backend> backend = makeBackend(o, l, error);
+  if (!backend) {
+    std::cerr << "sandpile: " << error << "\n";
+    return kExitBadInput;
+  }
+  const std::string dir = o.outputDir.empty() ? "runs/" + l.scene.name : o.outputDir;
+  std::optional<io::RunFolder> folder = io::RunFolder::create(dir, o.force, error);
+  if (!folder) {
+    std::cerr << "sandpile: " << error << "\n";
+    return kExitBadInput;
+  }
+  const bool tty = !o.quiet && isatty(STDERR_FILENO);
+  for (const auto& w : l.model.warnings)
+    if (!o.quiet) std::cerr << "sandpile: warning: " << w << "\n";
+
+  std::vector<std::array<double, 3>> colors;
+  for (const Layer& layer : l.scene.fill.layers) colors.push_back(layer.colorRgb);
+  if (colors.empty()) colors.push_back({0.8, 0.7, 0.4});
+  int maxLayer = 0;
+  for (const GrainInit& g : l.grains) maxLayer = std::max(maxLayer, g.layer);
+  while (int(colors.size()) <= maxLayer) colors.push_back(colors.back());
+  io::FrameOptions frameOptions;
+  frameOptions.force = o.frameForces;
+  frameOptions.orientation = o.frameOrientation;
+
+  const Integration& in = l.scene.integration;
+  const auto stepsPerSample = std::max<std::int64_t>(1, std::llround(in.sampleIntervalS / in.timeStepS));
+  const auto samplesPerFrame = std::max<std::int64_t>(1, std::llround(in.frameIntervalS / (stepsPerSample * in.timeStepS)));
+  const auto totalSteps = std::llround(in.durationS / in.timeStepS);
+
+  nlohmann::json info;
+  info["program"] = "sandpile";
+  info["version"] = SANDPILE_VERSION;
+  info["backend"] = backend->name();
+  info["device"] = backend->device();
+  info["scene"] = o.scenePath.empty() ? "built-in default" : o.scenePath;
+  info["grains"] = backend->grainCount();
+  info["spheres"] = backend->sphereCount();
+  info["time_step_s"] = in.timeStepS;
+  info["integration_step_s"] = l.model.stepS;
+  info["substeps"] = l.model.substeps;
+  info["sample_interval_s"] = stepsPerSample * in.timeStepS;
+  info["frame_interval_s"] = samplesPerFrame * stepsPerSample * in.timeStepS;
+  info["stability"] = stabilityJson(l.model);
+  info["warnings"] = l.model.warnings;
+
+  try {
+    folder->writeScene(io::sceneToJson(l.scene));
+    folder->writeFunnelGeometry(l.scene);
+    folder->appendEnergy(backend->sample());
+    folder->writeFrame(backend->snapshot(), colors, frameOptions);
+    info["status"] = "running";
+    folder->writeRunInfo(info);
+  } catch (const std::exception& e) {
+    std::cerr << "sandpile: cannot write the run folder " << dir << ": " << e.what() << "\n";
+    return kExitOther;
+  }
+
+  const auto start = std::chrono::steady_clock::now();
+  auto lastPrint = start;
+  std::int64_t sampleIndex = 0;
+  int exitCode = kExitOk;
+  try {
+    while (backend->stepCount() < totalSteps) {
+      const std::int64_t n = std::min<std::int64_t>(stepsPerSample, totalSteps - backend->stepCount());
+      backend->step(n);
+      folder->appendEnergy(backend->sample());
+      ++sampleIndex;
+      const Diagnostic& d = backend->diagnostic();
+      const bool last = backend->stepCount() >= totalSteps;
+      if (d.failed || last || sampleIndex % samplesPerFrame == 0) {
+        folder->writeFrame(backend->snapshot(), colors, frameOptions);
+        folder->flushEnergy();
+      }
+      if (d.failed) {
+        std::cerr << "\nsandpile: " << d.message() << "; stopped, frames so far kept in " << dir << "\n";
+        info["diagnostic"] = {{"step", d.step}, {"grain_id", d.grainId}, {"quantity", d.quantity}, {"value", std::isfinite(d.value) ? nlohmann::json(d.value) : nlohmann::json("nan")}, {"message", d.message()}};
+        exitCode = kExitNumerical;
+        break;
+      }
+      const auto now = std::chrono::steady_clock::now();
+      if (tty && (now - lastPrint > std::chrono::milliseconds(500) || last)) {
+        lastPrint = now;
+        const double wall = std::chrono::duration<double>(now - start).count();
+        const double done = double(backend->stepCount()) / double(totalSteps);
+        const double rate = double(backend->stats().sphereSteps) / std::max(wall, 1e-9);
+        std::fprintf(stderr, "\r  t = %.4f / %.4f s  %5.1f%%  ETA %s  %.3g sphere-steps/s  grains %d   ", backend->time(),
+                     in.durationS, 100 * done, formatDuration(wall * (1 - done) / std::max(done, 1e-9)).c_str(), rate,
+                     backend->grainCount());
+      }
+    }
+    if (tty) std::fprintf(stderr, "\n");
+    const Snapshot last = backend->snapshot();
+    folder->writeFinalGrains(last);
+    folder->flushEnergy();
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const RunStats st = backend->stats();
+    info["status"] = exitCode == kExitOk ? "finished" : "numerical failure";
+    info["steps"] = st.steps;
+    info["simulated_time_s"] = backend->time();
+    info["wall_time_s"] = wall;
+    info["sphere_steps_per_s"] = double(st.sphereSteps) / std::max(wall, 1e-9);
+    info["contacts_per_step"] = st.contactsPerStep;
+    info["removed_grains"] = st.removedGrains;
+    info["max_overlap_ratio"] = st.maxOverlapRatio;
+    info["frames"] = folder->frames().size();
+    folder->writeRunInfo(info);
+    if (!o.quiet) {
+      std::printf("sandpile: %s in %s: %lld steps, %.4f s simulated, %.1f s wall, %.3g sphere-steps/s, %d grains removed\n",
+                  exitCode == kExitOk ? "finished" : "stopped", dir.c_str(), static_cast<long long>(st.steps), backend->time(),
+                  wall, double(st.sphereSteps) / std::max(wall, 1e-9), st.removedGrains);
+      std::printf("  open in ParaView:  paraview %s/sandpile.pvd   (funnel: %s/funnel.vtp)\n", dir.c_str(), dir.c_str());
+      std::printf("  analyse:           sandpile analyze %s\n", dir.c_str());
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "sandpile: writing " << dir << " failed: " << e.what() << "\n";
+    return kExitOther;
+  }
+  return exitCode;
+}
+
+}  // namespace sp

@@ -1,0 +1,173 @@
+// The sandpile CLI end to end: exit codes, messages, what is (not) written.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code;
+  std::string output;
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(SANDPILE_EXE) + " " + args + " 2>&1";
+  Result r{0, ""};
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf;
+  while (fgets(buf.data(), int(buf.size()), p)) r.output += buf.data();
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+fs::path tempDir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("sandpile-cli-" + name + "-" + std::to_string(getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+void writeText(const fs::path& p, const std::string& text) {
+  std::ofstream(p) << text;
+}
+
+// Two spheres flying at each other, no funnel: a run of a few ms.
+nlohmann::json twoSpheres() {
+  return nlohmann::json::parse(R"({
+    "name": "two", "gravity_mps2": [0, 0, 0],
+    "funnel": {"enabled": false},
+    "fill": {"layers": [{"name": "a", "color": "#ff0000", "grain_count": 0, "height_m": 0}]},
+    "domain": {"min_m": [-0.01, -0.01, -0.001], "max_m": [0.01, 0.01, 0.01]},
+    "contact": {"damping": "restitution"},
+    "integration": {"time_step_s": 1e-6, "sample_interval_s": 1e-5, "frame_interval_s": 1e-3, "duration_s": 0.003,
+                    "time_step_policy": "warn"},
+    "grains": [
+      {"position_m": [-0.0002, 0, 0.005], "velocity_mps": [0.1, 0, 0], "shape": "sphere"},
+      {"position_m": [0.0002, 0, 0.005], "velocity_mps": [-0.1, 0, 0], "shape": "sphere"}
+    ]})");
+}
+
+TEST(Cli, BadSceneKeysExitTwoNamingEveryKeyAndWriteNothing) {
+  const fs::path dir = tempDir("bad");
+  fs::create_directories(dir);
+  nlohmann::json scene = twoSpheres();
+  scene["integration"]["time_step_s"] = -1;
+  scene["pairs"]["grain_grain"]["restitution"] = 0;
+  scene["funnel"]["outlet_radiuss_m"] = 1;
+  writeText(dir / "bad.json", scene.dump());
+  const Result v = run("validate " + (dir / "bad.json").string());
+  EXPECT_EQ(v.code, 2);
+  EXPECT_NE(v.output.find("integration.time_step_s"), std::string::npos) << v.output;
+  EXPECT_NE(v.output.find("pairs.grain_grain.restitution"), std::string::npos) << v.output;
+  EXPECT_NE(v.output.find("funnel.outlet_radiuss_m"), std::string::npos) << v.output;
+  const Result r = run("run " + (dir / "bad.json").string() + " -o " + (dir / "out").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  fs::remove_all(dir);
+}
+
+TEST(Cli, BadFlagsExitTwo) {
+  const fs::path dir = tempDir("flags");
+  EXPECT_EQ(run("run --backend quantum -o " + dir.string()).code, 2);
+  EXPECT_EQ(run("run --precision half -o " + dir.string()).code, 2);
+  EXPECT_EQ(run("run --duration -1 -o " + dir.string()).code, 2);
+  EXPECT_EQ(run("run --threads -3 -o " + dir.string()).code, 2);
+  EXPECT_EQ(run("run --no-such-flag").code, 2);
+  EXPECT_EQ(run("validate /nonexistent/scene.json").code, 2);
+  EXPECT_FALSE(fs::exists(dir));
+}
+
+TEST(Cli, TimeStepAboveStableLimitIsRefusedBeforeTheFirstStep) {
+  const fs::path dir = tempDir("dt");
+  fs::create_directories(dir);
+  nlohmann::json scene = twoSpheres();
+  scene["integration"]["time_step_s"] = 1e-4;
+  scene["integration"]["sample_interval_s"] = 1e-4;
+  scene["integration"]["time_step_policy"] = "refuse";
+  scene["materials"]["grain"]["youngs_modulus_pa"] = 7e10;  // quartz
+  writeText(dir / "stiff.json", scene.dump());
+  const Result r = run("run " + (dir / "stiff.json").string() + " -o " + (dir / "out").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("stable step"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  fs::remove_all(dir);
+}
+
+TEST(Cli, RunWritesTheFolderAndRefusesToOverwriteWithoutForce) {
+  const fs::path dir = tempDir("ok");
+  fs::create_directories(dir);
+  writeText(dir / "two.json", twoSpheres().dump());
+  const std::string args = "run " + (dir / "two.json").string() + " -o " + (dir / "out").string();
+  const Result r = run(args);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("paraview"), std::string::npos);
+  for (const char* f : {"scene.json", "run.json", "energy.csv", "sandpile.pvd", "funnel.vtp", "final_grains.csv"})
+    EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
+  int frames = 0;
+  for (const auto& e : fs::directory_iterator(dir / "out" / "frames")) frames += e.path().extension() == ".vtu";
+  EXPECT_EQ(frames, 4);  // t = 0, 1, 2, 3 ms
+  std::ifstream runJson(dir / "out" / "run.json");
+  const nlohmann::json info = nlohmann::json::parse(runJson);
+  EXPECT_EQ(info["status"], "finished");
+  EXPECT_EQ(info["steps"], 3000);
+  EXPECT_GT(info["sphere_steps_per_s"].get<double>(), 0.0);
+  EXPECT_TRUE(info["stability"].contains("estimated_stable_time_step_s"));
+  // energy.csv: header + 301 samples (t = 0 and every 10 us)
+  std::ifstream csv(dir / "out" / "energy.csv");
+  int lines = 0;
+  for (std::string line; std::getline(csv, line);) ++lines;
+  EXPECT_EQ(lines, 302);
+  // The resolved scene runs again as it is.
+  EXPECT_EQ(run("validate " + (dir / "out" / "scene.json").string()).code, 0);
+
+  const Result again = run(args);
+  EXPECT_EQ(again.code, 2);
+  EXPECT_NE(again.output.find("--force"), std::string::npos) << again.output;
+  EXPECT_EQ(run(args + " --force").code, 0);
+  fs::remove_all(dir);
+}
+
+TEST(Cli, NumericalFailureExitsThreeAndKeepsFrames) {
+  const fs::path dir = tempDir("fail");
+  fs::create_directories(dir);
+  nlohmann::json scene = twoSpheres();
+  scene["grains"][0]["velocity_mps"] = {20.0, 0, 0};
+  scene["grains"][1]["velocity_mps"] = {-20.0, 0, 0};
+  scene["integration"]["max_overlap_ratio"] = 0.3;
+  writeText(dir / "fast.json", scene.dump());
+  const Result r = run("run " + (dir / "fast.json").string() + " -o " + (dir / "out").string());
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("overlap"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("grain"), std::string::npos) << r.output;
+  std::ifstream runJson(dir / "out" / "run.json");
+  const nlohmann::json info = nlohmann::json::parse(runJson);
+  EXPECT_EQ(info["status"], "numerical failure");
+  EXPECT_TRUE(info.contains("diagnostic"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "frames" / "frame_000000.vtu"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "sandpile.pvd"));
+  fs::remove_all(dir);
+}
+
+TEST(Cli, GpuBackendSaysClearlyWhenUnavailable) {
+  const fs::path dir = tempDir("gpu");
+  fs::create_directories(dir);
+  writeText(dir / "two.json", twoSpheres().dump());
+  const Result r = run("run " + (dir / "two.json").string() + " --backend gpu -o " + (dir / "out").string());
+  // Either the GPU backend runs (a GL 4.3 context exists) or it fails with exit 2 and says why.
+  if (r.code != 0) {
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.output.find("--backend gpu"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out"));
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
