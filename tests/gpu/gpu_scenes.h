@@ -47,11 +47,11 @@ inline ExplicitGrain sphereAt(Vec3d p, Vec3d v = {}, Vec3d w = {}) {
 inline Scene smallFunnelScene() {
   Scene s;
   s.fill.layers = {Layer{"a", {1, 0, 0}, 100, 0.0}, Layer{"b", {0, 0, 1}, 100, 0.0}};
-  s.funnel.outletRadiusM = 1.2e-3;
+  s.funnel.outletRadiusM = 2.0e-3;
   s.funnel.topRadiusM = 4e-3;
   s.funnel.coneHeightM = 6e-3;
-  s.funnel.outletHeightM = 4e-3;
-  s.fill.gateOpenTimeS = 0.005;
+  s.funnel.outletHeightM = 2.5e-3;
+  s.fill.gateOpenTimeS = 0.002;
   s.integration.policy = TimeStepPolicy::Warn;
   return s;
 }

@@ -126,40 +126,64 @@ void meanVariance(const std::vector<double>& v, size_t from, double& mean, doubl
   for (size_t i = from; i < v.size(); ++i) variance += (v[i] - mean) * (v[i] - mean) / n;
 }
 
-// The pour: the gate opens at 5 ms, the stream reaches the floor after about
-// 35 ms. Pile kinetic energy sampled every 100 us; statistics over the
-// window from 40 ms to the end.
+int envInt(const char* name, int fallback) {
+  const char* v = std::getenv(name);
+  return v ? std::atoi(v) : fallback;
+}
+
+// The pour: the gate opens at 2 ms, the first grains reach the floor after
+// about 22 ms, the 200 grains are on the floor by about 55 ms. Pile kinetic
+// energy is sampled every 100 us; its mean and variance over the window from
+// 20 ms to the end are averaged over an ensemble of fills (seeds), because
+// one realisation of a chaotic pour is too few events for 5 % (see
+// docs/gpu.md: CPU and GPU trajectories decorrelate after about 3,000 steps,
+// as CPU float and CPU double do).
 TEST(GpuFunnel, PileKineticEnergyStatisticsMatchCpu) {
   SP_REQUIRE_EGL_DISPLAY();
-  const Scene s = smallFunnelScene();
-  Pair p = buildPair(s);
-  ASSERT_TRUE(p.gpu);
   const int stepsPerSample = 10;
-  const int samples = std::getenv("SP_GPU_POUR_SAMPLES") ? std::atoi(std::getenv("SP_GPU_POUR_SAMPLES")) : 1200;
-  const size_t windowStart = 400;
-  const Series cpu = pour(*p.cpu, samples, stepsPerSample);
-  const Series gpu = pour(*p.gpu, samples, stepsPerSample);
-  double mc, vc, mg, vg;
-  meanVariance(cpu.pile, windowStart, mc, vc);
-  meanVariance(gpu.pile, windowStart, mg, vg);
-  std::printf("[ gpu ] pour %d steps (cpu %.1f s, gpu %.1f s): pile grains cpu %d gpu %d\n", samples * stepsPerSample,
-              cpu.seconds, gpu.seconds, cpu.finalPile, gpu.finalPile);
-  std::printf("[ gpu ] pile E_k over %.1f-%.1f ms: mean cpu %.6g gpu %.6g (rel %.3g), variance cpu %.6g gpu %.6g (rel %.3g)\n",
-              windowStart * stepsPerSample * s.integration.timeStepS * 1e3, samples * stepsPerSample * s.integration.timeStepS * 1e3,
-              mc, mg, std::abs(mg - mc) / mc, vc, vg, std::abs(vg - vc) / vc);
-  std::printf("[ gpu ] dt %.3g s, stable step %.3g s\n", p.model.stepS, p.model.stability.stableStepS);
-  if (std::getenv("SP_GPU_CONTROL")) {
-    auto dbl = makeCpuBackend(s, p.grains, p.model, Precision::Double, 1);
-    const Series d = pour(*dbl, samples, stepsPerSample);
-    double md, vd;
-    meanVariance(d.pile, windowStart, md, vd);
+  const int samples = envInt("SP_GPU_POUR_SAMPLES", 600);
+  const int seeds = envInt("SP_GPU_POUR_SEEDS", 4);
+  const size_t windowStart = 200;
+  double mc = 0, vc = 0, mg = 0, vg = 0, md = 0, vd = 0, cpuS = 0, gpuS = 0;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    Scene s = smallFunnelScene();
+    s.seed = std::uint64_t(seed);
+    Pair p = buildPair(s);
+    ASSERT_TRUE(p.gpu);
+    const Series cpu = pour(*p.cpu, samples, stepsPerSample);
+    const Series gpu = pour(*p.gpu, samples, stepsPerSample);
+    double m, v;
+    meanVariance(cpu.pile, windowStart, m, v);
+    mc += m / seeds;
+    vc += v / seeds;
+    const double m1 = m, v1 = v;
+    meanVariance(gpu.pile, windowStart, m, v);
+    mg += m / seeds;
+    vg += v / seeds;
+    cpuS += cpu.seconds;
+    gpuS += gpu.seconds;
+    std::printf("[ gpu ] seed %d: pile grains cpu %d gpu %d; pile E_k mean cpu %.4g gpu %.4g J, variance cpu %.4g gpu %.4g J^2\n",
+                seed, cpu.finalPile, gpu.finalPile, m1, m, v1, v);
+    EXPECT_FALSE(p.gpu->diagnostic().failed) << p.gpu->diagnostic().message();
+    if (std::getenv("SP_GPU_CONTROL")) {  // the spread chaos alone gives: CPU double against CPU float
+      auto dbl = makeCpuBackend(s, p.grains, p.model, Precision::Double, 1);
+      const Series d = pour(*dbl, samples, stepsPerSample);
+      meanVariance(d.pile, windowStart, m, v);
+      md += m / seeds;
+      vd += v / seeds;
+    }
+  }
+  const double ms = 1e3 * stepsPerSample * 1e-5;
+  std::printf("[ gpu ] %d seeds x %d steps (cpu %.1f s, gpu %.1f s), window %.0f-%.0f ms: pile E_k mean cpu %.5g gpu %.5g J (rel %.3g), "
+              "variance cpu %.5g gpu %.5g J^2 (rel %.3g)\n",
+              seeds, samples * stepsPerSample, cpuS, gpuS, windowStart * ms, samples * ms, mc, mg, std::abs(mg - mc) / mc, vc, vg,
+              std::abs(vg - vc) / vc);
+  if (std::getenv("SP_GPU_CONTROL"))
     std::printf("[ gpu ] control cpu-double vs cpu-float: mean rel %.3g, variance rel %.3g\n", std::abs(md - mc) / mc,
                 std::abs(vd - vc) / vc);
-  }
   EXPECT_GT(mc, 0);
   EXPECT_LT(std::abs(mg - mc) / mc, 0.05);
   EXPECT_LT(std::abs(vg - vc) / vc, 0.05);
-  EXPECT_FALSE(p.gpu->diagnostic().failed) << p.gpu->diagnostic().message();
 }
 
 }  // namespace
