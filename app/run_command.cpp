@@ -42,6 +42,8 @@ Loaded load(const std::string& scenePath, const std::optional<double>& duration)
     else
       l.scene.integration.durationS = *duration;
   }
+  if (l.issues.empty() && l.scene.fill.mode == FillMode::Continuous && !l.scene.hasExplicitGrains)
+    l.issues.push_back({"fill.mode", "\"continuous\" insertion is not implemented yet (README: not done); use \"gate\""});
   if (!l.issues.empty()) return l;
   FillResult fill = buildInitialGrains(l.scene);
   if (!fill.error.empty()) {
