@@ -96,5 +96,49 @@ TEST(GpuCollision, DropOnFloorVelocityVerletMatchesCpu) {
   compare(s, true, "verlet drop on floor, spinning");
 }
 
+// The watchdog on the GPU: flags computed every step on the device, read back
+// when the host asks; the diagnostic names the same grain, step and quantity
+// as the CPU's, and the state stays frozen at the failing step.
+TEST(GpuWatchdog, OverlapTripMatchesCpu) {
+  SP_REQUIRE_EGL_DISPLAY();
+  Scene s = explicitScene(1.0);
+  const double r = 125e-6;
+  s.integration.timeStepS = 1e-7;
+  s.integration.maxOverlapRatio = 0.05;
+  s.grains = {sphereAt({-r - 1e-6, 0, 0.5}, {5, 0, 0}), sphereAt({r + 1e-6, 0, 0.5}, {-5, 0, 0}), sphereAt({0, 0, 0.2})};
+  Pair p = buildPair(s);
+  ASSERT_TRUE(p.gpu);
+  p.cpu->step(1000);
+  p.gpu->step(1000);
+  const Diagnostic &c = p.cpu->diagnostic(), &g = p.gpu->diagnostic();
+  ASSERT_TRUE(c.failed);
+  ASSERT_TRUE(g.failed);
+  std::printf("[ gpu ] cpu: %s\n[ gpu ] gpu: %s\n", c.message().c_str(), g.message().c_str());
+  EXPECT_EQ(g.step, c.step);
+  EXPECT_EQ(g.grainId, c.grainId);
+  EXPECT_EQ(g.quantity, c.quantity);
+  EXPECT_FLOAT_EQ(float(g.value), float(c.value));
+  EXPECT_EQ(p.gpu->stepCount(), p.cpu->stepCount());
+  const Snapshot sc = p.cpu->snapshot(), sg = p.gpu->snapshot();
+  EXPECT_EQ(sg.grainPositionM[0].x, sc.grainPositionM[0].x);
+}
+
+TEST(GpuWatchdog, NanTripNamesGrainAndQuantity) {
+  SP_REQUIRE_EGL_DISPLAY();
+  Scene s = explicitScene(1.0);
+  s.integration.timeStepS = 1e-6;
+  s.grains = {sphereAt({0, 0, 0.5}), sphereAt({0.01, 0, 0.5}, {std::nan(""), 0, 0})};
+  Pair p = buildPair(s);
+  ASSERT_TRUE(p.gpu);
+  p.cpu->step(10);
+  p.gpu->step(10);
+  const Diagnostic &c = p.cpu->diagnostic(), &g = p.gpu->diagnostic();
+  ASSERT_TRUE(g.failed);
+  std::printf("[ gpu ] gpu: %s\n", g.message().c_str());
+  EXPECT_EQ(g.step, c.step);
+  EXPECT_EQ(g.grainId, c.grainId);
+  EXPECT_EQ(g.quantity, c.quantity);
+}
+
 }  // namespace
 }  // namespace sp::gputest

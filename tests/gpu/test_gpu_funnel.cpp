@@ -80,7 +80,7 @@ TEST(GpuFunnel, TwoGpuRunsAreIdentical) {
   ASSERT_TRUE(a.gpu);
   auto b = makeGpu(s, a.grains, a.model);
   ASSERT_TRUE(b);
-  for (int chunk = 0; chunk < 15; ++chunk) {  // through the gate opening at step 500
+  for (int chunk = 0; chunk < 25; ++chunk) {  // through the gate opening and onto the floor
     a.gpu->step(100);
     b->step(100);
     const EnergySample ea = a.gpu->sample(), eb = b->sample();
@@ -96,7 +96,7 @@ TEST(GpuFunnel, TwoGpuRunsAreIdentical) {
     differing += std::memcmp(&sa.sphereForceN[i], &sb.sphereForceN[i], sizeof(Vec3d)) != 0;
   EXPECT_EQ(differing, 0);
   EXPECT_EQ(a.gpu->stats().contactsPerStep, b->stats().contactsPerStep);
-  std::printf("[ gpu ] two GPU runs, 1500 steps: %d differing values; %.1f contacts per step\n", differing,
+  std::printf("[ gpu ] two GPU runs, 2500 steps: %d differing values; %.1f contacts per step\n", differing,
               a.gpu->stats().contactsPerStep);
 }
 
