@@ -49,17 +49,18 @@ Profile surfaceProfile(const std::vector<double>& r, const std::vector<double>& 
   }
   Profile p;
   for (std::size_t b = 0; b < nb; ++b) {
-    double sum = 0;
+    double sum = 0, sumR = 0;
     std::size_t k = 0;
     for (std::size_t c = 0; c < cellMax[b].size(); ++c)
       if (std::isfinite(cellMax[b][c])) {
         sum += cellMax[b][c];
+        sumR += cellR[b][c];
         ++k;
         p.pointR.push_back(cellR[b][c]);
         p.pointZ.push_back(cellMax[b][c]);
       }
     if (k < opt.minCells) continue;
-    p.r.push_back((static_cast<double>(b) + 0.5) * dr);
+    p.r.push_back(sumR / static_cast<double>(k));  // where the surface points are, not the bin centre
     p.z.push_back(sum / static_cast<double>(k));
   }
   return p;
@@ -108,8 +109,12 @@ AngleOfRepose fitAngleOfRepose(const GrainPositions& g, const AngleOptions& opt)
   double R = quantileSorted(rs, opt.radiusQuantile);
   if (!(R > 0)) throw AnalysisError("angle of repose: the pile has no horizontal extent");
   a.height = *std::max_element(z.begin(), z.end());
-  // mean grain spacing: the cube root of the cone's volume per grain
-  a.grainSpacing = std::cbrt(std::numbers::pi * R * R * std::max(a.height, 1e-12) / 3.0 / static_cast<double>(x.size()));
+  // mean grain spacing: the cube root of the cone's volume per grain (the
+  // 99th percentile of z as its height, so a bouncing grain does not count)
+  std::vector<double> zs = z;
+  std::sort(zs.begin(), zs.end());
+  const double h99 = std::max(quantileSorted(zs, 0.99), 1e-12);
+  a.grainSpacing = std::cbrt(std::numbers::pi * R * R * h99 / 3.0 / static_cast<double>(x.size()));
   // Fit, then put the flank window on the foot of the fitted cone and refit
   // (the radius quantile underestimates the foot of a cone's volume).
   Profile p;

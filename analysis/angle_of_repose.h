@@ -39,7 +39,7 @@ struct AngleOfRepose {
   double grainSpacing = 0;              // (volume / grains)^(1/3), sets the least bin and cell size
   double slope = 0, intercept = 0;      // z = intercept + slope * r
   double fitRMin = 0, fitRMax = 0;
-  std::vector<double> profileR, profileZ;  // the surface profile (bin centres)
+  std::vector<double> profileR, profileZ;  // surface profile: per radial bin, mean r and z of its cell maxima
   std::size_t grains = 0;
 };
 

@@ -7,7 +7,7 @@
 namespace sp::analysis {
 
 PourInterval detectPour(const std::vector<double>& time, const std::vector<double>& funnel,
-                        const std::vector<double>& stream) {
+                        const std::vector<double>& stream, const std::vector<double>& pile) {
   PourInterval p;
   if (time.empty()) throw AnalysisError("pour detection: empty time series");
   p.tStart = time.front();
@@ -27,7 +27,15 @@ PourInterval detectPour(const std::vector<double>& time, const std::vector<doubl
   }
   p.tStart = time[s > 0 ? s - 1 : 0];
   p.tEnd = time[e];
-  p.method = "grains_funnel/grains_stream counts";
+  p.method = "from the funnel starting to empty to funnel and stream empty (grains_funnel, grains_stream)";
+  if (pile.size() == time.size()) {
+    std::size_t f = 0;
+    while (f < pile.size() && pile[f] <= 0) ++f;
+    if (f < pile.size() && time[f] > p.tStart && time[f] < p.tEnd) {
+      p.tStart = time[f];
+      p.method = "from the first grain on the pile to funnel and stream empty (grains_pile, grains_funnel, grains_stream)";
+    }
+  }
   if (p.tEnd <= p.tStart) {
     p.tStart = time.front();
     p.tEnd = time.back();

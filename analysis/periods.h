@@ -21,12 +21,13 @@ struct PourInterval {
   std::string method;  // how it was found
 };
 
-// The pour: from the first sample where grains have left the funnel
-// (grains_funnel below its initial value) to the first sample after which
-// funnel and stream are both empty; the whole series when those counts are
-// absent or never change.
+// The pour as the pile sees it: from the first grain on the pile (the
+// first sample with grains_pile > 0; without that column, the sample before
+// grains_funnel first drops below its initial value) to the first sample
+// after which funnel and stream are both empty; the whole series when the
+// counts are absent or never change. Empty vectors mean "column absent".
 PourInterval detectPour(const std::vector<double>& time, const std::vector<double>& grainsFunnel,
-                        const std::vector<double>& grainsStream);
+                        const std::vector<double>& grainsStream, const std::vector<double>& grainsPile = {});
 
 std::string romanNumeral(int n);
 

@@ -203,7 +203,7 @@ Report buildReport(const EnergySeries* series, const std::string& energyError, c
   // ---- pour and periods
   r.pour = attempt<PourInterval>([&] {
     if (r.time.size() < 2) throw AnalysisError("fewer than 2 samples");
-    return detectPour(r.time, s.column("grains_funnel"), s.column("grains_stream"));
+    return detectPour(r.time, s.column("grains_funnel"), s.column("grains_stream"), s.column("grains_pile"));
   });
   note("pour interval", r.pour.error);
   const double tp0 = r.pour.ok() ? r.pour.value->tStart : r.tStart;
@@ -347,8 +347,15 @@ Report buildReport(const EnergySeries* series, const std::string& energyError, c
     o.minTail = 10;
     o.bootstrap = opt.bootstrap;
     o.seed = opt.seed + 3000;
-    r.avalancheSizeFit = attempt<PowerLawFit>([&] { return fitPowerLaw(sizes, o); });
-    r.avalancheDurationFit = attempt<PowerLawFit>([&] { return fitPowerLaw(durations, o); });
+    const std::string none = "no avalanches above the threshold " + num(r.avalanches.value->threshold) + " J";
+    r.avalancheSizeFit = attempt<PowerLawFit>([&] {
+      if (sizes.empty()) throw AnalysisError(none);
+      return fitPowerLaw(sizes, o);
+    });
+    r.avalancheDurationFit = attempt<PowerLawFit>([&] {
+      if (durations.empty()) throw AnalysisError(none);
+      return fitPowerLaw(durations, o);
+    });
     if (!r.avalancheSizeFit.ok()) r.messages.push_back("avalanche size power law: " + r.avalancheSizeFit.error);
   } else {
     r.avalancheSizeFit.error = r.avalancheDurationFit.error = "skipped: no avalanches";

@@ -316,11 +316,13 @@ std::vector<Figure> reportFigures(const Report& r) {
   if (r.angle.ok()) {
     const auto& a = *r.angle.value;
     PlotSpec s;
-    s.title = "Final pile surface profile, angle of repose " + num(a.angleDeg, 3) + "° ± " + num(a.stdErrDeg, 2) + "° (paper ≈ 34°)";
+    char angle[64];
+    std::snprintf(angle, sizeof angle, "%.1f° ± %.1f°", a.angleDeg, a.stdErrDeg);
+    s.title = std::string("Final pile surface profile, angle of repose ") + angle + " (paper ≈ 34°)";
     s.x.label = "distance from the pile axis r (mm)";
     s.y.label = "height z (mm)";
     Series prof;
-    prof.name = "surface: highest grain centre per cell, mean per radial bin";
+    prof.name = "surface (highest grain centre per cell, mean per radial bin)";
     prof.style = SeriesStyle::Scatter;
     prof.markerSize = 8;
     for (std::size_t i = 0; i < a.profileR.size(); ++i) {
@@ -329,7 +331,7 @@ std::vector<Figure> reportFigures(const Report& r) {
     }
     s.series.push_back(prof);
     Series fit;
-    fit.name = "fit z = h - tan(" + num(a.angleDeg, 3) + "°) r over the flank";
+    fit.name = "fit z = h - tan(θ) r over the flank";
     fit.color = "#D55E00";
     fit.width = 2.5;
     fit.x = {a.fitRMin * 1e3, a.fitRMax * 1e3};

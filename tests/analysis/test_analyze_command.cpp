@@ -146,7 +146,9 @@ TEST(AnalyzeCommand, EndToEndOnASyntheticRun) {
   for (const auto& f : expected) EXPECT_TRUE(listed.count(f)) << f << " not listed in report.json";
   // the synthetic run's known features come back
   EXPECT_EQ(r.at("periods").at("items").size(), 4u);
-  EXPECT_NEAR(r.at("pour").at("t_start").get<double>(), cfg.pourStart, 2e-3);
+  // the pour starts with the first grain on the pile: the synthetic funnel has
+  // lost its first 30 (stream) grains 0.012 s after the gate opens
+  EXPECT_NEAR(r.at("pour").at("t_start").get<double>(), cfg.pourStart + 0.012, 2e-3);
   EXPECT_NEAR(r.at("pour").at("t_end").get<double>(), cfg.pourEnd, 2e-3);
   EXPECT_NEAR(r.at("angle_of_repose").at("angle_deg").get<double>(), cfg.angleDeg, 0.5);
   EXPECT_EQ(r.at("input").at("final_grains_csv").at("grains").get<std::size_t>() > 1000, true);

@@ -89,14 +89,18 @@ TEST(EnergySeries, OtherMalformations) {
 }
 
 TEST(Periods, EqualPartsOfThePour) {
-  std::vector<double> t, funnel, stream;
+  std::vector<double> t, funnel, stream, pile;
   for (int i = 0; i <= 1000; ++i) {
     t.push_back(i * 0.01);
     funnel.push_back(i < 100 ? 500 : std::max(0, 500 - (i - 100)));
     stream.push_back(i < 100 || i > 700 ? 0 : 5);
+    pile.push_back(i < 130 ? 0 : 500 - funnel.back() - stream.back());
   }
-  const PourInterval p = detectPour(t, funnel, stream);
-  EXPECT_NEAR(p.tStart, 1.0, 0.011);
+  const PourInterval withoutPile = detectPour(t, funnel, stream);
+  EXPECT_NEAR(withoutPile.tStart, 1.0, 0.011);
+  EXPECT_NEAR(withoutPile.tEnd, 7.01, 0.011);
+  const PourInterval p = detectPour(t, funnel, stream, pile);  // starts with the first grain on the pile
+  EXPECT_NEAR(p.tStart, 1.3, 1e-9);
   EXPECT_NEAR(p.tEnd, 7.01, 0.011);
   const auto periods = equalPeriods(t, 4, p.tStart, p.tEnd);
   ASSERT_EQ(periods.size(), 4u);
