@@ -16,6 +16,7 @@ packages=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   libomp-dev
   xvfb xauth
+  paraview mpi-default-bin
 )
 
 missing=()
@@ -31,4 +32,20 @@ if [ ${#missing[@]} -gt 0 ]; then
   $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 else
   echo "install-deps: all packages present"
+fi
+
+# ParaView's Python modules. Debian 12's python3-paraview conflicts with
+# python3-vtk9, which libvtk9-dev (our build dependency) needs, so apt cannot
+# install both. We take python3-paraview from Debian's archive with
+# `apt-get download` and unpack it into a private prefix that only
+# scripts/pvbatch.sh puts on PYTHONPATH; nothing of the system is replaced.
+pv_prefix=/opt/sandpile/paraview-python
+if [ ! -d "$pv_prefix/usr/lib/python3/dist-packages/paraview" ]; then
+  echo "install-deps: unpacking python3-paraview into $pv_prefix"
+  tmp=$(mktemp -d)
+  chmod 777 "$tmp"
+  (cd "$tmp" && apt-get download -qq python3-paraview)
+  $SUDO mkdir -p "$pv_prefix"
+  $SUDO dpkg-deb -x "$tmp"/python3-paraview_*.deb "$pv_prefix"
+  rm -rf "$tmp"
 fi
