@@ -160,7 +160,7 @@ std::vector<Figure> reportFigures(const Report& r) {
           s.series.push_back(powerLawLine(*p.powerLaw.value, p.ccdf,
                                           p.period.label + " power law β=" + num(p.powerLaw.value->beta, 2), i));
         if (p.truncatedPareto.ok())
-          s.series.push_back(truncatedLine(*p.truncatedPareto.value, p.ek.size(),
+          s.series.push_back(truncatedLine(*p.truncatedPareto.value, p.ek.size() - p.truncatedPareto.value->nDropped,
                                            p.period.label + " truncated Pareto β=" + num(p.truncatedPareto.value->b, 2), i));
       }
       if (any) figs.push_back({"ccdf_periods.png", s});
