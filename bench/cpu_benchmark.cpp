@@ -16,6 +16,10 @@ void BM_CpuSettledPile(benchmark::State& state) {
   const sp::ResolvedModel model = sp::resolveModel(scene, fill.grains);
   auto backend = sp::makeCpuBackend(scene, fill.grains, model, precision, threads);
   backend->step(20);  // let the lattice load its contacts
+  if (backend->diagnostic().failed) {
+    state.SkipWithError(backend->diagnostic().message().c_str());
+    return;
+  }
   const std::int64_t before = backend->stats().sphereSteps;
   for (auto _ : state) backend->step(10);
   const double sphereSteps = double(backend->stats().sphereSteps - before);
