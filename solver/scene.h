@@ -22,7 +22,7 @@ enum class Precision { Double, Float };
 
 struct Material {
   std::string name = "sand";
-  double youngsModulusPa = 5.0e6;
+  double youngsModulusPa = 1.0e6;
   double poissonRatio = 0.3;
   double densityKgPerM3 = 2650.0;
 };
@@ -61,7 +61,7 @@ struct Funnel {
   double topRadiusM = 12e-3;           // inner radius at the top of the cone
   double coneHeightM = 16e-3;          // outlet to top of the cone
   double cylinderHeightM = 0.0;        // optional straight section above the cone
-  double outletHeightM = 30e-3;        // outlet plane above the floor
+  double outletHeightM = 20e-3;        // outlet plane above the floor
   double wallThicknessM = 0.5e-3;
   double halfAngleDeg() const;
 };
@@ -100,7 +100,7 @@ struct Integration {
   double timeStepS = 10e-6;
   double sampleIntervalS = 100e-6;
   double frameIntervalS = 10e-3;
-  double durationS = 0.5;
+  double durationS = 0.4;
   TimeStepPolicy policy = TimeStepPolicy::Refuse;
   double minStepsPerContact = 10.0;   // stable step = contact duration / this
   double maxOverlapRatio = 0.5;       // watchdog: overlap / radius that stops the run
@@ -109,9 +109,9 @@ struct Integration {
 struct Scene {
   std::string name = "default-funnel";
   Vec3d gravityMps2{0, 0, -9.81};
-  Material grainMaterial{"sand", 5.0e6, 0.3, 2650.0};
-  Material funnelMaterial{"steel", 5.0e6, 0.3, 7800.0};
-  Material floorMaterial{"floor", 5.0e6, 0.3, 2500.0};
+  Material grainMaterial{"sand", 1.0e6, 0.3, 2650.0};
+  Material funnelMaterial{"steel", 1.0e6, 0.3, 7800.0};
+  Material floorMaterial{"floor", 1.0e6, 0.3, 2500.0};
   PairProperties grainGrain{0.5, 0.5, 1e-3};
   PairProperties grainFunnel{0.3, 0.5, 1e-3};
   PairProperties grainFloor{0.8, 0.3, 1e-3};
