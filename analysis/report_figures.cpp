@@ -249,7 +249,15 @@ std::vector<Figure> reportFigures(const Report& r) {
       std::size_t k = 0;
       std::string paperColour;
       for (const auto& sr : r.spectra) {
-        if (sr.group != group || !sr.spectrum.ok()) continue;
+        if (sr.group != group) continue;
+        // the paper's reading: "white", or per axis when they differ ("x, y brown; z white")
+        const std::string axisLetter = sr.name.substr(sr.name.size() - 1);
+        if (paperColour.empty()) paperColour = axisLetter + " " + sr.paperColour;
+        else if (paperColour.size() > sr.paperColour.size() &&
+                 paperColour.compare(paperColour.size() - sr.paperColour.size(), sr.paperColour.size(), sr.paperColour) == 0)
+          paperColour.insert(paperColour.size() - sr.paperColour.size() - 1, ", " + axisLetter);
+        else paperColour += "; " + axisLetter + " " + sr.paperColour;
+        if (!sr.spectrum.ok()) continue;
         const auto& sp = *sr.spectrum.value;
         const std::string axisName = sr.name.substr(sr.name.size() - 1);
         Series line;
@@ -261,7 +269,6 @@ std::vector<Figure> reportFigures(const Report& r) {
         if (sr.slope.ok()) {
           const auto& f = *sr.slope.value;
           line.name += ": slope " + num(f.slope, 2) + " (" + f.colour + ")";
-          paperColour = sr.paperColour;
           s.series.push_back(line);
           Series fit;
           fit.name = "";
@@ -282,6 +289,9 @@ std::vector<Figure> reportFigures(const Report& r) {
         ++k;
       }
       if (k > 0) {
+        // all three the same: "paper: white"
+        const std::string c = r.spectra.empty() ? "" : paperColour.substr(paperColour.rfind(' ') + 1);
+        if (paperColour.find(';') == std::string::npos) paperColour = c;
         if (!paperColour.empty()) s.title += " (paper: " + paperColour + ")";
         s.legend = LegendPosition::Bottom;
         s.series.push_back({"fitted slope over the band", {}, {}, SeriesStyle::DashedLine, "#000000", 2.5, 6, true});
