@@ -221,7 +221,17 @@ std::string reportMarkdown(const Report& r) {
     m << "| " << c.quantity << " | " << c.paper << " | " << c.ours << " | " << c.verdict << " | " << c.note << " |\n";
   std::size_t differ = 0;
   for (const auto& c : r.comparison) differ += c.verdict == "differs";
-  m << "\n" << differ << " of " << r.comparison.size() << " quantities differ from the paper's values.\n";
+  m << "\n" << differ << " of " << r.comparison.size() << " quantities differ from the paper's values";
+  if (differ == 0) {
+    m << ".\n";
+  } else {
+    m << ":\n\n";
+    for (const auto& c : r.comparison)
+      if (c.verdict == "differs") m << "- " << c.quantity << ": the paper has " << c.paper << ", this run " << c.ours << ".\n";
+  }
+  std::size_t missing = 0;
+  for (const auto& c : r.comparison) missing += c.verdict == "not available";
+  if (missing > 0) m << "\n" << missing << " could not be computed from this run (see Messages).\n";
 
   if (r.energyStatus == "ok") {
     m << "\n## Energy\n\n" << r.samples << " samples from t = " << num(r.tStart) << " s to " << num(r.tEnd)
