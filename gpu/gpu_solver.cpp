@@ -291,7 +291,7 @@ class GpuSolver final : public Backend {
     grainCount_ = unsigned(grains.size());
     sphereCount_ = unsigned(sphereGrain.size());
     size_t table = 64;
-    while (table < 2 * size_t(sphereCount_)) table <<= 1;
+    while (table < 4 * size_t(sphereCount_)) table <<= 1;  // as the CPU backend
     tableSize_ = unsigned(table);
     dt_ = float(model.stepS);
     substeps_ = model.substeps;

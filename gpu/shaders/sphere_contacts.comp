@@ -1,6 +1,7 @@
 // Stage: everything that acts on each sphere: other grains' spheres from the
-// 27 neighbour cells (in the CPU's order: dz, dy, dx from -1 to 1, each bucket
-// in sphere-index order), then floor, funnel and gate. Writes only sphere s's
+// 27 neighbour cells, as 9 rows of 3 cells, each row one contiguous run of
+// the sorted arrays (the CPU's order: dz, dy, then the run in bucket order,
+// each bucket in sphere-index order), then floor, funnel and gate. Writes only sphere s's
 // own slots; the step's contact count and max overlap ratio are gathered per
 // work group with shared-memory atomics, then added with one global atomic each.
 SP_GRAIN_POS
@@ -61,14 +62,19 @@ void main() {
     int pile = 0;
     int cx = cellCoord(xi.x, P.originX), cy = cellCoord(xi.y, P.originY), cz = cellCoord(xi.z, P.originZ);
     for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          uint key = cellKey(cx + dx, cy + dy, cz + dz);
-          uint b = hashCell(cx + dx, cy + dy, cz + dz) & P.tableMask;
-          uint end = bucketStart[b + 1u];
-          for (uint k = bucketStart[b]; k < end; ++k) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        // Cells cx-1..cx+1 of this row are buckets b0..b0+2 (wrapping at the
+        // table end): one run of the sorted arrays, scanned in order.
+        uint rowKey = cellKey(0, cy + dy, cz + dz);
+        uint b0 = hashCell(cx - 1, cy + dy, cz + dz) & P.tableMask;
+        uint runs = b0 + 2u <= P.tableMask ? 1u : 2u;
+        for (uint run = 0u; run < runs; ++run) {
+          uint first = run == 0u ? bucketStart[b0] : bucketStart[0];
+          uint last = runs == 1u ? bucketStart[b0 + 3u]
+                                 : (run == 0u ? bucketStart[P.tableMask + 1u] : bucketStart[(b0 + 3u) & P.tableMask]);
+          for (uint k = first; k < last; ++k) {
             uvec2 meta = sortedMeta[k];
-            if (meta.y != key) continue;
+            if (!keyInRun(meta.y, rowKey, cx)) continue;
             int gj = int(meta.x);
             if (gj == gi) continue;
             vec4 pj = sortedPos[k];
@@ -92,6 +98,7 @@ void main() {
             sphereContactCount += 1u;
           }
         }
+      }
     WallHit floorHit = floorContact(xi, ri);
     if (floorHit.overlap > 0.0) {
       wallContact(floorHit, P.laws[2], xi, ri, Xi, Vi, Wi, mi);

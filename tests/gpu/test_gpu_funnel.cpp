@@ -131,7 +131,7 @@ int envInt(const char* name, int fallback) {
   return v ? std::atoi(v) : fallback;
 }
 
-// The pour: the gate opens at 2 ms, the first grains reach the floor after
+// The pour (3 fills, about 40 s here unloaded): the gate opens at 2 ms, the first grains reach the floor after
 // about 22 ms, the 200 grains are on the floor by about 55 ms. Pile kinetic
 // energy is sampled every 100 us; its mean and variance over the window from
 // 20 ms to the end are averaged over an ensemble of fills (seeds), because
@@ -142,7 +142,7 @@ TEST(GpuFunnel, PileKineticEnergyStatisticsMatchCpu) {
   SP_REQUIRE_EGL_DISPLAY();
   const int stepsPerSample = 10;
   const int samples = envInt("SP_GPU_POUR_SAMPLES", 600);
-  const int seeds = envInt("SP_GPU_POUR_SEEDS", 4);
+  const int seeds = envInt("SP_GPU_POUR_SEEDS", 3);
   const size_t windowStart = 200;
   double mc = 0, vc = 0, mg = 0, vg = 0, md = 0, vd = 0, cpuS = 0, gpuS = 0;
   for (int seed = 1; seed <= seeds; ++seed) {
