@@ -18,7 +18,12 @@ set(SANDPILE_GPU_GLSL
   gpu/shaders/grain_update.comp
   gpu/shaders/latch.comp
   gpu/shaders/energy_partial.comp
-  gpu/shaders/energy_final.comp)
+  gpu/shaders/energy_final.comp
+  gpu/shaders/reorder_keys.comp
+  gpu/shaders/bitonic_step.comp
+  gpu/shaders/reorder_counts.comp
+  gpu/shaders/reorder_copy.comp
+  gpu/shaders/reorder_spheres.comp)
 set(glsl_abs "")
 foreach(f ${SANDPILE_GPU_GLSL})
   list(APPEND glsl_abs ${PROJECT_SOURCE_DIR}/${f})

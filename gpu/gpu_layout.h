@@ -41,7 +41,8 @@ enum Binding : unsigned {
   kSphereBody = 11, kSphereGrain, kSpherePos, kSphereLever, kSphereForce, kSphereTorque, kSphereRatio, kSphereCell,
   kBucketStart = 19, kBucketCursor, kSorted, kSortedPos, kSortedMeta,
   kScanData = 24, kScanSums = 25, kEnergyPartials = 26, kEnergyResult = 27,
-  kBindingCount = 28
+  kReorderKeys = 28, kGrainMeta = 29,  // grain id, layer (ivec4; host reads only)
+  kBindingCount = 30
 };
 
 constexpr int kEnergyTerms = 16;  // energy_partial.comp's SP_TERMS

@@ -80,13 +80,25 @@ struct Vec4Buffer {
 
 enum Kernel {
   kBeginStep, kUpdateSpheres, kScanBlocks, kScanAdd, kScatter, kSortBuckets, kSphereContacts, kGrainUpdate, kLatch,
-  kEnergyPartial, kEnergyFinal, kKernelCount
+  kEnergyPartial, kEnergyFinal, kReorderKeysKernel, kBitonicStep, kReorderCounts, kReorderCopy, kReorderSpheres,
+  kKernelCount
 };
 constexpr const char* kKernelFiles[kKernelCount] = {
     "gpu/shaders/begin_step.comp",     "gpu/shaders/update_spheres.comp", "gpu/shaders/scan_blocks.comp",
     "gpu/shaders/scan_add.comp",       "gpu/shaders/scatter.comp",        "gpu/shaders/sort_buckets.comp",
     "gpu/shaders/sphere_contacts.comp", "gpu/shaders/grain_update.comp",  "gpu/shaders/latch.comp",
-    "gpu/shaders/energy_partial.comp", "gpu/shaders/energy_final.comp"};
+    "gpu/shaders/energy_partial.comp", "gpu/shaders/energy_final.comp",   "gpu/shaders/reorder_keys.comp",
+    "gpu/shaders/bitonic_step.comp",   "gpu/shaders/reorder_counts.comp", "gpu/shaders/reorder_copy.comp",
+    "gpu/shaders/reorder_spheres.comp"};
+
+// Grains are renumbered along the grid every this many integration steps,
+// as CpuSolver does (its kReorderInterval), so that both sum each sphere's
+// partners in the same order (and partners' data are near in memory).
+constexpr int kReorderInterval = 200;
+// The arrays that follow the grain order (double-buffered for the reorder).
+constexpr unsigned kGrainArrays[] = {kGrainPos, kGrainVel, kGrainAngMom, kGrainOmega, kGrainQuat,
+                                     kGrainInvInertia, kGrainForce, kGrainTorque, kGrainInfo, kGrainMeta};
+constexpr unsigned kSphereArrays[] = {kSphereBody, kSphereGrain};
 
 class GpuSolver final : public Backend {
  public:
@@ -104,7 +116,10 @@ class GpuSolver final : public Backend {
     if (context_->makeCurrent()) {
       for (GLuint b : buffers_)
         if (b) glDeleteBuffers(1, &b);
+      for (GLuint b : spare_)
+        if (b) glDeleteBuffers(1, &b);
       for (GLuint b : scanLevels_) glDeleteBuffers(1, &b);
+      for (GLuint b : reorderScanLevels_) glDeleteBuffers(1, &b);
       programs_.clear();
     }
   }
@@ -221,7 +236,8 @@ class GpuSolver final : public Backend {
     s.step = steps_;
     const size_t ng = grainCount_, ns = sphereCount_;
     std::vector<float> pos(4 * ng), vel(4 * ng), omega(4 * ng), quat(4 * ng), spos(4 * ns), lever(4 * ns), sforce(4 * ns);
-    std::vector<int> info(4 * ng);
+    std::vector<int> info(4 * ng), meta(4 * ng);
+    read(kGrainMeta, 0, meta.size() * 4, meta.data());
     read(kGrainPos, 0, pos.size() * 4, pos.data());
     read(kGrainVel, 0, vel.size() * 4, vel.data());
     read(kGrainOmega, 0, omega.size() * 4, omega.data());
@@ -235,8 +251,8 @@ class GpuSolver final : public Backend {
     for (size_t g = 0; g < ng; ++g) {
       if (info[4 * g + 3] == 0) continue;
       const int w = int(s.grainId.size());
-      s.grainId.push_back(int(g));
-      s.grainLayer.push_back(layer_[g]);
+      s.grainId.push_back(meta[4 * g]);
+      s.grainLayer.push_back(meta[4 * g + 1]);
       s.grainRegion.push_back(info[4 * g + 2]);
       s.grainPositionM.push_back(Vec3d(v3(pos, g)));
       s.grainVelocityMps.push_back(Vec3d(v3(vel, g)));
@@ -263,7 +279,7 @@ class GpuSolver final : public Backend {
 
   void load(const std::vector<GrainInit>& grains, const ResolvedModel& model) {
     Vec4Buffer pos, vel, angMom, omega, quat, invInertia, zeroG, body, zeroS;
-    std::vector<int> info, sphereGrain;
+    std::vector<int> info, sphereGrain, meta;
     float maxR = 0;
     for (size_t gi = 0; gi < grains.size(); ++gi) {
       const GrainInit& g = grains[gi];
@@ -279,7 +295,7 @@ class GpuSolver final : public Backend {
       invInertia.push(Vec3f(float(1.0 / I.x), float(1.0 / I.y), float(1.0 / I.z)));
       zeroG.push(0, 0, 0, 0);
       info.insert(info.end(), {int(sphereGrain.size()), int(g.clump.childOffsetsM.size()), g.region, 1});
-      layer_.push_back(g.layer);
+      meta.insert(meta.end(), {int(gi), g.layer, 0, 0});
       for (const Vec3d& o : g.clump.childOffsetsM) {
         const float r = float(g.clump.sphereRadiusM);
         body.push(Vec3f(o), r);
@@ -366,29 +382,53 @@ class GpuSolver final : public Backend {
     make(kSortedMeta, ns * 8, nullptr);
     make(kEnergyPartials, ((ng + 255) / 256) * kEnergyTerms * 8, nullptr);
     make(kEnergyResult, kEnergyTerms * 8, nullptr);
-    // Prefix-sum levels: level 0 is bucketStart (table + 1 entries), each next
-    // level holds the 1024-entry group totals of the one before.
-    scanCounts_.clear();
-    for (size_t n = size_t(tableSize_) + 1; n > 1; n = (n + 1023) / 1024) {
-      scanCounts_.push_back(unsigned(n));
-      GLuint b = 0;
-      glGenBuffers(1, &b);
-      glBindBuffer(GL_SHADER_STORAGE_BUFFER, b);
-      glBufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(((n + 1023) / 1024) * 4 + 16), nullptr, GL_DYNAMIC_COPY);
-      scanLevels_.push_back(b);
+    make(kGrainMeta, ng * 16, meta.data());
+    padded_ = 1;
+    while (padded_ < grainCount_) padded_ <<= 1;
+    make(kReorderKeys, size_t(padded_) * 8, nullptr);
+    // Second copies of the arrays the reorder permutes.
+    spare_.assign(kBindingCount, 0);
+    for (unsigned b : kGrainArrays) {
+      glGenBuffers(1, &spare_[b]);
+      glBindBuffer(GL_SHADER_STORAGE_BUFFER, spare_[b]);
+      glBufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(std::max<size_t>(ng * 16, 16)), nullptr, GL_DYNAMIC_COPY);
     }
+    for (unsigned b : kSphereArrays) {
+      glGenBuffers(1, &spare_[b]);
+      glBindBuffer(GL_SHADER_STORAGE_BUFFER, spare_[b]);
+      glBufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(std::max<size_t>(ns * (b == kSphereBody ? 16 : 4), 16)), nullptr,
+                   GL_DYNAMIC_COPY);
+    }
+    make(kScanData, (ng + 1) * 4, nullptr);  // the reorder's prefix sum of sphere counts
+    // Prefix-sum levels: level 0 is the scanned array itself, each next level
+    // holds the 1024-entry group totals of the one before.
+    makeScanLevels(size_t(tableSize_) + 1, scanCounts_, scanLevels_);
+    makeScanLevels(ng + 1, reorderScanCounts_, reorderScanLevels_);
     for (int k = 0; k < kKernelCount; ++k) {
       uMode_[k] = programs_[size_t(k)].uniform("uMode");
       uStep_[k] = programs_[size_t(k)].uniform("uStep");
+      uCount_[k] = programs_[size_t(k)].uniform("uCount");
     }
     uGateClosed_ = programs_[kSphereContacts].uniform("uGateClosed");
     bindAll();
   }
 
+  static void makeScanLevels(size_t entries, std::vector<unsigned>& counts, std::vector<GLuint>& levels) {
+    counts.clear();
+    for (size_t n = entries; n > 1; n = (n + 1023) / 1024) {
+      counts.push_back(unsigned(n));
+      GLuint b = 0;
+      glGenBuffers(1, &b);
+      glBindBuffer(GL_SHADER_STORAGE_BUFFER, b);
+      glBufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(((n + 1023) / 1024) * 4 + 16), nullptr, GL_DYNAMIC_COPY);
+      levels.push_back(b);
+    }
+  }
+
   void bindAll() const {
     for (unsigned b = 0; b < kScanData; ++b) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, b, buffers_[b]);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kEnergyPartials, buffers_[kEnergyPartials]);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kEnergyResult, buffers_[kEnergyResult]);
+    for (unsigned b : {kEnergyPartials, kEnergyResult, kReorderKeys, kGrainMeta})
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, b, buffers_[b]);
   }
 
   void use(Kernel k) const {
@@ -416,6 +456,14 @@ class GpuSolver final : public Backend {
   // ---- one integration step ------------------------------------------------------
   void integrationStep() {
     if (!gateOpen_ && time() + double(dt_) * 0.5 >= scene_.fill.gateOpenTimeS) gateOpen_ = true;
+    // CpuSolver::removeEscaped: renumber every kReorderInterval steps. (The
+    // CPU does not count a step in which it removed grains; this host does
+    // not know of removals until it reads them back, so after a removal the
+    // two may reorder at different steps.)
+    if (++stepsSinceReorder_ >= kReorderInterval) {
+      stepsSinceReorder_ = 0;
+      reorder();
+    }
     use(kBeginStep);  // removeEscaped, [velocity-verlet: kick, drift]
     dispatch(grainCount_, 256);
     computeForces(1);
@@ -433,7 +481,7 @@ class GpuSolver final : public Backend {
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
     use(kUpdateSpheres);
     dispatch(sphereCount_, 256);
-    prefixSum();
+    prefixSum(buffers_[kBucketStart], scanCounts_, scanLevels_);
     use(kScatter);
     dispatch(sphereCount_, 256);
     use(kSortBuckets);
@@ -446,26 +494,62 @@ class GpuSolver final : public Backend {
     dispatch(grainCount_, 256);
   }
 
-  // Inclusive scan of bucketStart in place: scan each level's 1024-blocks,
-  // recurse on the block totals, add them back on the way down.
-  void prefixSum() {
-    const size_t levels = scanCounts_.size();
-    for (size_t l = 0; l < levels; ++l) {
-      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kScanData, l == 0 ? buffers_[kBucketStart] : scanLevels_[l - 1]);
-      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kScanSums, scanLevels_[l]);
+  // Inclusive scan in place: scan each level's 1024-blocks, recurse on the
+  // block totals, add them back on the way down.
+  void prefixSum(GLuint data, const std::vector<unsigned>& counts, const std::vector<GLuint>& levels) {
+    const size_t n = counts.size();
+    for (size_t l = 0; l < n; ++l) {
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kScanData, l == 0 ? data : levels[l - 1]);
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kScanSums, levels[l]);
       use(kScanBlocks);
-      glUniform1ui(programs_[kScanBlocks].uniform("uCount"), scanCounts_[l]);
-      dispatch((scanCounts_[l] + 1023) / 1024 * 64, 64);
-      if (scanCounts_[l] <= 1024) break;
+      glUniform1ui(uCount_[kScanBlocks], counts[l]);
+      dispatch((counts[l] + 1023) / 1024 * 64, 64);
+      if (counts[l] <= 1024) break;
     }
-    for (size_t l = levels; l-- > 0;) {
-      if (scanCounts_[l] <= 1024) continue;
-      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kScanData, l == 0 ? buffers_[kBucketStart] : scanLevels_[l - 1]);
-      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kScanSums, scanLevels_[l]);
+    for (size_t l = n; l-- > 0;) {
+      if (counts[l] <= 1024) continue;
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kScanData, l == 0 ? data : levels[l - 1]);
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kScanSums, levels[l]);
       use(kScanAdd);
-      glUniform1ui(programs_[kScanAdd].uniform("uCount"), scanCounts_[l]);
-      dispatch(scanCounts_[l], 256);
+      glUniform1ui(uCount_[kScanAdd], counts[l]);
+      dispatch(counts[l], 256);
     }
+  }
+
+  // CpuSolver::removeEscaped's periodic renumbering of grains along the grid:
+  // sort keys, a bitonic sort, then every grain array gathered into the new
+  // order and the spheres moved after their grains. About 60 dispatches
+  // every 200 steps.
+  void reorder() {
+    use(kReorderKeysKernel);
+    glUniform1ui(programs_[kReorderKeysKernel].uniform("uPadded"), padded_);
+    dispatch(padded_, 256);
+    use(kBitonicStep);
+    const GLint uK = programs_[kBitonicStep].uniform("uK"), uJ = programs_[kBitonicStep].uniform("uJ");
+    glUniform1ui(programs_[kBitonicStep].uniform("uPadded"), padded_);
+    for (unsigned k = 2; k <= padded_; k <<= 1)
+      for (unsigned j = k >> 1; j > 0; j >>= 1) {
+        glUniform1ui(uK, k);
+        glUniform1ui(uJ, j);
+        dispatch(padded_, 256);
+      }
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kScanData, buffers_[kScanData]);
+    use(kReorderCounts);
+    dispatch(grainCount_, 256);
+    prefixSum(buffers_[kScanData], reorderScanCounts_, reorderScanLevels_);
+    use(kReorderCopy);
+    for (unsigned b : kGrainArrays) {
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kScanData, buffers_[b]);
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kScanSums, spare_[b]);
+      dispatch(grainCount_, 256);
+      std::swap(buffers_[b], spare_[b]);
+    }
+    for (unsigned b : kSphereArrays) std::swap(buffers_[b], spare_[b]);
+    bindAll();
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kScanData, buffers_[kScanData]);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kScanSums, spare_[kSphereBody]);  // the old sphere bodies
+    use(kReorderSpheres);
+    dispatch(grainCount_, 256);
   }
 
   void latch(int mode) {
@@ -485,7 +569,9 @@ class GpuSolver final : public Backend {
     if (watch_.failed && !diag_.failed) {
       diag_.failed = true;
       diag_.step = std::int64_t(watch_.failStep);
-      diag_.grainId = int(watch_.failGrain);
+      int id[4] = {int(watch_.failGrain), 0, 0, 0};  // the grain's current slot -> its id
+      if (watch_.failGrain < grainCount_) read(kGrainMeta, size_t(watch_.failGrain) * 16, sizeof id, id);
+      diag_.grainId = id[0];
       static const char* const kinds[] = {"position", "velocity", "angular momentum"};
       if (watch_.failKind < 3) {
         diag_.quantity = kinds[watch_.failKind];
@@ -505,8 +591,11 @@ class GpuSolver final : public Backend {
   std::vector<ShaderProgram> programs_;
   std::vector<GLuint> buffers_, scanLevels_;
   std::vector<unsigned> scanCounts_;
-  GLint uMode_[kKernelCount] = {}, uStep_[kKernelCount] = {}, uGateClosed_ = -1;
-  std::vector<int> layer_;
+  GLint uMode_[kKernelCount] = {}, uStep_[kKernelCount] = {}, uCount_[kKernelCount] = {}, uGateClosed_ = -1;
+  std::vector<GLuint> spare_, reorderScanLevels_;
+  std::vector<unsigned> reorderScanCounts_;
+  unsigned padded_ = 1;
+  int stepsSinceReorder_ = 0;
   unsigned grainCount_ = 0, sphereCount_ = 0, tableSize_ = 0;
   float dt_ = 0;
   int substeps_ = 1;

@@ -53,6 +53,8 @@ TEST(GpuFunnel, PositionsMatchCpuForFirstThousandSteps) {
   std::printf("[ gpu ] 1000 steps: worst relative position difference %.3g (%d of 20 checks bit-identical)\n", worst,
               identical);
   EXPECT_LT(worst, 1e-5);
+  // Both renumbered the grains along the grid (every 200 steps) the same way.
+  EXPECT_EQ(p.cpu->snapshot().grainId, p.gpu->snapshot().grainId);
   const EnergySample ec = p.cpu->sample(), eg = p.gpu->sample();
   EXPECT_NEAR(eg.potentialJ, ec.potentialJ, 1e-5 * std::abs(ec.potentialJ));
   EXPECT_NEAR(eg.kineticJ, ec.kineticJ, 1e-3 * ec.kineticJ + 1e-15);
