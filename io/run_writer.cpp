@@ -7,6 +7,7 @@
 
 #include "io/atomic_file.h"
 #include "io/funnel_mesh.h"
+#include "io/pvtu_writer.h"
 #include "io/vtk_output.h"
 
 namespace fs = std::filesystem;
@@ -27,7 +28,7 @@ std::string g17(double v) {
 
 bool isFrameFile(const fs::path& p) {
   const std::string name = p.filename().string();
-  return (name.rfind("frame_", 0) == 0 && p.extension() == ".vtu") || name.find(".tmp.") != std::string::npos;
+  return (name.rfind("frame_", 0) == 0 && (p.extension() == ".vtu" || p.extension() == ".pvtu")) || name.find(".tmp.") != std::string::npos;
 }
 
 bool removePreviousRun(const fs::path& dir, std::string& error) {
@@ -122,10 +123,15 @@ void RunFolder::flushEnergy() {
 std::string RunFolder::writeFrame(const Snapshot& snapshot, const std::vector<std::array<double, 3>>& colors,
                                   const FrameOptions& options) {
   char name[64];
-  std::snprintf(name, sizeof name, "frames/frame_%06zu.vtu", frames_.size());
+  if (options.partitions < 1) throw std::runtime_error("frame partitions must be at least 1");
+  const bool partitioned = options.partitions > 1;
+  std::snprintf(name, sizeof name, partitioned ? "frames/frame_%06zu.pvtu" : "frames/frame_%06zu.vtu", frames_.size());
   const std::string full = path(name);
   std::string error;
-  if (!writeSnapshotVtu(full, snapshot, colors, options, error)) throw std::runtime_error(error);
+  const bool ok = partitioned        ? writePartitionedFrame(full, snapshot, colors, options, error)
+                  : options.perGrain ? writeGrainVtu(full, snapshot, colors, options, error)
+                                     : writeSnapshotVtu(full, snapshot, colors, options, error);
+  if (!ok) throw std::runtime_error(error);
   frames_.emplace_back(snapshot.timeS, name);
   writePvd();
   return full;

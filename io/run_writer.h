@@ -20,6 +20,9 @@ namespace sp::io {
 struct FrameOptions {
   bool force = false;        // adds the point array `force` (Snapshot::sphereForceN) [N]
   bool orientation = false;  // adds `orientation`: the grain's quaternion (x, y, z, w) per sphere
+  // ParaView layouts (io/pvtu_writer.h, docs/paraview.md):
+  int partitions = 1;        // > 1: frames/frame_NNNNNN.pvtu with this many spatial pieces frame_NNNNNN_K.vtu
+  bool perGrain = false;     // one Float32 point per grain (orientation + child offsets) instead of per sphere
 };
 
 /// The energy.csv header (design.md section 3), without a newline.
@@ -47,8 +50,9 @@ class RunFolder {
   void flushEnergy();
   size_t energyRows() const { return energy_.size(); }
 
-  /// Writes frames/frame_NNNNNN.vtu (N = frames written so far) and rewrites
-  /// sandpile.pvd listing every frame. layerColors[layer] is the RGB (0..1) of
+  /// Writes frames/frame_NNNNNN.vtu (N = frames written so far; .pvtu plus
+  /// pieces when options.partitions > 1) and rewrites sandpile.pvd listing
+  /// every frame. layerColors[layer] is the RGB (0..1) of
   /// a layer; grains of other layers are grey. Returns the frame's path.
   std::string writeFrame(const Snapshot& snapshot, const std::vector<std::array<double, 3>>& layerColors,
                          const FrameOptions& options = {});
