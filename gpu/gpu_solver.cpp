@@ -202,7 +202,11 @@ class GpuSolver final : public Backend {
   }
 
   EnergySample sample() override {
+    // Every entry point makes its context current and rebinds: another
+    // backend or the app may have used the thread's GL since.
+    context_->makeCurrent();
     sync();
+    bindAll();
     EnergySample e;
     e.timeS = time();
     const GLuint groups = (grainCount_ + 255) / 256;
@@ -230,6 +234,7 @@ class GpuSolver final : public Backend {
   }
 
   Snapshot snapshot() override {
+    context_->makeCurrent();
     sync();
     Snapshot s;
     s.timeS = time();
