@@ -45,6 +45,12 @@ EGLContext createCoreContext(EGLDisplay dpy, std::string& why) {
   return EGL_NO_CONTEXT;
 }
 
+bool isSoftwareRenderer(const std::string& renderer) {
+  for (const char* name : {"llvmpipe", "softpipe", "swrast", "Software Rasterizer"})
+    if (renderer.find(name) != std::string::npos) return true;
+  return false;
+}
+
 }  // namespace
 
 std::unique_ptr<GlContext> GlContext::createHeadless(std::string& error) {
@@ -74,6 +80,7 @@ std::unique_ptr<GlContext> GlContext::createHeadless(std::string& error) {
     return nullptr;
   }
   std::string tried;
+  std::unique_ptr<GlContext> software;
   for (const Candidate& c : candidates) {
     EGLDisplay dpy = eglGetPlatformDisplayEXT(c.platform, c.native, nullptr);
     if (dpy == EGL_NO_DISPLAY) {
@@ -107,7 +114,14 @@ std::unique_ptr<GlContext> GlContext::createHeadless(std::string& error) {
       tried += "\n  " + c.name + ": " + why;
       continue;  // the destructor releases context and display
     }
-    return gl;
+    // A machine with a GPU may also offer Mesa's software rasteriser (often
+    // as the surfaceless display): keep looking for hardware, fall back to it.
+    if (!isSoftwareRenderer(gl->renderer())) return gl;
+    if (!software) software = std::move(gl);
+  }
+  if (software) {
+    if (software->makeCurrent()) return software;
+    tried += "\n  " + software->platform() + ": could not be made current again";
   }
   error = "no usable headless OpenGL 4.3 context; tried:" + tried;
   return nullptr;

@@ -11,9 +11,11 @@ namespace sp::gpu {
 
 class GlContext {
  public:
-  /// A headless context, made current on the calling thread. Returns null and
+  /// A headless context, made current on the calling thread: the first
+  /// hardware renderer among the surfaceless display and the EGL devices (in
+  /// that order), else the first software one (llvmpipe). Returns null and
   /// sets `error` (what was tried and why each failed) when no EGL display
-  /// can be opened or the context lacks OpenGL 4.3 compute shaders.
+  /// can be opened or no context has OpenGL 4.3 compute shaders.
   static std::unique_ptr<GlContext> createHeadless(std::string& error);
   /// Wraps the context current on this thread (e.g. QOpenGLWidget's, after
   /// makeCurrent()). The wrapper never destroys it. Null + error when there is
