@@ -100,7 +100,7 @@ struct Integration {
   double timeStepS = 10e-6;
   double sampleIntervalS = 100e-6;
   double frameIntervalS = 10e-3;
-  double durationS = 0.4;
+  double durationS = 0.3;
   TimeStepPolicy policy = TimeStepPolicy::Refuse;
   double minStepsPerContact = 10.0;   // stable step = contact duration / this
   double maxOverlapRatio = 0.5;       // watchdog: overlap / radius that stops the run
