@@ -3,6 +3,7 @@
 // policy's sub-stepping.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 
@@ -60,6 +61,33 @@ TEST(GpuScale, SubsteppingPolicyMatchesCpu) {
   EXPECT_EQ(c.grainPositionM[0].z, g.grainPositionM[0].z);
   EXPECT_EQ(c.grainVelocityMps[0].z, g.grainVelocityMps[0].z);
   EXPECT_EQ(p.gpu->stats().sphereSteps, p.cpu->stats().sphereSteps);
+}
+
+// A grain leaving the domain box is removed (flagged inactive on the GPU) and
+// counted; it leaves the snapshot and the energies, as on the CPU.
+TEST(GpuScale, EscapedGrainIsRemovedAndCounted) {
+  SP_REQUIRE_EGL_DISPLAY();
+  Scene s = explicitScene(1.0);
+  s.gravityMps2 = {0, 0, -9.81};
+  s.domain.minM = {-0.01, -0.01, -0.001};
+  s.domain.maxM = {0.01, 0.01, 0.02};
+  s.grains = {sphereAt({0, 0, 0.005}), sphereAt({0.009, 0, 0.005}, {2, 0, 0}), sphereAt({-0.005, 0, 0.005})};
+  Pair p = buildPair(s);
+  ASSERT_TRUE(p.gpu);
+  p.cpu->step(2000);
+  p.gpu->step(2000);
+  EXPECT_EQ(p.gpu->stats().removedGrains, 1);
+  EXPECT_EQ(p.gpu->stats().removedGrains, p.cpu->stats().removedGrains);
+  EXPECT_EQ(p.gpu->grainCount(), 2);
+  EXPECT_EQ(p.gpu->sphereCount(), 2);
+  EXPECT_EQ(p.gpu->stats().sphereSteps, p.cpu->stats().sphereSteps);
+  const Snapshot c = p.cpu->snapshot(), g = p.gpu->snapshot();
+  ASSERT_EQ(g.grainId.size(), 2u);
+  EXPECT_EQ(g.grainId, c.grainId);
+  for (size_t i = 0; i < 2; ++i) EXPECT_EQ(g.grainPositionM[i].z, c.grainPositionM[i].z);
+  const EnergySample ec = p.cpu->sample(), eg = p.gpu->sample();
+  EXPECT_EQ(eg.grainsPerRegion[0] + eg.grainsPerRegion[1] + eg.grainsPerRegion[2], 2);
+  EXPECT_NEAR(eg.potentialJ, ec.potentialJ, 1e-12 * std::abs(ec.potentialJ));
 }
 
 }  // namespace
