@@ -8,6 +8,7 @@
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
+#include <vtkShortArray.h>
 #include <vtkTypeInt64Array.h>
 #include <vtkUnsignedCharArray.h>
 #include <vtkUnstructuredGrid.h>
@@ -97,7 +98,7 @@ std::string pDataArrays(const std::string& section, const std::string& indent) {
     const std::string nc = attribute(tag, "NumberOfComponents");
     if (!nc.empty()) out += " NumberOfComponents=\"" + nc + "\"";
     for (auto c = std::sregex_iterator(tag.begin(), tag.end(), compRe); c != std::sregex_iterator(); ++c)
-      out += " " + (*c)[1].str() + "=\"" + (*c)[2].str() + "\"";
+      ((((out += ' ') += (*c)[1].str()) += "=\"") += (*c)[2].str()) += '"';
     out += "/>\n";
   }
   return out;
@@ -148,8 +149,28 @@ bool pvtuText(const std::string& firstPiece, const std::vector<std::string>& sou
 
 }  // namespace
 
-bool writeGrainVtu(const std::string& path, const Snapshot& s, const std::vector<std::array<double, 3>>& colors,
-                   const FrameOptions& options, std::string& error) {
+namespace {
+
+/// Largest |component| of any sphere's offset from its grain centre in the
+/// body frame (the same in every frame up to round-off).
+double maxBodyOffset(const Snapshot& s) {
+  double m = 0;
+  const size_t grains = s.grainId.size();
+  for (size_t i = 0; i < s.spherePositionM.size() && i < s.sphereGrain.size(); ++i) {
+    const int g = s.sphereGrain[i];
+    if (g < 0 || size_t(g) >= grains || size_t(g) >= s.grainPositionM.size()) continue;
+    const Vec3d d = s.spherePositionM[i] - s.grainPositionM[size_t(g)];
+    // |R^T d| components are bounded by |d|.
+    m = std::max(m, length(d));
+  }
+  return m;
+}
+
+/// The metres per Int16 unit of child_offsets for offsets up to maxOffset.
+double offsetScale(double maxOffset) { return maxOffset > 0 ? maxOffset / 32000.0 : 1e-9; }
+
+bool writeGrainVtuScaled(const std::string& path, const Snapshot& s, const std::vector<std::array<double, 3>>& colors,
+                         const FrameOptions& options, double scale, std::string& error) {
   const size_t n = s.spherePositionM.size();
   const size_t grains = s.grainId.size();
   const bool sizesOk = s.sphereRadiusM.size() == n && s.sphereGrain.size() == n && s.grainLayer.size() == grains &&
@@ -188,7 +209,9 @@ bool writeGrainVtu(const std::string& path, const Snapshot& s, const std::vector
   auto omega = named<vtkFloatArray>("angular_velocity", 3, ng);
   auto orientation = named<vtkFloatArray>("orientation", 4, ng);
   auto childCount = named<vtkUnsignedCharArray>("child_count", 1, ng);
-  auto offsets = named<vtkFloatArray>("child_offsets", int(3 * maxChildren), ng);
+  // Int16 in units of CHILD_OFFSET_SCALE (field data, metres): the offsets are
+  // shape data, constant in time, and half of a Float32 frame otherwise.
+  auto offsets = named<vtkShortArray>("child_offsets", int(3 * maxChildren), ng);
   const char* qNames[4] = {"x", "y", "z", "w"};
   for (int c = 0; c < 4; ++c) orientation->SetComponentName(c, qNames[c]);
   vtkNew<vtkFloatArray> force;
@@ -232,7 +255,8 @@ bool writeGrainVtu(const std::string& path, const Snapshot& s, const std::vector
         const double d[3] = {p.x - c.x, p.y - c.y, p.z - c.z};
         for (int a = 0; a < 3; ++a) body[a] = r[0][size_t(a)] * d[0] + r[1][size_t(a)] * d[1] + r[2][size_t(a)] * d[2];
       }
-      for (int a = 0; a < 3; ++a) offsets->SetComponent(gi, int(3 * k) + a, body[a]);
+      for (int a = 0; a < 3; ++a)
+        offsets->SetComponent(gi, int(3 * k) + a, double(std::clamp(std::lround(body[a] / scale), -32767L, 32767L)));
     }
     if (options.force) {
       Vec3d f{0, 0, 0};
@@ -264,8 +288,18 @@ bool writeGrainVtu(const std::string& path, const Snapshot& s, const std::vector
   spheres->SetValue(0, vtkTypeInt64(n));
   grid->GetFieldData()->AddArray(time);
   grid->GetFieldData()->AddArray(step);
+  auto offsetUnit = named<vtkDoubleArray>("CHILD_OFFSET_SCALE", 1, 1);
+  offsetUnit->SetValue(0, scale);
   grid->GetFieldData()->AddArray(spheres);
+  grid->GetFieldData()->AddArray(offsetUnit);
   return writeGridAtomically(grid, path, error);
+}
+
+}  // namespace
+
+bool writeGrainVtu(const std::string& path, const Snapshot& s, const std::vector<std::array<double, 3>>& colors,
+                   const FrameOptions& options, std::string& error) {
+  return writeGrainVtuScaled(path, s, colors, options, offsetScale(maxBodyOffset(s)), error);
 }
 
 std::vector<int> partitionGrains(const Snapshot& s, int parts) {
@@ -354,12 +388,14 @@ bool writePartitionedFrame(const std::string& pvtuPath, const Snapshot& s,
   const fs::path pvtu(pvtuPath);
   const std::string stem = pvtu.stem().string();
   const std::vector<int> piece = partitionGrains(s, parts);
+  // One offset unit for all pieces: a serial reader keeps one piece's field data.
+  const double scale = offsetScale(maxBodyOffset(s));
   std::vector<std::string> sources;
   for (int k = 0; k < parts; ++k) {
     const std::string source = stem + "_" + std::to_string(k) + ".vtu";
     const std::string path = (pvtu.parent_path() / source).string();
     const Snapshot sub = selectPiece(s, piece, k);
-    const bool ok = options.perGrain ? writeGrainVtu(path, sub, colors, options, error)
+    const bool ok = options.perGrain ? writeGrainVtuScaled(path, sub, colors, options, scale, error)
                                      : writeSnapshotVtu(path, sub, colors, options, error);
     if (!ok) return false;
     sources.push_back(source);

@@ -18,11 +18,12 @@ namespace sp::io {
 /// One point per grain at grainPositionM, VTK_VERTEX cells, Float32 point
 /// arrays: grain_id (Int32), layer (Int32), color (UInt8 RGB), region (Int32),
 /// radius (sphere radius), velocity, angular_velocity, orientation (x, y, z,
-/// w: body to world), child_count (UInt8), child_offsets (3 * max children
-/// components: child k's offset from the grain centre in the body frame,
-/// world = centre + R(orientation) offset; grains with fewer children repeat
-/// child 0), and `force` (sum over the grain's spheres) when options.force.
-/// Field data TIME, STEP, SPHERES (total sphere count). Returns false and sets
+/// w: body to world), child_count (UInt8), child_offsets (Int16, 3 * max
+/// children components: child k's offset from the grain centre in the body
+/// frame in units of the field data CHILD_OFFSET_SCALE [m], world = centre +
+/// R(orientation) offset * scale; grains with fewer children repeat child 0),
+/// and `force` (sum over the grain's spheres) when options.force. Field data
+/// TIME, STEP, SPHERES (sphere count), CHILD_OFFSET_SCALE. Returns false and sets
 /// `error` on failure.
 bool writeGrainVtu(const std::string& path, const Snapshot& snapshot,
                    const std::vector<std::array<double, 3>>& layerColors, const FrameOptions& options,

@@ -51,7 +51,9 @@ else:
     R[:, 0, 0] = 1 - 2 * (y * y + z * z); R[:, 0, 1] = 2 * (x * y - z * w); R[:, 0, 2] = 2 * (x * z + y * w)
     R[:, 1, 0] = 2 * (x * y + z * w); R[:, 1, 1] = 1 - 2 * (x * x + z * z); R[:, 1, 2] = 2 * (y * z - x * w)
     R[:, 2, 0] = 2 * (x * z - y * w); R[:, 2, 1] = 2 * (y * z + x * w); R[:, 2, 2] = 1 - 2 * (x * x + y * y)
-    off = vtk_to_numpy(pd.GetArray('child_offsets')).astype(np.float64).reshape(n, -1, 3)
+    unit = inp.GetFieldData().GetArray('CHILD_OFFSET_SCALE')  # metres per Int16 unit
+    scale = unit.GetValue(0) if unit is not None else 1.0
+    off = vtk_to_numpy(pd.GetArray('child_offsets')).astype(np.float64).reshape(n, -1, 3) * scale
     m = off.shape[1]
     cnt = vtk_to_numpy(pd.GetArray('child_count')).astype(np.int64) if pd.GetArray('child_count') else np.full(n, m)
     world = c[:, None, :] + np.einsum('nij,nkj->nki', R, off)

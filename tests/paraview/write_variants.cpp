@@ -1,7 +1,7 @@
 // Test helper for tests/paraview: runs a scene on the CPU backend (1 thread)
 // and writes the same frames in three layouts, so that pvbatch can compare
 // them (the CLI flags --partitions / --per-grain belong to app/):
-//   OUT/serial   per-sphere frame_NNNNNN.vtu (as `sandpile run`)
+//   OUT/serial   per-sphere frame_NNNNNN.vtu (as `sandpile run`, default options)
 //   OUT/parts    frame_NNNNNN.pvtu with P spatial pieces (FrameOptions::partitions)
 //   OUT/grains   per-grain frame_NNNNNN.vtu (FrameOptions::perGrain)
 // Usage: pv_write_variants SCENE.json OUT [DURATION_S] [PARTITIONS]
@@ -41,8 +41,6 @@ int main(int argc, char** argv) {
   const std::string out = argv[2];
   const char* names[3] = {"serial", "parts", "grains"};
   io::FrameOptions opts[3];
-  opts[0].orientation = true;
-  opts[1].orientation = true;
   opts[1].partitions = partitions;
   opts[2].perGrain = true;
   std::vector<io::RunFolder> folders;
