@@ -1,0 +1,141 @@
+// sandpile-gui: the Qt6 desktop app (issue 5, docs/gui.md).
+//   sandpile-gui [SCENE.json]
+//   sandpile-gui --screenshot out.png --steps N [--viewport-only] [SCENE.json]
+// The screenshot mode renders after N steps, writes the PNG and exits (0 ok,
+// 2 bad input, 1 anything else); regression tests and scripts use it.
+#include <QApplication>
+#include <QCommandLineParser>
+#include <QElapsedTimer>
+#include <QSurfaceFormat>
+#include <cstdio>
+#include <functional>
+
+#include "ui/main_window.h"
+#include "ui/run_dock.h"
+#include "ui/simulation.h"
+#include "ui/viewport.h"
+
+namespace {
+
+void setDefaultGlFormat() {
+  QSurfaceFormat f;
+  f.setRenderableType(QSurfaceFormat::OpenGL);
+  f.setVersion(3, 2);
+  f.setProfile(QSurfaceFormat::CoreProfile);
+  f.setDepthBufferSize(24);
+  f.setStencilBufferSize(8);
+  f.setAlphaBufferSize(8);
+  f.setSamples(0);
+  f.setSwapInterval(0);
+  QSurfaceFormat::setDefaultFormat(f);
+}
+
+bool waitFor(const std::function<bool()>& done, int ms) {
+  QElapsedTimer t;
+  t.start();
+  while (!done()) {
+    if (t.elapsed() > ms) return false;
+    QApplication::processEvents(QEventLoop::AllEvents, 20);
+  }
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  setDefaultGlFormat();  // before the QApplication: VTK needs a core profile >= 3.2
+  QApplication app(argc, argv);
+  QApplication::setOrganizationName("Sandpile");
+  QApplication::setApplicationName("sandpile-gui");
+  QApplication::setApplicationVersion(SANDPILE_GUI_VERSION);
+
+  QCommandLineParser parser;
+  parser.setApplicationDescription("Sandpile: DEM sand-pile simulator, desktop app.");
+  parser.addHelpOption();
+  parser.addVersionOption();
+  parser.addPositionalArgument("scene", "Scene JSON file (default: the built-in funnel scene).", "[SCENE.json]");
+  QCommandLineOption shot("screenshot", "Render after --steps steps, write the PNG and exit.", "out.png");
+  QCommandLineOption steps("steps", "Integration steps before the screenshot (default 0: the initial fill).", "N", "0");
+  QCommandLineOption viewportOnly("viewport-only", "Screenshot of the 3D viewport only (default: the whole window).");
+  QCommandLineOption size("size", "Window size in screenshot mode (default 1400x900).", "WxH", "1400x900");
+  QCommandLineOption colour("colour-by", "Grain colours: layer, speed or region.", "mode", "layer");
+  QCommandLineOption fps("measure-fps", "After the steps, render N frames of a turning camera and print the frame rate.", "N");
+  QCommandLineOption replay("replay", "Open a run folder for replay at start.", "DIR");
+  QCommandLineOption noRestore("no-restore", "Do not restore the saved dock layout.");
+  for (const auto& o : {shot, steps, viewportOnly, size, colour, fps, replay, noRestore}) parser.addOption(o);
+  parser.process(app);
+
+  const bool screenshot = parser.isSet(shot);
+  const bool measuring = parser.isSet(fps);
+  const bool scripted = screenshot || measuring;
+  bool ok = false;
+  const long long nSteps = parser.value(steps).toLongLong(&ok);
+  if (!ok || nSteps < 0) {
+    std::fprintf(stderr, "sandpile-gui: --steps must be a whole number >= 0, got '%s'\n", qPrintable(parser.value(steps)));
+    return 2;
+  }
+  const QStringList wh = parser.value(size).split('x');
+  int w = 0, h = 0;
+  if (wh.size() == 2) {
+    w = wh[0].toInt();
+    h = wh[1].toInt();
+  }
+  if (w < 200 || h < 200 || w > 8000 || h > 8000) {
+    std::fprintf(stderr, "sandpile-gui: --size must be WxH with 200..8000 each, got '%s'\n", qPrintable(parser.value(size)));
+    return 2;
+  }
+  const QString colourBy = parser.value(colour);
+  if (colourBy != "layer" && colourBy != "speed" && colourBy != "region") {
+    std::fprintf(stderr, "sandpile-gui: --colour-by must be layer, speed or region, got '%s'\n", qPrintable(colourBy));
+    return 2;
+  }
+
+  sp::ui::MainWindowOptions options;
+  options.restoreLayout = !scripted && !parser.isSet(noRestore);
+  options.errorDialogs = !scripted;
+  sp::ui::MainWindow window(options);
+  if (!parser.positionalArguments().isEmpty()) {
+    const QString err = window.openScene(parser.positionalArguments().first());
+    if (!err.isEmpty() && scripted) return 2;
+  }
+  window.viewport()->setColourBy(colourBy == "speed"    ? sp::ui::ColourBy::Speed
+                                 : colourBy == "region" ? sp::ui::ColourBy::Region
+                                                        : sp::ui::ColourBy::Layer);
+  if (scripted) window.resize(w, h);
+  window.show();
+  if (parser.isSet(replay)) {
+    const QString err = window.openRunFolder(parser.value(replay));
+    if (!err.isEmpty() && scripted) return 2;
+  }
+  if (!scripted) return app.exec();
+
+  // Scripted: wait for the viewport's GL context, step, render, write.
+  if (!waitFor([&] { return !window.viewport()->glRenderer().isEmpty(); }, 20000)) {
+    std::fprintf(stderr, "sandpile-gui: the viewport got no OpenGL context (is there a display? try xvfb-run)\n");
+    return 1;
+  }
+  if (nSteps > 0) {
+    if (!window.runDock()->ensureReady()) return 2;
+    window.simulation()->stepBlocking(nSteps);
+  }
+  window.viewport()->resetCamera();
+  waitFor([] { return false; }, 300);  // let the docks and charts lay out and repaint
+  const auto& st = window.simulation()->status();
+  if (measuring) {
+    const int frames = std::max(1, parser.value(fps).toInt());
+    const double rate = window.viewport()->measureFrameRate(frames);
+    std::printf("sandpile-gui: viewport %d spheres, %d frames, %.2f frames/s (%s)\n", window.viewport()->sphereCount(), frames,
+                rate, qPrintable(window.viewport()->glRenderer()));
+  }
+  if (screenshot) {
+    const QImage image = parser.isSet(viewportOnly) ? window.viewportImage() : window.windowImage();
+    const QString out = parser.value(shot);
+    if (image.isNull() || !image.save(out)) {
+      std::fprintf(stderr, "sandpile-gui: cannot write %s\n", qPrintable(out));
+      return 1;
+    }
+    std::printf("sandpile-gui: wrote %s (%dx%d) after %lld steps, t = %.6g s, %d spheres\n", qPrintable(out), image.width(),
+                image.height(), static_cast<long long>(st.steps), st.timeS, window.viewport()->sphereCount());
+  }
+  return 0;
+}

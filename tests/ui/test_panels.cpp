@@ -1,0 +1,147 @@
+// Panels: funnel edits reach the scene and the preview, invalid values are
+// refused with nothing changed, a new layer adds grains of its colour.
+#include <gtest/gtest.h>
+
+#include <QDoubleSpinBox>
+#include <QLabel>
+#include <QTableWidget>
+#include <QTest>
+#include <cmath>
+
+#include <vtkDataArray.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+
+#include "gui_test_util.h"
+#include "ui/funnel_dock.h"
+#include "ui/layers_dock.h"
+#include "ui/materials_dock.h"
+#include "ui/scene_document.h"
+
+namespace sp::ui::test {
+namespace {
+
+// Smallest distance from the funnel axis among the surface points: the outlet's inner rim.
+double minFunnelRadius(Viewport* v) {
+  vtkPolyData* pd = v->funnelSurface();
+  double r = 1e9;
+  for (vtkIdType i = 0; i < pd->GetNumberOfPoints(); ++i) {
+    double p[3];
+    pd->GetPoint(i, p);
+    r = std::min(r, std::hypot(p[0], p[1]));
+  }
+  return r;
+}
+
+int spheresWithColour(vtkPolyData* grains, int r, int g, int b) {
+  vtkDataArray* rgb = grains->GetPointData()->GetArray("rgb");
+  if (!rgb) return -1;
+  int n = 0;
+  for (vtkIdType i = 0; i < rgb->GetNumberOfTuples(); ++i)
+    if (int(rgb->GetComponent(i, 0)) == r && int(rgb->GetComponent(i, 1)) == g && int(rgb->GetComponent(i, 2)) == b) ++n;
+  return n;
+}
+
+TEST(GuiPanels, MainWindowOpensWithTheDefaultScene) {
+  auto w = makeWindow(QString());
+  ASSERT_TRUE(w) << "no window / GL context under Xvfb";
+  int expected = 0;
+  for (const auto& g : w->document()->grains()) expected += int(g.clump.childOffsetsM.size());
+  EXPECT_EQ(w->document()->scene().name, "default-funnel");
+  EXPECT_EQ(w->viewport()->sphereCount(), expected);
+  EXPECT_GT(expected, 1000);
+  EXPECT_FALSE(w->viewport()->glRenderer().isEmpty());
+  EXPECT_NEAR(w->viewport()->funnelOpacity(), 0.25, 1e-12);
+}
+
+TEST(GuiPanels, EditingTheOutletRadiusChangesSceneAndPreview) {
+  auto w = makeWindow();
+  ASSERT_TRUE(w);
+  auto* box = w->funnelDock()->findChild<QDoubleSpinBox*>("outletRadius");
+  ASSERT_TRUE(box);
+  const double r0 = w->document()->scene().funnel.outletRadiusM;
+  const double rim0 = minFunnelRadius(w->viewport());
+  EXPECT_NEAR(rim0, r0, 0.3e-3);  // inner rim at the outlet radius (rounded rim: within the wall's half thickness)
+  box->setFocus();
+  box->selectAll();
+  QTest::keyClicks(box, "2");  // typing "2" -> 2 mm: the preview follows while typing
+  EXPECT_NEAR(w->document()->scene().funnel.outletRadiusM, 2e-3, 1e-12);
+  box->setValue(2.0);  // same value through the API
+  EXPECT_NEAR(w->document()->scene().funnel.outletRadiusM, 2e-3, 1e-12);
+  EXPECT_NEAR(minFunnelRadius(w->viewport()) - rim0, 2e-3 - r0, 1e-5);
+  EXPECT_TRUE(w->funnelDock()->message()->isHidden());
+  EXPECT_EQ(w->viewport()->sphereCount(), 4 * int(w->document()->grains().size()));
+}
+
+TEST(GuiPanels, AnInvalidValueIsRefusedAndNothingChanges) {
+  auto w = makeWindow();
+  ASSERT_TRUE(w);
+  auto* box = w->funnelDock()->findChild<QDoubleSpinBox*>("outletRadius");
+  ASSERT_TRUE(box);
+  const Scene before = w->document()->scene();
+  const auto grainsBefore = w->document()->grains().size();
+  const double rimBefore = minFunnelRadius(w->viewport());
+  const int spheresBefore = w->viewport()->sphereCount();
+  box->setValue(50.0);  // 50 mm: wider than the top of the cone
+  EXPECT_DOUBLE_EQ(w->document()->scene().funnel.outletRadiusM, before.funnel.outletRadiusM);
+  EXPECT_EQ(w->document()->grains().size(), grainsBefore);
+  EXPECT_DOUBLE_EQ(minFunnelRadius(w->viewport()), rimBefore);
+  EXPECT_EQ(w->viewport()->sphereCount(), spheresBefore);
+  QLabel* msg = w->funnelDock()->message();
+  EXPECT_FALSE(msg->isHidden());
+  EXPECT_TRUE(msg->text().contains("Refused")) << msg->text().toStdString();
+  EXPECT_TRUE(msg->text().contains("funnel")) << msg->text().toStdString();
+  // Leaving the field puts the scene's value back.
+  emit box->editingFinished();
+  EXPECT_NEAR(box->value(), before.funnel.outletRadiusM * 1e3, 1e-9);
+  // A negative time step is refused in the materials panel too.
+  auto* dt = w->materialsDock()->findChild<QDoubleSpinBox*>("timeStep");
+  ASSERT_TRUE(dt);
+  dt->setValue(0.0);
+  EXPECT_DOUBLE_EQ(w->document()->scene().integration.timeStepS, before.integration.timeStepS);
+}
+
+TEST(GuiPanels, AddingALayerAddsGrainsOfTheNewColour) {
+  auto w = makeWindow();
+  ASSERT_TRUE(w);
+  const int grains0 = int(w->document()->grains().size());
+  const int rows0 = w->layersDock()->table()->rowCount();
+  EXPECT_EQ(spheresWithColour(w->viewport()->grains(), 0, 200, 50), 0);
+  ASSERT_TRUE(w->layersDock()->addLayer(QColor(0, 200, 50), 60, "green"));
+  EXPECT_EQ(w->layersDock()->table()->rowCount(), rows0 + 1);
+  EXPECT_EQ(int(w->document()->grains().size()), grains0 + 60);
+  EXPECT_EQ(spheresWithColour(w->viewport()->grains(), 0, 200, 50), 4 * 60);
+  // The new layer sits on top: its grains are above all others.
+  double zNewMin = 1e9, zOldMax = -1e9;
+  for (const auto& g : w->document()->grains()) {
+    if (g.layer == rows0) zNewMin = std::min(zNewMin, g.positionM.z);
+    else zOldMax = std::max(zOldMax, g.positionM.z);
+  }
+  EXPECT_GT(zNewMin, zOldMax - 1e-3);
+  // Reorder and remove.
+  ASSERT_TRUE(w->layersDock()->moveLayer(rows0, -1));
+  EXPECT_EQ(w->document()->scene().fill.layers[size_t(rows0 - 1)].name, "green");
+  ASSERT_TRUE(w->layersDock()->removeLayer(rows0 - 1));
+  EXPECT_EQ(int(w->document()->grains().size()), grains0);
+  EXPECT_EQ(spheresWithColour(w->viewport()->grains(), 0, 200, 50), 0);
+}
+
+TEST(GuiPanels, StableStepIsShownAndExceedingItWarns) {
+  auto w = makeWindow();
+  ASSERT_TRUE(w);
+  const double stable = w->document()->model().stability.stableStepS;
+  ASSERT_GT(stable, 0);
+  EXPECT_TRUE(w->materialsDock()->stableStep()->text().contains("µs"));
+  EXPECT_TRUE(w->materialsDock()->warning()->isHidden());
+  // Warn policy, then a step twice the estimate: accepted with a warning.
+  Scene s = w->document()->scene();
+  s.integration.policy = TimeStepPolicy::Warn;
+  s.integration.timeStepS = 2 * stable;
+  ASSERT_TRUE(w->document()->trySet(s).empty());
+  EXPECT_FALSE(w->materialsDock()->warning()->isHidden());
+  EXPECT_TRUE(w->materialsDock()->warning()->text().contains("exceeds")) << w->materialsDock()->warning()->text().toStdString();
+}
+
+}  // namespace
+}  // namespace sp::ui::test

@@ -1,0 +1,37 @@
+#pragma once
+// Energy plot panel (Qt Charts): the live normalised potential energy
+// E_p / E_p(0) (left axis) and the pile's kinetic energy (right axis), total
+// or one axis, as the run goes. Redrawn at most five times a second.
+#include <QDockWidget>
+#include <QPointF>
+#include <QVector>
+
+class QChart;
+class QComboBox;
+class QLineSeries;
+class QTimer;
+class QValueAxis;
+
+namespace sp::ui {
+
+class Simulation;
+
+class EnergyDock : public QDockWidget {
+  Q_OBJECT
+ public:
+  EnergyDock(Simulation* sim, QWidget* parent = nullptr);
+  /// Points now in the two series (tests).
+  int pointCount() const;
+  void redraw();
+
+ private:
+  Simulation* sim_;
+  QComboBox* component_;
+  QChart* chart_;
+  QLineSeries *potential_, *kinetic_;
+  QValueAxis *x_, *yPot_, *yKin_;
+  QTimer* timer_;
+  bool dirty_ = true;
+};
+
+}  // namespace sp::ui

@@ -1,0 +1,56 @@
+#pragma once
+// Replay panel: an existing run folder (sandpile.pvd, frames/*.vtu,
+// scene.json) replayed with a time slider. Frames are read with VTK's
+// vtkXMLUnstructuredGridReader; the funnel comes from the folder's scene.
+#include <QDockWidget>
+#include <QString>
+#include <vector>
+
+#include <vtkPolyData.h>
+#include <vtkSmartPointer.h>
+
+#include "io/funnel_mesh.h"
+
+class QLabel;
+class QPushButton;
+class QSlider;
+class QTimer;
+
+
+namespace sp::ui {
+
+class ReplayDock : public QDockWidget {
+  Q_OBJECT
+ public:
+  explicit ReplayDock(QWidget* parent = nullptr);
+
+  /// Opens a run folder; returns an error naming the problem (nothing changes then).
+  QString openRun(const QString& dir);
+  int frameCount() const { return int(frames_.size()); }
+  double frameTime(int i) const { return frames_[size_t(i)].time; }
+  /// Reads and shows frame i; returns an error or empty.
+  QString showFrame(int i);
+  bool active() const { return !frames_.empty(); }
+  QSlider* slider() const { return slider_; }
+
+ signals:
+  void geometryReady(const sp::io::TriangleMesh& mesh);
+  void frameReady(vtkSmartPointer<vtkPolyData> grains, double timeS);
+  void liveRequested();
+  void error(const QString& title, const QString& message);
+
+ private:
+  struct Frame {
+    double time;
+    QString path;
+  };
+  std::vector<Frame> frames_;
+  QString dir_;
+  QLabel* info_;
+  QLabel* time_;
+  QSlider* slider_;
+  QPushButton* play_;
+  QTimer* timer_;
+};
+
+}  // namespace sp::ui

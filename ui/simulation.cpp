@@ -1,0 +1,344 @@
+#include "ui/simulation.h"
+
+#include <QCoreApplication>
+#include <QDir>
+#include <QDirIterator>
+#include <QFile>
+#include <QFileInfo>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <omp.h>
+
+#include "io/run_writer.h"
+#include "io/scene_json.h"
+#ifdef SANDPILE_HAVE_GPU
+#include "gpu/gpu_solver.h"
+#endif
+
+namespace sp::ui {
+
+/// Lives in the worker thread; every method runs there.
+class SimWorker : public QObject {
+ public:
+  SimWorker(Simulation* owner) : owner_(owner) {}
+
+  std::atomic<bool> running{false};
+  std::atomic<bool> snapshotWanted{true};
+
+  QString setup(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model, BackendKind kind,
+                int threads, const QString& scratchDir, int generation) {
+    running = false;
+    generation_ = generation;
+    backend_.reset();
+    folder_.reset();
+    scene_ = scene;
+    model_ = model;
+    if (!model.refusal.empty()) return QString::fromStdString("integration.time_step_s: " + model.refusal);
+    if (kind == BackendKind::Gpu) {
+#ifdef SANDPILE_HAVE_GPU
+      std::string error;
+      backend_ = makeGpuBackend(scene, grains, model, error);
+      if (!backend_) return QString::fromStdString("GPU backend: " + error);
+#else
+      return "GPU backend not built (gpu/ was left out of this build)";
+#endif
+    } else {
+      backend_ = makeCpuBackend(scene, grains, model, Precision::Double, threads > 0 ? threads : omp_get_num_procs());
+    }
+    colours_.clear();
+    for (const Layer& l : scene.fill.layers) colours_.push_back(l.colorRgb);
+    if (colours_.empty()) colours_.push_back({0.8, 0.7, 0.4});
+    int maxLayer = 0;
+    for (const GrainInit& g : grains) maxLayer = std::max(maxLayer, g.layer);
+    while (int(colours_.size()) <= maxLayer) colours_.push_back(colours_.back());
+    const Integration& in = scene.integration;
+    stepsPerSample_ = std::max<std::int64_t>(1, std::llround(in.sampleIntervalS / model.stepS));
+    samplesPerFrame_ = std::max<std::int64_t>(1, std::llround(in.frameIntervalS / (double(stepsPerSample_) * model.stepS)));
+    totalSteps_ = std::llround(in.durationS / model.stepS);
+    sampleIndex_ = 0;
+    std::string error;
+    folder_ = io::RunFolder::create(scratchDir.toStdString(), true, error);
+    if (!folder_) return QString::fromStdString("scratch run folder: " + error);
+    try {
+      folder_->writeScene(io::sceneToJson(scene));
+      folder_->writeFunnelGeometry(scene);
+      const EnergySample s = backend_->sample();
+      folder_->appendEnergy(s);
+      auto snap = std::make_shared<Snapshot>(backend_->snapshot());
+      folder_->writeFrame(*snap, colours_);
+      post({s}, snap);
+    } catch (const std::exception& e) {
+      return QString::fromStdString(e.what());
+    }
+    return {};
+  }
+
+  void startChain() {
+    if (!backend_) return;
+    running = true;
+    if (chainActive_) return;  // the chain still runs: it simply goes on
+    chainActive_ = true;
+    rateSteps0_ = backend_->stats().sphereSteps;
+    rateStart_ = std::chrono::steady_clock::now();
+    postStatusOnly();
+    QMetaObject::invokeMethod(this, [this] { chunk(); }, Qt::QueuedConnection);
+  }
+
+  void chunk() {
+    if (!running || !backend_) {
+      chainActive_ = false;
+      running = false;
+      post({}, takeSnapshot());
+      return;
+    }
+    const std::int64_t n = std::max<std::int64_t>(1, std::min(stepsPerSample_, totalSteps_ - backend_->stepCount()));
+    std::vector<EnergySample> samples;
+    advance(n, samples);
+    QString reason;
+    if (backend_->diagnostic().failed) reason = QString::fromStdString(backend_->diagnostic().message());
+    else if (backend_->stepCount() >= totalSteps_) reason = "reached the scene's duration";
+    if (!reason.isEmpty()) {
+      running = false;
+      chainActive_ = false;
+      post(samples, takeSnapshot(), reason);
+      return;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    std::shared_ptr<const Snapshot> snap;
+    if (snapshotWanted && now - lastSnapshot_ > std::chrono::milliseconds(40)) {
+      snap = takeSnapshot();
+      lastSnapshot_ = now;
+    }
+    post(samples, snap);
+    QMetaObject::invokeMethod(this, [this] { chunk(); }, Qt::QueuedConnection);
+  }
+
+  void stepN(std::int64_t n) {
+    if (!backend_ || chainActive_) return;
+    std::vector<EnergySample> samples;
+    rateSteps0_ = backend_->stats().sphereSteps;
+    rateStart_ = std::chrono::steady_clock::now();
+    while (n > 0 && !backend_->diagnostic().failed) {
+      const std::int64_t k = std::min(n, stepsPerSample_);
+      advance(k, samples);
+      n -= k;
+    }
+    QString reason;
+    if (backend_->diagnostic().failed) reason = QString::fromStdString(backend_->diagnostic().message());
+    post(samples, takeSnapshot(), reason);
+  }
+
+  QString exportTo(const QString& dir, bool force) {
+    if (!backend_ || !folder_) return "there is no run to export (reset the run first)";
+    try {
+      auto snap = backend_->snapshot();
+      if (folder_->frames().empty() || std::abs(folder_->frames().back().first - snap.timeS) > 1e-12)
+        folder_->writeFrame(snap, colours_);
+      folder_->writeFinalGrains(snap);
+      folder_->flushEnergy();
+      nlohmann::json info;
+      info["program"] = "sandpile-gui";
+      info["version"] = SANDPILE_GUI_VERSION;
+      info["backend"] = backend_->name();
+      info["device"] = backend_->device();
+      info["grains"] = backend_->grainCount();
+      info["spheres"] = backend_->sphereCount();
+      info["time_step_s"] = scene_.integration.timeStepS;
+      info["integration_step_s"] = model_.stepS;
+      info["substeps"] = model_.substeps;
+      info["steps"] = backend_->stepCount();
+      info["simulated_time_s"] = backend_->time();
+      info["estimated_stable_time_step_s"] = model_.stability.stableStepS;
+      info["warnings"] = model_.warnings;
+      info["frames"] = folder_->frames().size();
+      info["status"] = backend_->diagnostic().failed ? "numerical failure" : "exported from the GUI";
+      folder_->writeRunInfo(info);
+    } catch (const std::exception& e) {
+      return QString::fromStdString(e.what());
+    }
+    std::string error;
+    auto dest = io::RunFolder::create(dir.toStdString(), force, error);
+    if (!dest) return QString::fromStdString(error);
+    const QDir src(QString::fromStdString(folder_->dir()));
+    QDirIterator it(src.path(), QDir::Files, QDirIterator::Subdirectories);
+    while (it.hasNext()) {
+      const QString from = it.next();
+      const QString rel = src.relativeFilePath(from);
+      const QString to = QDir(dir).filePath(rel);
+      QDir().mkpath(QFileInfo(to).path());
+      QFile::remove(to);
+      if (!QFile::copy(from, to)) return QString("cannot write %1").arg(to);
+    }
+    return {};
+  }
+
+ private:
+  void advance(std::int64_t n, std::vector<EnergySample>& samples) {
+    backend_->step(n);
+    const EnergySample s = backend_->sample();
+    samples.push_back(s);
+    folder_->appendEnergy(s);
+    ++sampleIndex_;
+    if (sampleIndex_ % samplesPerFrame_ == 0) {
+      try {
+        folder_->writeFrame(backend_->snapshot(), colours_);
+      } catch (const std::exception&) {
+        // a full scratch disk must not stop the live run; export reports it
+      }
+    }
+  }
+
+  std::shared_ptr<const Snapshot> takeSnapshot() {
+    if (!backend_) return nullptr;
+    snapshotWanted = false;
+    return std::make_shared<Snapshot>(backend_->snapshot());
+  }
+
+  RunStatus statusNow() const {
+    RunStatus st;
+    st.running = running;
+    if (!backend_) return st;
+    st.timeS = backend_->time();
+    st.steps = backend_->stepCount();
+    st.durationS = scene_.integration.durationS;
+    st.stepS = model_.stepS;
+    st.grains = backend_->grainCount();
+    st.spheres = backend_->sphereCount();
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - rateStart_).count();
+    st.sphereStepsPerS = wall > 0 ? double(backend_->stats().sphereSteps - rateSteps0_) / wall : 0;
+    st.finished = backend_->stepCount() >= totalSteps_;
+    st.backend = QString::fromStdString(backend_->name());
+    st.device = QString::fromStdString(backend_->device());
+    return st;
+  }
+
+  void postStatusOnly() { post({}, nullptr); }
+
+  void post(std::vector<EnergySample> samples, std::shared_ptr<const Snapshot> snap, const QString& reason = {}) {
+    RunStatus st = statusNow();
+    if (!samples.empty())
+      for (int k = 0; k < 3; ++k) st.grainsPerRegion[k] = samples.back().grainsPerRegion[k];
+    else
+      for (int k = 0; k < 3; ++k) st.grainsPerRegion[k] = lastRegions_[k];
+    for (int k = 0; k < 3; ++k) lastRegions_[k] = st.grainsPerRegion[k];
+    Simulation* owner = owner_;
+    const int gen = generation_;
+    QMetaObject::invokeMethod(
+        owner, [owner, gen, st, samples = std::move(samples), snap, reason]() mutable {
+          owner->onChunk(gen, st, std::move(samples), snap, reason);
+        },
+        Qt::QueuedConnection);
+  }
+
+  Simulation* owner_;
+  Scene scene_;
+  ResolvedModel model_;
+  std::unique_ptr<Backend> backend_;
+  std::optional<io::RunFolder> folder_;
+  std::vector<std::array<double, 3>> colours_;
+  std::int64_t stepsPerSample_ = 1, samplesPerFrame_ = 1, totalSteps_ = 0, sampleIndex_ = 0;
+  bool chainActive_ = false;
+  std::int64_t rateSteps0_ = 0;
+  std::chrono::steady_clock::time_point rateStart_ = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point lastSnapshot_{};
+  int lastRegions_[3] = {0, 0, 0};
+  int generation_ = 0;
+};
+
+Simulation::Simulation(QObject* parent) : QObject(parent) {
+  worker_ = new SimWorker(this);
+  worker_->moveToThread(&thread_);
+  connect(&thread_, &QThread::finished, worker_, &QObject::deleteLater);
+  thread_.setObjectName("sandpile-solver");
+  thread_.start();
+}
+
+Simulation::~Simulation() {
+  worker_->running = false;
+  thread_.quit();
+  thread_.wait();
+}
+
+QString Simulation::reset(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model,
+                          BackendKind kind, int threads) {
+  worker_->running = false;
+  scratch_ = std::make_unique<QTemporaryDir>();
+  if (!scratch_->isValid()) return "cannot make a temporary folder for the run: " + scratch_->errorString();
+  const QString dir = scratch_->filePath("run");
+  QString error;
+  const int gen = ++generation_;
+  QMetaObject::invokeMethod(
+      worker_, [&] { error = worker_->setup(scene, grains, model, kind, threads, dir, gen); },
+      Qt::BlockingQueuedConnection);
+  samples_.clear();
+  snapshot_.reset();
+  status_ = RunStatus{};
+  ready_ = error.isEmpty();
+  sync();  // deliver the initial sample and snapshot
+  emit statusChanged();
+  emit runningChanged(false);
+  return error;
+}
+
+void Simulation::start() {
+  if (!ready_ || status_.running) return;
+  status_.running = true;
+  worker_->running = true;  // a chain still stepping goes on; otherwise startChain begins one
+  emit runningChanged(true);
+  QMetaObject::invokeMethod(worker_, [w = worker_] { w->startChain(); }, Qt::QueuedConnection);
+}
+
+void Simulation::pause() {
+  worker_->running = false;
+  status_.running = false;
+  emit runningChanged(false);
+}
+
+void Simulation::step(std::int64_t n) {
+  if (!ready_ || status_.running || n <= 0) return;
+  QMetaObject::invokeMethod(worker_, [w = worker_, n] { w->stepN(n); }, Qt::QueuedConnection);
+}
+
+void Simulation::stepBlocking(std::int64_t n) {
+  if (!ready_ || status_.running || n <= 0) return;
+  QMetaObject::invokeMethod(worker_, [w = worker_, n] { w->stepN(n); }, Qt::BlockingQueuedConnection);
+  sync();
+}
+
+void Simulation::sync() {
+  QMetaObject::invokeMethod(worker_, [] {}, Qt::BlockingQueuedConnection);
+  QCoreApplication::sendPostedEvents(this);
+}
+
+QString Simulation::exportRun(const QString& dir, bool force) {
+  if (!ready_) return "there is no run to export (reset the run first)";
+  QString error;
+  QMetaObject::invokeMethod(worker_, [&] { error = worker_->exportTo(dir, force); }, Qt::BlockingQueuedConnection);
+  return error;
+}
+
+void Simulation::onChunk(int generation, const RunStatus& st, std::vector<EnergySample> samples,
+                         std::shared_ptr<const Snapshot> snap, const QString& reason) {
+  if (generation != generation_) return;  // from a backend that a reset replaced
+  const bool running = status_.running;
+  status_ = st;
+  status_.running = running && reason.isEmpty();  // start/pause here own the flag
+  if (!samples.empty()) {
+    samples_.insert(samples_.end(), samples.begin(), samples.end());
+    emit samplesAdded();
+  }
+  if (snap) {
+    snapshot_ = std::move(snap);
+    worker_->snapshotWanted = true;
+    emit snapshotChanged();
+  }
+  emit statusChanged();
+  if (running && !status_.running) {
+    worker_->running = false;
+    emit runningChanged(false);
+  }
+  if (!reason.isEmpty()) emit stopped(reason);
+}
+
+}  // namespace sp::ui

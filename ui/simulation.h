@@ -1,0 +1,90 @@
+#pragma once
+// A live run: the backend lives in a worker QThread so that the UI never
+// blocks. The run advances one sample interval per chunk; pause, step and
+// export are handled between chunks. Energy samples and snapshots come back
+// to the GUI thread through queued calls (snapshots at most ~25 per second).
+// While it runs, frames are written to a scratch run folder (io::RunFolder,
+// the CLI's writer) at the scene's frame interval; exportRun copies it.
+#include <QObject>
+#include <QString>
+#include <QTemporaryDir>
+#include <QThread>
+#include <atomic>
+#include <memory>
+#include <vector>
+
+#include "solver/backend.h"
+
+namespace sp::ui {
+
+class SimWorker;
+
+enum class BackendKind { Cpu, Gpu };
+
+struct RunStatus {
+  double timeS = 0;
+  double durationS = 0;
+  double stepS = 0;              // integration step
+  std::int64_t steps = 0;
+  double sphereStepsPerS = 0;    // over the current start..pause stretch
+  int grains = 0, spheres = 0;
+  int grainsPerRegion[3] = {0, 0, 0};
+  bool running = false;
+  bool finished = false;         // reached the scene's duration
+  QString backend, device;
+};
+
+class Simulation : public QObject {
+  Q_OBJECT
+ public:
+  explicit Simulation(QObject* parent = nullptr);
+  ~Simulation() override;
+
+  /// Builds a backend for the scene (in the worker thread; waits for it).
+  /// Returns an error naming the problem, empty on success.
+  QString reset(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model,
+                BackendKind kind = BackendKind::Cpu, int threads = 0);
+  bool ready() const { return ready_; }
+
+  void start();
+  void pause();
+  /// n integration steps (asynchronous; ignored while running).
+  void step(std::int64_t n);
+  /// n steps, waiting for them (screenshot mode and tests).
+  void stepBlocking(std::int64_t n);
+  /// Waits until queued work of the worker is done (tests).
+  void sync();
+
+  bool running() const { return status_.running; }
+  const RunStatus& status() const { return status_; }
+  const std::vector<EnergySample>& samples() const { return samples_; }
+  std::shared_ptr<const Snapshot> snapshot() const { return snapshot_; }
+
+  /// Writes the run so far (scene.json, run.json, energy.csv, sandpile.pvd,
+  /// frames/, final_grains.csv, funnel.vtp) to `dir`. An existing non-empty
+  /// folder is refused unless `force`. Returns an error or empty.
+  QString exportRun(const QString& dir, bool force);
+
+ signals:
+  void statusChanged();
+  void samplesAdded();
+  void snapshotChanged();
+  void runningChanged(bool running);
+  void stopped(const QString& reason);  // duration reached or watchdog (reason names it)
+
+ private:
+  friend class SimWorker;
+  void onChunk(int generation, const RunStatus& st, std::vector<EnergySample> samples, std::shared_ptr<const Snapshot> snap,
+               const QString& reason);
+
+  QThread thread_;
+  SimWorker* worker_ = nullptr;
+  RunStatus status_;
+  std::vector<EnergySample> samples_;
+  std::shared_ptr<const Snapshot> snapshot_;
+  std::unique_ptr<QTemporaryDir> scratch_;
+  bool ready_ = false;
+  int generation_ = 0;
+};
+
+}  // namespace sp::ui
