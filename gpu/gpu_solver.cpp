@@ -25,6 +25,7 @@
 #include "gpu/gpu_layout.h"
 #include "gpu/shader_sources.h"
 #include "solver/contact_law.h"
+#include "solver/kernel_params.h"
 
 namespace sp {
 namespace gpu {
@@ -36,41 +37,6 @@ using Vec4f = Vec4<float>;
 
 constexpr const char* kPreamble =
     "#define real float\n#define real3 vec3\n#define real4 vec4\n#define SP_FN\n#define SP_CONST const\n";
-
-// Host geometry, as CpuSolver::funnelShape / convertLaw compute it.
-LawF::FunnelShape funnelShape(const Funnel& f) {
-  LawF::FunnelShape s{};
-  const double h = 0.5 * f.wallThicknessM;
-  const double dr = f.topRadiusM - f.outletRadiusM, dz = f.coneHeightM;
-  const double len = std::hypot(dr, dz);
-  const double nr = dz / len, nz = -dr / len;
-  s.centreX = float(f.centreXM);
-  s.centreY = float(f.centreYM);
-  s.lowerR = float(f.outletRadiusM + nr * h);
-  s.lowerZ = float(f.outletHeightM + nz * h);
-  s.upperR = float(f.topRadiusM + nr * h);
-  s.upperZ = float(f.outletHeightM + f.coneHeightM + nz * h);
-  s.topZ = f.cylinderHeightM > 0 ? float(f.outletHeightM + f.coneHeightM + f.cylinderHeightM) : s.upperZ;
-  if (f.cylinderHeightM > 0) s.upperR = float(f.topRadiusM + h);
-  s.halfThickness = float(h);
-  s.enabled = f.enabled ? 1 : 0;
-  return s;
-}
-
-LawF::PairLaw convertLaw(const PairLawD& d) {
-  LawF::PairLaw l;
-  l.elasticStiffness = float(d.elasticStiffness);
-  l.elasticExponent = float(d.elasticExponent);
-  l.dampingCoefficient = float(d.dampingCoefficient);
-  l.dampingExponent = float(d.dampingExponent);
-  l.dampingMassExponent = float(d.dampingMassExponent);
-  l.referenceReducedMass = float(d.referenceReducedMass);
-  l.friction = float(d.friction);
-  l.tangentialViscosity = float(d.tangentialViscosity);
-  l.clampAttraction = d.clampAttraction;
-  l.tangentialEnabled = d.tangentialEnabled;
-  return l;
-}
 
 struct Vec4Buffer {
   std::vector<float> data;
@@ -91,10 +57,6 @@ constexpr const char* kKernelFiles[kKernelCount] = {
     "gpu/shaders/bitonic_step.comp",   "gpu/shaders/reorder_counts.comp", "gpu/shaders/reorder_copy.comp",
     "gpu/shaders/reorder_spheres.comp"};
 
-// Grains are renumbered along the grid every this many integration steps,
-// as CpuSolver does (its kReorderInterval), so that both sum each sphere's
-// partners in the same order (and partners' data are near in memory).
-constexpr int kReorderInterval = 200;
 // The arrays that follow the grain order (double-buffered for the reorder).
 constexpr unsigned kGrainArrays[] = {kGrainPos, kGrainVel, kGrainAngMom, kGrainOmega, kGrainQuat,
                                      kGrainInvInertia, kGrainForce, kGrainTorque, kGrainInfo, kGrainMeta};
@@ -344,8 +306,8 @@ class GpuSolver final : public Backend {
     p.sphereCount = sphereCount_;
     p.scheme = scene_.integration.scheme == Integrator::Euler ? 0 : scene_.integration.scheme == Integrator::SymplecticEuler ? 1 : 2;
     p.funnelScene = scene_.funnel.enabled && !scene_.hasExplicitGrains ? 1 : 0;
-    p.funnel = funnelShape(scene_.funnel);
-    for (int k = 0; k < kPairKinds; ++k) p.laws[k] = convertLaw(model.laws[k]);
+    p.funnel = funnelShapeFor<float>(scene_.funnel);
+    for (int k = 0; k < kPairKinds; ++k) p.laws[k] = convertLaw<float>(model.laws[k]);
 
     GpuWatch w{};
     w.pendingNan = w.pendingOverlap = 0xFFFFFFFFu;

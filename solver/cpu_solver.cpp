@@ -17,6 +17,7 @@
 
 #include "solver/backend.h"
 #include "solver/contact_law.h"
+#include "solver/kernel_params.h"
 
 namespace sp {
 namespace {
@@ -32,12 +33,12 @@ class CpuSolver final : public Backend {
  public:
   CpuSolver(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model, int threads)
       : scene_(scene), threads_(std::max(1, threads)) {
-    for (int k = 0; k < kPairKinds; ++k) laws_[k] = convertLaw(model.laws[k]);
+    for (int k = 0; k < kPairKinds; ++k) laws_[k] = convertLaw<Real>(model.laws[k]);
     for (int k = 0; k < kPairKinds; ++k) reducedMass_[k] = Real(model.reducedMassKg[k]);
     dt_ = Real(model.stepS);
     substeps_ = model.substeps;
     gravity_ = real3(scene.gravityMps2);
-    funnel_ = funnelShape(scene.funnel);
+    funnel_ = funnelShapeFor<Real>(scene.funnel);
     gateOpen_ = !(scene.funnel.enabled && !scene.hasExplicitGrains && scene.fill.mode == FillMode::Gate &&
                   scene.fill.gateOpenTimeS > 0);
     load(grains);
@@ -129,42 +130,6 @@ class CpuSolver final : public Backend {
   }
 
  private:
-  static PairLaw convertLaw(const PairLawD& d) {
-    PairLaw l;
-    l.elasticStiffness = Real(d.elasticStiffness);
-    l.elasticExponent = Real(d.elasticExponent);
-    l.dampingCoefficient = Real(d.dampingCoefficient);
-    l.dampingExponent = Real(d.dampingExponent);
-    l.dampingMassExponent = Real(d.dampingMassExponent);
-    l.referenceReducedMass = Real(d.referenceReducedMass);
-    l.friction = Real(d.friction);
-    l.tangentialViscosity = Real(d.tangentialViscosity);
-    l.clampAttraction = d.clampAttraction;
-    l.tangentialEnabled = d.tangentialEnabled;
-    return l;
-  }
-
-  static FunnelShape funnelShape(const Funnel& f) {
-    // Wall centre line: the inner surface line moved outwards (along its
-    // outward normal in the meridional plane) by half the wall thickness.
-    FunnelShape s{};
-    const double h = 0.5 * f.wallThicknessM;
-    const double dr = f.topRadiusM - f.outletRadiusM, dz = f.coneHeightM;
-    const double len = std::hypot(dr, dz);
-    const double nr = dz / len, nz = -dr / len;
-    s.centreX = Real(f.centreXM);
-    s.centreY = Real(f.centreYM);
-    s.lowerR = Real(f.outletRadiusM + nr * h);
-    s.lowerZ = Real(f.outletHeightM + nz * h);
-    s.upperR = Real(f.topRadiusM + nr * h);
-    s.upperZ = Real(f.outletHeightM + f.coneHeightM + nz * h);
-    s.topZ = f.cylinderHeightM > 0 ? Real(f.outletHeightM + f.coneHeightM + f.cylinderHeightM) : s.upperZ;
-    if (f.cylinderHeightM > 0) s.upperR = Real(f.topRadiusM + h);
-    s.halfThickness = Real(h);
-    s.enabled = f.enabled ? 1 : 0;
-    return s;
-  }
-
   void load(const std::vector<GrainInit>& grains) {
     for (size_t gi = 0; gi < grains.size(); ++gi) {
       const GrainInit& g = grains[gi];
@@ -558,7 +523,6 @@ class CpuSolver final : public Backend {
   std::vector<real4> sortedPos_;
   std::vector<int> sortedGrain_;
   unsigned tableMask_ = 0;
-  static constexpr int kReorderInterval = 200;
   int stepsSinceReorder_ = 0;
 
   std::int64_t steps_ = 0, substepCount_ = 0, sphereSteps_ = 0, contactSum_ = 0;

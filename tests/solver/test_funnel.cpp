@@ -5,26 +5,14 @@
 
 #include "scene_builders.h"
 #include "solver/contact_law.h"
+#include "solver/kernel_params.h"
 
 namespace sp::test {
 namespace {
 
 using LawD = Law<double>;
 
-// The wall's centre line, as the solver builds it from a Funnel.
-LawD::FunnelShape shapeOf(const Funnel& f) {
-  LawD::FunnelShape s{};
-  const double h = 0.5 * f.wallThicknessM, dr = f.topRadiusM - f.outletRadiusM, dz = f.coneHeightM;
-  const double len = std::hypot(dr, dz), nr = dz / len, nz = -dr / len;
-  s.lowerR = f.outletRadiusM + nr * h;
-  s.lowerZ = f.outletHeightM + nz * h;
-  s.upperR = f.topRadiusM + nr * h;
-  s.upperZ = f.outletHeightM + f.coneHeightM + nz * h;
-  s.topZ = s.upperZ;
-  s.halfThickness = h;
-  s.enabled = 1;
-  return s;
-}
+LawD::FunnelShape shapeOf(const Funnel& f) { return funnelShapeFor<double>(f); }
 
 TEST(FunnelWall, InnerOuterAndRimNormals) {
   Funnel f;

@@ -1,0 +1,57 @@
+#pragma once
+// Host-side conversion of resolved parameters into the structs the kernels
+// of solver/shared/contact_law.glsl read, for any precision. One copy, used
+// by the CPU backend, the GPU backend and the tests.
+#include <cmath>
+
+#include "solver/contact_law.h"
+#include "solver/contact_model.h"
+#include "solver/scene.h"
+
+namespace sp {
+
+/// Grains are renumbered along the grid every this many integration steps
+/// (both backends), so partners' data are near in memory and both backends
+/// sum each sphere's partners in the same order.
+constexpr int kReorderInterval = 200;
+
+template <class Real>
+typename Law<Real>::PairLaw convertLaw(const PairLawD& d) {
+  typename Law<Real>::PairLaw l;
+  l.elasticStiffness = Real(d.elasticStiffness);
+  l.elasticExponent = Real(d.elasticExponent);
+  l.dampingCoefficient = Real(d.dampingCoefficient);
+  l.dampingExponent = Real(d.dampingExponent);
+  l.dampingMassExponent = Real(d.dampingMassExponent);
+  l.referenceReducedMass = Real(d.referenceReducedMass);
+  l.friction = Real(d.friction);
+  l.tangentialViscosity = Real(d.tangentialViscosity);
+  l.clampAttraction = d.clampAttraction;
+  l.tangentialEnabled = d.tangentialEnabled;
+  return l;
+}
+
+/// The funnel wall's centre line: the inner surface line moved outwards
+/// (along its outward normal in the meridional plane) by half the wall
+/// thickness, so the wall is that line thickened by halfThickness.
+template <class Real>
+typename Law<Real>::FunnelShape funnelShapeFor(const Funnel& f) {
+  typename Law<Real>::FunnelShape s{};
+  const double h = 0.5 * f.wallThicknessM;
+  const double dr = f.topRadiusM - f.outletRadiusM, dz = f.coneHeightM;
+  const double len = std::hypot(dr, dz);
+  const double nr = dz / len, nz = -dr / len;
+  s.centreX = Real(f.centreXM);
+  s.centreY = Real(f.centreYM);
+  s.lowerR = Real(f.outletRadiusM + nr * h);
+  s.lowerZ = Real(f.outletHeightM + nz * h);
+  s.upperR = Real(f.topRadiusM + nr * h);
+  s.upperZ = Real(f.outletHeightM + f.coneHeightM + nz * h);
+  s.topZ = f.cylinderHeightM > 0 ? Real(f.outletHeightM + f.coneHeightM + f.cylinderHeightM) : s.upperZ;
+  if (f.cylinderHeightM > 0) s.upperR = Real(f.topRadiusM + h);
+  s.halfThickness = Real(h);
+  s.enabled = f.enabled ? 1 : 0;
+  return s;
+}
+
+}  // namespace sp
