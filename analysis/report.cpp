@@ -330,11 +330,18 @@ Report buildReport(const EnergySeries* series, const std::string& energyError, c
     }
   }
 
-  // ---- avalanches over the whole series
+  // ---- avalanches over the pour, against a running baseline
   r.avalanches = attempt<AvalancheResult>([&] {
+    std::size_t b = 0, e = r.time.size();
+    while (b < e && r.time[b] < tp0) ++b;
+    while (e > b && r.time[e - 1] > tp1) --e;
+    r.avalancheOffset = b;
     AvalancheOptions o;
     o.k = opt.avalancheK;
-    return detectAvalanches(r.time, r.pileKinetic, o);
+    if (opt.avalancheWindowS > 0 && r.dt > 0)
+      o.window = static_cast<std::size_t>(std::llround(opt.avalancheWindowS / r.dt)) | 1u;
+    r.avalancheWindow = o.window;
+    return detectAvalanches(slice(r.time, b, e), slice(r.pileKinetic, b, e), o);
   });
   note("avalanches", r.avalanches.error);
   if (r.avalanches.ok()) {

@@ -38,6 +38,7 @@ struct ReportOptions {
   std::size_t maxFitSamples = 20000;  // longer series are decimated for the fits
   std::size_t bootstrap = 100;
   double avalancheK = 3.0;
+  double avalancheWindowS = 0.05;  // running baseline window (s); 0: whole-pour median and MAD
   std::uint64_t seed = 20240601;
 };
 
@@ -104,6 +105,8 @@ struct Report {
   std::vector<SpectrumResult> spectra;
 
   Outcome<AvalancheResult> avalanches;
+  std::size_t avalancheOffset = 0;  // sample index where the avalanche analysis starts (the pour)
+  std::size_t avalancheWindow = 0;  // samples
   Outcome<PowerLawFit> avalancheSizeFit;
   Outcome<PowerLawFit> avalancheDurationFit;
 

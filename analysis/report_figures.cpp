@@ -129,14 +129,35 @@ std::vector<Figure> reportFigures(const Report& r) {
       envelope(r.time, r.pileKinetic, 4000, line.x, line.y);
       s.series.push_back(line);
       if (r.avalanches.ok() && !r.time.empty()) {
+        const auto& a = *r.avalanches.value;
         Series th;
         th.name = "avalanche threshold (median + 3 MAD-sigma)";
         th.style = SeriesStyle::DashedLine;
         th.color = "#D55E00";
         th.width = 1.5;
-        th.x = {r.time.front(), r.time.back()};
-        th.y = {r.avalanches.value->threshold, r.avalanches.value->threshold};
+        if (a.thresholdSeries.empty()) {
+          th.x = {r.time.front(), r.time.back()};
+          th.y = {a.threshold, a.threshold};
+        } else {
+          th.name = "avalanche threshold (running median + 3 MAD-sigma)";
+          const std::vector<double> t(r.time.begin() + static_cast<std::ptrdiff_t>(r.avalancheOffset),
+                                      r.time.begin() + static_cast<std::ptrdiff_t>(r.avalancheOffset + a.thresholdSeries.size()));
+          envelope(t, a.thresholdSeries, 2000, th.x, th.y);
+        }
         s.series.push_back(th);
+        Series ev;
+        ev.name = "avalanche peaks";
+        ev.style = SeriesStyle::Scatter;
+        ev.color = "#CC79A7";
+        ev.markerSize = 7;
+        for (const auto& e : a.events) {
+          std::size_t ip = r.avalancheOffset + e.begin;
+          for (std::size_t i = r.avalancheOffset + e.begin; i < r.avalancheOffset + e.end; ++i)
+            if (r.pileKinetic[i] > r.pileKinetic[ip]) ip = i;
+          ev.x.push_back(r.time[ip]);
+          ev.y.push_back(r.pileKinetic[ip]);
+        }
+        if (!ev.x.empty()) s.series.push_back(ev);
       }
       const double ymax = r.pileKinetic.empty() ? 1 : *std::max_element(r.pileKinetic.begin(), r.pileKinetic.end());
       periodLines(r, s, ymax);

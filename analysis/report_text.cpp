@@ -162,7 +162,10 @@ std::string reportJson(const Report& r) {
                              "brown [-2.5, -1.5)"},
                   {"items", spectra}};
   j["avalanches"] = section(r.avalanches, [&](Json& o, const AvalancheResult& a) {
-    o["method"] = "runs of pile kinetic energy above median + k * 1.4826 * MAD";
+    o["method"] = r.avalancheWindow > 0
+                      ? "runs of pile kinetic energy during the pour above a running median + 3 * 1.4826 * MAD"
+                      : "runs of pile kinetic energy during the pour above median + 3 * 1.4826 * MAD";
+    o["baseline_window_s"] = number(static_cast<double>(r.avalancheWindow) * r.dt);
     o["median"] = number(a.median);
     o["mad"] = number(a.mad);
     o["threshold"] = number(a.threshold);
@@ -297,8 +300,12 @@ std::string reportMarkdown(const Report& r) {
     m << "\n## Avalanches\n\n";
     if (r.avalanches.ok()) {
       const auto& a = *r.avalanches.value;
-      m << a.events.size() << " avalanches: runs of the pile kinetic energy above " << num(a.threshold)
-        << " J (median " << num(a.median) << " J + 3 × 1.4826 × MAD " << num(a.mad) << " J).";
+      m << a.events.size() << " avalanches during the pour: runs of the pile kinetic energy above ";
+      if (r.avalancheWindow > 0)
+        m << "a running median + 3 × 1.4826 × MAD over " << num(static_cast<double>(r.avalancheWindow) * r.dt)
+          << " s (typical threshold " << num(a.threshold) << " J, median " << num(a.median) << " J).";
+      else
+        m << num(a.threshold) << " J (median " << num(a.median) << " J + 3 × 1.4826 × MAD " << num(a.mad) << " J).";
       if (r.avalancheSizeFit.ok())
         m << " Released energy: power-law tail β = " << num(r.avalancheSizeFit.value->beta) << " "
           << ci(r.avalancheSizeFit.value->betaCI) << " above " << num(r.avalancheSizeFit.value->xmin) << " J.";

@@ -54,7 +54,6 @@ int runAnalyzeCommand(const AnalyzeOptions& options) {
     }
     std::string grainsMessage;
     const std::optional<GrainPositions> grains = readFinalGrains(dir, grainsMessage);
-    if (!grains) say("note: " + grainsMessage);
 
     ReportOptions ro;
     ro.periods = options.periods;

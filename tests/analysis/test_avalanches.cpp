@@ -87,3 +87,31 @@ TEST(PhasePlots, DifferencesAndStats) {
   EXPECT_EQ(phaseData(e, 2).ek.size(), 2u);
   EXPECT_THROW(phaseStats(std::vector<double>{1, 2}), AnalysisError);
 }
+
+TEST(Avalanches, RunningBaselineFollowsASlowLevel) {
+  // a level that rises tenfold (the stream feeding a growing pile) with
+  // bursts on top: a whole-series threshold sees one long event, a running
+  // baseline sees the bursts
+  const double dt = 1e-4;
+  const std::size_t n = 20000;
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> g(0, 1);
+  std::vector<double> t(n), e(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    t[i] = static_cast<double>(i) * dt;
+    const double level = 1e-7 * (1 + 9 * static_cast<double>(i) / static_cast<double>(n));
+    e[i] = level * (1 + 0.02 * g(rng));
+  }
+  const std::size_t starts[] = {3000, 8000, 13000, 18000};
+  for (std::size_t s : starts)
+    for (std::size_t i = 0; i < 40; ++i) e[s + i] += 5e-7 * std::sin(std::numbers::pi * (static_cast<double>(i) + 0.5) / 40.0);
+  const AvalancheResult global = detectAvalanches(t, e);
+  EXPECT_LT(global.events.size(), 3u);  // the upper half of the ramp is one event
+  AvalancheOptions o;
+  o.window = 501;
+  const AvalancheResult running = detectAvalanches(t, e, o);
+  ASSERT_EQ(running.events.size(), 4u);
+  ASSERT_EQ(running.thresholdSeries.size(), n);
+  for (std::size_t k = 0; k < 4; ++k) EXPECT_NEAR(static_cast<double>(running.events[k].begin), static_cast<double>(starts[k]), 6.0);
+  EXPECT_GT(running.thresholdSeries.back(), 5 * running.thresholdSeries.front());
+}

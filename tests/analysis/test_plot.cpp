@@ -81,3 +81,7 @@ TEST(Plot, EmptyAndUnplottableSeries) {
   e.x.log = true;
   EXPECT_NO_THROW(renderPlotPng(e));
 }
+
+// Under -DSANDPILE_SANITIZE=ON: fontconfig (loaded by Qt's font database)
+// keeps a few hundred bytes to the end of the process; not ours.
+extern "C" const char* __lsan_default_suppressions() { return "leak:libfontconfig\n"; }
