@@ -12,6 +12,26 @@ src=${SANDPILE_SOURCE_DIR:-$(cd "$here/../.." && pwd)}
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 command -v xvfb-run >/dev/null || fail "xvfb-run not found (apt-get install xvfb xauth)"
+# A display number of our own: concurrent `xvfb-run -a` calls that all start at
+# :99 race for it, and a client can lose its server ("bad X server connection").
+# Its Xauthority goes under WORKDIR (TMPDIR): files in a shared /tmp may be
+# cleaned away under a running server.
+# pvbatch (Debian 5.11) now and then fails XOpenDisplay on a live Xvfb ("bad X
+# server connection", seen on a loaded machine while xdpyinfo connects fine):
+# such a run is retried, up to 3 times; any other failure is final.
+xvfb() {
+  local try rc log="$work/pvbatch-$RANDOM.log"
+  for try in 1 2 3; do
+    rc=0
+    TMPDIR="$work" xvfb-run -a -n $((200 + RANDOM % 600)) -s "-screen 0 1280x1024x24" "$@" >"$log" 2>&1 || rc=$?
+    grep -v '^ *[0-9]* *0x' "$log" || true
+    if [ $rc -ne 0 ] && grep -q "bad X server connection" "$log"; then
+      echo "run_pv_test: X connection failure, retrying ($try/3)"; continue
+    fi
+    return $rc
+  done
+  return 1
+}
 rm -rf "$work"; mkdir -p "$work"
 cat > "$work/probe.py" <<'PY'
 import paraview.simple
@@ -27,7 +47,7 @@ tried=()
 for c in "${SANDPILE_PVBATCH:-}" "${SANDPILE_PVBATCH_CMAKE:-}" "$(command -v pvbatch || true)"; do
   [ -n "$c" ] && [ -x "$c" ] || continue
   tried+=("$c")
-  if out=$(timeout 120 xvfb-run -a -s "-screen 0 1280x1024x24" "$c" "$work/probe.py" 2>&1) && grep -q pvbatch-ok <<<"$out"; then
+  if out=$(xvfb "$c" "$work/probe.py" 2>&1) && grep -q pvbatch-ok <<<"$out"; then
     pvbatch=$c; echo "using $c: $(grep pvbatch-ok <<<"$out")"; break
   fi
   echo "pvbatch $c cannot import paraview.simple:"; tail -3 <<<"$out"
@@ -37,7 +57,7 @@ done
 case $mode in
   serial)
     "$exe" run "$src/tests/paraview/small_funnel.json" -o "$work/run" --force -q --threads 1
-    xvfb-run -a -s "-screen 0 1280x1024x24" "$pvbatch" "$src/tests/paraview/check_run.py" "$work/run" \
+    xvfb "$pvbatch" "$src/tests/paraview/check_run.py" "$work/run" \
       --baseline "$src/tests/baselines/paraview_small_funnel.png" --out "$work"
     ;;
   parallel)
@@ -45,10 +65,10 @@ case $mode in
     mpiflags=()
     if mpiexec --version 2>&1 | grep -qi "open mpi\|openrte"; then mpiflags=(--allow-run-as-root --oversubscribe); fi
     "$exe" "$src/tests/paraview/small_funnel.json" "$work" 0.04 4
-    xvfb-run -a -s "-screen 0 1280x1024x24" "$pvbatch" "$src/tests/paraview/check_series.py" "$work/serial" --dump "$work/serial.json" --ranks 1
-    xvfb-run -a -s "-screen 0 1280x1024x24" mpiexec "${mpiflags[@]}" -n 2 "$pvbatch" "$src/tests/paraview/check_series.py" "$work/parts" \
+    xvfb "$pvbatch" "$src/tests/paraview/check_series.py" "$work/serial" --dump "$work/serial.json" --ranks 1
+    xvfb mpiexec "${mpiflags[@]}" -n 2 "$pvbatch" "$src/tests/paraview/check_series.py" "$work/parts" \
       --dump "$work/parts.json" --ranks 2 --pieces 4
-    xvfb-run -a -s "-screen 0 1280x1024x24" "$pvbatch" "$src/tests/paraview/check_series.py" "$work/grains" --dump "$work/grains.json" --ranks 1
+    xvfb "$pvbatch" "$src/tests/paraview/check_series.py" "$work/grains" --dump "$work/grains.json" --ranks 1
     python3 "$src/tests/paraview/compare_series.py" "$work/serial.json" "$work/parts.json" "$work/grains.json"
     ;;
   *) fail "unknown mode $mode" ;;
