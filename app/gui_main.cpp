@@ -61,8 +61,9 @@ int main(int argc, char** argv) {
   QCommandLineOption colour("colour-by", "Grain colours: layer, speed or region.", "mode", "layer");
   QCommandLineOption fps("measure-fps", "After the steps, render N frames of a turning camera and print the frame rate.", "N");
   QCommandLineOption replay("replay", "Open a run folder for replay at start.", "DIR");
+  QCommandLineOption splatsOpt("splats", "Screenshot with the sphere splats used while dragging (large scenes).");
   QCommandLineOption noRestore("no-restore", "Do not restore the saved dock layout.");
-  for (const auto& o : {shot, steps, viewportOnly, size, colour, fps, replay, noRestore}) parser.addOption(o);
+  for (const auto& o : {shot, steps, viewportOnly, size, colour, fps, replay, splatsOpt, noRestore}) parser.addOption(o);
   parser.process(app);
 
   const bool screenshot = parser.isSet(shot);
@@ -123,11 +124,15 @@ int main(int argc, char** argv) {
   const auto& st = window.simulation()->status();
   if (measuring) {
     const int frames = std::max(1, parser.value(fps).toInt());
-    const double rate = window.viewport()->measureFrameRate(frames);
-    std::printf("sandpile-gui: viewport %d spheres, %d frames, %.2f frames/s (%s)\n", window.viewport()->sphereCount(), frames,
-                rate, qPrintable(window.viewport()->glRenderer()));
+    const double glyphs = window.viewport()->measureFrameRate(frames, false);
+    const double splats = window.viewport()->measureFrameRate(frames, true);
+    std::printf("sandpile-gui: viewport %dx%d px, %d spheres, %d frames: %.2f frames/s with sphere glyphs, %.2f frames/s "
+                "with the splats used while dragging (%s)\n",
+                window.viewport()->width(), window.viewport()->height(), window.viewport()->sphereCount(), frames, glyphs,
+                splats, qPrintable(window.viewport()->glRenderer()));
   }
   if (screenshot) {
+    if (parser.isSet(splatsOpt)) window.viewport()->setInteractiveMapper(true);
     const QImage image = parser.isSet(viewportOnly) ? window.viewportImage() : window.windowImage();
     const QString out = parser.value(shot);
     if (image.isNull() || !image.save(out)) {

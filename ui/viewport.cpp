@@ -5,6 +5,7 @@
 #include <QMouseEvent>
 #include <QOpenGLContext>
 #include <QOpenGLExtraFunctions>
+#include <QTimer>
 #include <QWheelEvent>
 #include <algorithm>
 #include <cmath>
@@ -24,6 +25,7 @@
 #include <vtkLookupTable.h>
 #include <vtkOpenGLState.h>
 #include <vtkPointData.h>
+#include <vtkPointGaussianMapper.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
@@ -98,6 +100,25 @@ Viewport::Viewport(QWidget* parent) : QOpenGLWidget(parent) {
   glyphs_->OrientOff();
   glyphs_->ScalarVisibilityOn();
   glyphs_->SetScalarModeToUsePointFieldData();
+  splats_ = vtkSmartPointer<vtkPointGaussianMapper>::New();
+  splats_->SetInputData(grains_);
+  splats_->SetScaleArray("radius");
+  splats_->SetScaleFactor(1.0);
+  splats_->EmissiveOff();
+  splats_->ScalarVisibilityOn();
+  splats_->SetScalarModeToUsePointFieldData();
+  // A disc shaded like a sphere lit from the viewer.
+  splats_->SetSplatShaderCode(
+      "//VTK::Color::Impl\n"
+      "float dist = dot(offsetVCVSOutput.xy, offsetVCVSOutput.xy);\n"
+      "if (dist > 1.0) { discard; }\n"
+      "float shade = sqrt(1.0 - dist);\n"
+      "ambientColor *= 0.35 + 0.65 * shade;\n"
+      "diffuseColor *= 0.35 + 0.65 * shade;\n");
+  wheelTimer_ = new QTimer(this);
+  wheelTimer_->setSingleShot(true);
+  wheelTimer_->setInterval(400);
+  connect(wheelTimer_, &QTimer::timeout, this, [this] { setInteractiveMapper(false); });
   grainActor_ = vtkSmartPointer<vtkActor>::New();
   grainActor_->SetMapper(glyphs_);
   grainActor_->GetProperty()->SetSpecular(0.25);
@@ -224,12 +245,18 @@ void Viewport::updateColouring() {
     case ColourBy::Layer:
       glyphs_->SelectColorArray("rgb");
       glyphs_->SetColorModeToDirectScalars();
+      splats_->SelectColorArray("rgb");
+      splats_->SetColorModeToDirectScalars();
       legend_->VisibilityOff();
       break;
     case ColourBy::Speed: {
       double maxSpeed = 0.1;
       if (vtkDataArray* s = grains_->GetPointData()->GetArray("speed")) maxSpeed = std::max(1e-3, s->GetRange()[1]);
       speedLut_->SetTableRange(0, maxSpeed);
+      splats_->SelectColorArray("speed");
+      splats_->SetColorModeToMapScalars();
+      splats_->SetLookupTable(speedLut_);
+      splats_->UseLookupTableScalarRangeOn();
       glyphs_->SelectColorArray("speed");
       glyphs_->SetColorModeToMapScalars();
       glyphs_->SetLookupTable(speedLut_);
@@ -240,6 +267,10 @@ void Viewport::updateColouring() {
       break;
     }
     case ColourBy::Region:
+      splats_->SelectColorArray("region");
+      splats_->SetColorModeToMapScalars();
+      splats_->SetLookupTable(regionLut_);
+      splats_->UseLookupTableScalarRangeOn();
       glyphs_->SelectColorArray("region");
       glyphs_->SetColorModeToMapScalars();
       glyphs_->SetLookupTable(regionLut_);
@@ -269,11 +300,24 @@ void Viewport::resetCamera() {
   renderer_->ResetCamera(b);
   cam->Zoom(1.15);
   renderer_->ResetCameraClippingRange();
+  userCamera_ = false;
   update();
 }
 
-double Viewport::measureFrameRate(int frames) {
+void Viewport::setInteractiveMapper(bool on) {
+  on = on && sphereCount() > kInteractiveSplatSpheres;
+  if (on == splatting_) return;
+  splatting_ = on;
+  if (on) grainActor_->SetMapper(splats_);
+  else grainActor_->SetMapper(glyphs_);
+  update();
+}
+
+double Viewport::measureFrameRate(int frames, bool interactive) {
   if (frames <= 0) return 0;
+  const bool was = splatting_;
+  splatting_ = interactive;
+  grainActor_->SetMapper(interactive ? static_cast<vtkMapper*>(splats_) : static_cast<vtkMapper*>(glyphs_));
   makeCurrent();
   QOpenGLFunctions* f = context()->functions();
   paintGL();  // first frame builds the glyph buffers: not timed
@@ -287,7 +331,8 @@ double Viewport::measureFrameRate(int frames) {
   }
   const double s = double(timer.nsecsElapsed()) * 1e-9;
   doneCurrent();
-  update();
+  splatting_ = !was;
+  setInteractiveMapper(was);
   return frames / std::max(s, 1e-9);
 }
 
@@ -313,6 +358,7 @@ void Viewport::resizeGL(int w, int h) {
   const int pw = std::max(1, int(std::lround(w * dpr))), ph = std::max(1, int(std::lround(h * dpr)));
   interactor_->UpdateSize(pw, ph);  // also resizes the render window
   window_->SetSize(pw, ph);
+  if (!userCamera_) resetCamera();  // keep framing the scene until the user moves the camera
 }
 
 void Viewport::paintGL() {
@@ -367,6 +413,8 @@ void Viewport::setEventPosition(const QPointF& p, Qt::KeyboardModifiers m, bool 
 }
 
 void Viewport::mousePressEvent(QMouseEvent* e) {
+  userCamera_ = true;
+  setInteractiveMapper(true);
   setEventPosition(e->position(), e->modifiers(), false);
   switch (e->button()) {
     case Qt::LeftButton: interactor_->InvokeEvent(vtkCommand::LeftButtonPressEvent, e); break;
@@ -387,6 +435,7 @@ void Viewport::mouseReleaseEvent(QMouseEvent* e) {
     case Qt::RightButton: interactor_->InvokeEvent(vtkCommand::RightButtonReleaseEvent, e); break;
     default: break;
   }
+  if (e->buttons() == Qt::NoButton) setInteractiveMapper(false);
   e->accept();
 }
 
@@ -398,6 +447,9 @@ void Viewport::mouseMoveEvent(QMouseEvent* e) {
 
 void Viewport::wheelEvent(QWheelEvent* e) {
   setEventPosition(e->position(), e->modifiers(), false);
+  userCamera_ = true;
+  setInteractiveMapper(true);
+  wheelTimer_->start();
   const int dy = e->angleDelta().y();
   if (dy > 0) interactor_->InvokeEvent(vtkCommand::MouseWheelForwardEvent, e);
   else if (dy < 0) interactor_->InvokeEvent(vtkCommand::MouseWheelBackwardEvent, e);

@@ -19,6 +19,8 @@ class vtkGenericRenderWindowInteractor;
 class vtkGlyph3DMapper;
 class vtkLookupTable;
 class vtkObject;
+class vtkPointGaussianMapper;
+class QTimer;
 class vtkPolyData;
 class vtkRenderer;
 class vtkScalarBarActor;
@@ -57,7 +59,15 @@ class Viewport : public QOpenGLWidget {
 
   /// Renders `frames` frames while rotating the camera by 360/frames degrees
   /// each; returns frames per second of the render (GL finished each frame).
-  double measureFrameRate(int frames);
+  /// `interactive`: with the lighter mapper used while the mouse drags.
+  double measureFrameRate(int frames, bool interactive = false);
+  /// Above this many spheres, drags and wheel zooms draw the grains as
+  /// shaded sphere splats (vtkPointGaussianMapper, two triangles a sphere);
+  /// the glyph spheres come back when the mouse is released.
+  static constexpr int kInteractiveSplatSpheres = 30000;
+  /// Switches to the splats (above kInteractiveSplatSpheres only) or back to the glyphs.
+  void setInteractiveMapper(bool on);
+  bool splatting() const { return splatting_; }
 
   /// The funnel actor's opacity and its surface as drawn (tests).
   double funnelOpacity() const;
@@ -92,6 +102,10 @@ class Viewport : public QOpenGLWidget {
   vtkSmartPointer<vtkPolyData> grains_, funnelSurface_;
   vtkSmartPointer<vtkSphereSource> sphere_;
   vtkSmartPointer<vtkGlyph3DMapper> glyphs_;
+  vtkSmartPointer<vtkPointGaussianMapper> splats_;
+  QTimer* wheelTimer_ = nullptr;
+  bool splatting_ = false;
+  bool userCamera_ = false;  // the user moved the camera: resizes keep it
   vtkSmartPointer<vtkActor> grainActor_, funnelActor_, floorActor_;
   vtkSmartPointer<vtkLookupTable> speedLut_, regionLut_;
   vtkSmartPointer<vtkScalarBarActor> legend_;

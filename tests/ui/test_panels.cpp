@@ -2,13 +2,19 @@
 // refused with nothing changed, a new layer adds grains of its colour.
 #include <gtest/gtest.h>
 
+#include <QDockWidget>
 #include <QDoubleSpinBox>
+#include <QMouseEvent>
+#include <QSettings>
+#include <QWheelEvent>
 #include <QLabel>
 #include <QTableWidget>
 #include <QTest>
 #include <cmath>
 
+#include <vtkCamera.h>
 #include <vtkDataArray.h>
+#include <vtkRenderer.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
@@ -18,6 +24,8 @@
 #include "ui/layers_dock.h"
 #include "ui/materials_dock.h"
 #include "ui/scene_document.h"
+#include "ui/energy_dock.h"
+#include "ui/spectra_dock.h"
 
 namespace sp::ui::test {
 namespace {
@@ -141,6 +149,57 @@ TEST(GuiPanels, StableStepIsShownAndExceedingItWarns) {
   ASSERT_TRUE(w->document()->trySet(s).empty());
   EXPECT_FALSE(w->materialsDock()->warning()->isHidden());
   EXPECT_TRUE(w->materialsDock()->warning()->text().contains("exceeds")) << w->materialsDock()->warning()->text().toStdString();
+}
+
+TEST(GuiPanels, MouseRotatesWheelZoomsAndRResets) {
+  auto w = makeWindow();
+  ASSERT_TRUE(w);
+  Viewport* v = w->viewport();
+  vtkCamera* cam = v->renderer()->GetActiveCamera();
+  double p0[3], p1[3], p2[3];
+  v->resetCamera();
+  cam->GetPosition(p0);
+  const QPointF c = QRectF(v->rect()).center();
+  QTest::mousePress(v, Qt::LeftButton, Qt::NoModifier, c.toPoint());
+  for (int i = 1; i <= 6; ++i) {
+    const QPointF p = c + QPointF(10.0 * i, 3.0 * i);
+    QMouseEvent move(QEvent::MouseMove, p, v->mapToGlobal(p), Qt::NoButton, Qt::LeftButton, Qt::NoModifier);
+    QApplication::sendEvent(v, &move);
+  }
+  QTest::mouseRelease(v, Qt::LeftButton, Qt::NoModifier, (c + QPointF(60, 18)).toPoint());
+  cam->GetPosition(p1);
+  EXPECT_GT(std::hypot(p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]), 1e-4) << "a left drag must rotate the camera";
+  const double d1 = cam->GetDistance();
+  QWheelEvent wheel(c, v->mapToGlobal(c), QPoint(), QPoint(0, 120), Qt::NoButton, Qt::NoModifier, Qt::NoScrollPhase, false);
+  QApplication::sendEvent(v, &wheel);
+  EXPECT_LT(cam->GetDistance(), d1) << "wheel forward zooms in";
+  QTest::keyClick(v, Qt::Key_R);
+  cam->GetPosition(p2);
+  EXPECT_NEAR(std::hypot(p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]), 0.0, 1e-9) << "R resets the view";
+}
+
+TEST(GuiPanels, DockLayoutIsSavedAndRestored) {
+  QSettings().clear();
+  MainWindowOptions o;
+  o.errorDialogs = false;
+  o.restoreLayout = true;
+  {
+    MainWindow w(o);
+    w.show();
+    ASSERT_TRUE(QTest::qWaitForWindowExposed(&w, 10000));
+    w.spectraDock()->hide();
+    w.close();
+  }
+  {
+    MainWindow w(o);
+    w.show();
+    ASSERT_TRUE(QTest::qWaitForWindowExposed(&w, 10000));
+    EXPECT_TRUE(w.spectraDock()->isHidden());
+    EXPECT_FALSE(w.energyDock()->isHidden());
+    w.restoreDefaultLayout();
+    EXPECT_FALSE(w.spectraDock()->isHidden());
+  }
+  QSettings().clear();
 }
 
 }  // namespace
