@@ -18,15 +18,15 @@ command -v xvfb-run >/dev/null || fail "xvfb-run not found (apt-get install xvfb
 # cleaned away under a running server.
 # pvbatch (Debian 5.11) now and then fails XOpenDisplay on a live Xvfb ("bad X
 # server connection", seen on a loaded machine while xdpyinfo connects fine):
-# such a run is retried, up to 3 times; any other failure is final.
+# such a run is retried, up to 6 times; any other failure is final.
 xvfb() {
   local try rc log="$work/pvbatch-$RANDOM.log"
-  for try in 1 2 3; do
+  for try in 1 2 3 4 5 6; do
     rc=0
     TMPDIR="$work" xvfb-run -a -n $((200 + RANDOM % 600)) -s "-screen 0 1280x1024x24" "$@" >"$log" 2>&1 || rc=$?
     grep -v '^ *[0-9]* *0x' "$log" || true
     if [ $rc -ne 0 ] && grep -q "bad X server connection" "$log"; then
-      echo "run_pv_test: X connection failure, retrying ($try/3)"; continue
+      echo "run_pv_test: X connection failure, retrying ($try/6)"; continue
     fi
     return $rc
   done
