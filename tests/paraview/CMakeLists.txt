@@ -22,3 +22,9 @@ add_test(NAME paraview_partitioned_mpi
          COMMAND ${_pv_runner} parallel $<TARGET_FILE:pv_write_variants> ${CMAKE_CURRENT_BINARY_DIR}/variants)
 set_tests_properties(paraview_run_check paraview_partitioned_mpi PROPERTIES
                      LABELS paraview TIMEOUT 300 ENVIRONMENT "${_pv_env}")
+
+# The writer itself, without ParaView (runs with the io tests, too).
+sandpile_add_test(pvtu_writer_tests
+  SOURCES test_pvtu_writer.cpp
+  DEPS sandpile_io
+  LABELS io paraview TIMEOUT 60)
