@@ -14,17 +14,20 @@ set(_pv_env "SANDPILE_PVBATCH_CMAKE=${SANDPILE_PVBATCH}" "SANDPILE_SOURCE_DIR=${
             "OMPI_ALLOW_RUN_AS_ROOT=1" "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" "OMP_WAIT_POLICY=PASSIVE")
 
 # sandpile run on a small funnel scene, checked and rendered by pvbatch.
-add_test(NAME paraview_run_check
-         COMMAND ${_pv_runner} serial $<TARGET_FILE:sandpile> ${CMAKE_CURRENT_BINARY_DIR}/run_check)
+if(TARGET sandpile)
+  add_test(NAME paraview_run_check
+           COMMAND ${_pv_runner} serial $<TARGET_FILE:sandpile> ${CMAKE_CURRENT_BINARY_DIR}/run_check)
+  set_tests_properties(paraview_run_check PROPERTIES LABELS paraview TIMEOUT 300 ENVIRONMENT "${_pv_env}")
+endif()
 # The same frames written per sphere, partitioned (4 pieces) and per grain;
 # the partitioned series read by `mpiexec -n 2 pvbatch` against the serial one.
 add_test(NAME paraview_partitioned_mpi
          COMMAND ${_pv_runner} parallel $<TARGET_FILE:pv_write_variants> ${CMAKE_CURRENT_BINARY_DIR}/variants)
-set_tests_properties(paraview_run_check paraview_partitioned_mpi PROPERTIES
+set_tests_properties(paraview_partitioned_mpi PROPERTIES
                      LABELS paraview TIMEOUT 300 ENVIRONMENT "${_pv_env}")
 
-# The writer itself, without ParaView (runs with the io tests, too).
+# The writer itself, without ParaView: label io, so CPU-only CI runs it.
 sandpile_add_test(pvtu_writer_tests
   SOURCES test_pvtu_writer.cpp
   DEPS sandpile_io
-  LABELS io paraview TIMEOUT 60)
+  LABELS io TIMEOUT 60)
