@@ -13,6 +13,7 @@
 #include "ui/main_window.h"
 #include "ui/run_dock.h"
 #include "ui/simulation.h"
+#include "ui/spectra_dock.h"
 #include "ui/viewport.h"
 
 namespace {
@@ -62,8 +63,9 @@ int main(int argc, char** argv) {
   QCommandLineOption fps("measure-fps", "After the steps, render N frames of a turning camera and print the frame rate.", "N");
   QCommandLineOption replay("replay", "Open a run folder for replay at start.", "DIR");
   QCommandLineOption splatsOpt("splats", "Screenshot with the sphere splats used while dragging (large scenes).");
+  QCommandLineOption spectraOpt("spectra", "Compute the Spectra panel before the screenshot.");
   QCommandLineOption noRestore("no-restore", "Do not restore the saved dock layout.");
-  for (const auto& o : {shot, steps, viewportOnly, size, colour, fps, replay, splatsOpt, noRestore}) parser.addOption(o);
+  for (const auto& o : {shot, steps, viewportOnly, size, colour, fps, replay, splatsOpt, spectraOpt, noRestore}) parser.addOption(o);
   parser.process(app);
 
   const bool screenshot = parser.isSet(shot);
@@ -119,6 +121,7 @@ int main(int argc, char** argv) {
     if (!window.runDock()->ensureReady()) return 2;
     window.simulation()->stepBlocking(nSteps);
   }
+  if (parser.isSet(spectraOpt)) window.spectraDock()->compute();
   window.viewport()->resetCamera();
   waitFor([] { return false; }, 300);  // let the docks and charts lay out and repaint
   const auto& st = window.simulation()->status();

@@ -17,6 +17,10 @@
 #ifdef SANDPILE_HAVE_ANALYSIS
 #include "analysis/spectrum.h"
 #endif
+#ifdef SANDPILE_HAVE_PLOT
+#include "plot/chart_builder.h"
+#include "plot/plot_spec.h"
+#endif
 
 namespace sp::ui {
 namespace {
@@ -52,10 +56,10 @@ SpectraDock::SpectraDock(Simulation* sim, QWidget* parent) : QDockWidget("Spectr
   chart_ = new QChart;
   chart_->setMargins(QMargins(4, 4, 4, 4));
   chart_->legend()->setAlignment(Qt::AlignBottom);
-  auto* view = new QChartView(chart_);
-  view->setRenderHint(QPainter::Antialiasing);
-  view->setMinimumHeight(180);
-  layout->addWidget(view, 1);
+  view_ = new QChartView(chart_);
+  view_->setRenderHint(QPainter::Antialiasing);
+  view_->setMinimumHeight(180);
+  layout->addWidget(view_, 1);
   result_ = new QLabel("Welch power spectrum of the run so far, on demand.");
   result_->setObjectName("spectrumResult");
   result_->setWordWrap(true);
@@ -82,6 +86,70 @@ bool SpectraDock::compute() {
   try {
     const analysis::Spectrum sp = analysis::welchPsd(x, dt);
     const analysis::SlopeFit fit = analysis::fitSpectralSlope(sp);
+    // The fitted line, log10 P = a + slope log10 f, through the centroid of the binned points.
+    std::vector<double> fitF, fitP;
+    if (!fit.binF.empty()) {
+      double mx = 0, my = 0;
+      for (size_t i = 0; i < fit.binF.size(); ++i) {
+        mx += std::log10(fit.binF[i]);
+        my += std::log10(fit.binPsd[i]);
+      }
+      mx /= double(fit.binF.size());
+      my /= double(fit.binF.size());
+      for (double f : {fit.fLow, fit.fHigh}) {
+        fitF.push_back(f);
+        fitP.push_back(std::pow(10.0, my + fit.slope * (std::log10(f) - mx)));
+      }
+    }
+    const QString fitName = QString("fit: slope %1 ± %2 (%3)").arg(fit.slope, 0, 'f', 2).arg(fit.stdErr, 0, 'f', 2).arg(QString::fromStdString(fit.colour));
+#ifdef SANDPILE_HAVE_PLOT
+    // The analysis plot layer: log axes that cope with tiny energies (Qt Charts
+    // treats ranges below ~1e-12 as empty; plot/ rescales and says so).
+    plot::PlotSpec spec;
+    spec.x = {"frequency (Hz)", true, {}, {}};
+    spec.y = {"PSD (J²/Hz)", true, {}, {}};
+    spec.legend = plot::LegendPosition::Bottom;
+    plot::Series psdS;
+    psdS.name = std::string("PSD of ") + kSeriesNames[which];
+    psdS.color = "#0072b2";
+    for (size_t i = 1; i < sp.f.size(); ++i) {
+      psdS.x.push_back(sp.f[i]);
+      psdS.y.push_back(sp.psd[i]);
+    }
+    plot::dropUnplottable(psdS, true, true);
+    spec.series.push_back(psdS);
+    plot::Series binS;
+    binS.name = "log-binned (fitted)";
+    binS.style = plot::SeriesStyle::Scatter;
+    binS.color = "#000000";
+    binS.markerSize = 5;
+    binS.x = fit.binF;
+    binS.y = fit.binPsd;
+    plot::dropUnplottable(binS, true, true);
+    spec.series.push_back(binS);
+    plot::Series fitS;
+    fitS.name = fitName.toStdString();
+    fitS.style = plot::SeriesStyle::DashedLine;
+    fitS.color = "#d55e00";
+    fitS.width = 2.5;
+    fitS.x = fitF;
+    fitS.y = fitP;
+    spec.series.push_back(fitS);
+    QChart* old = chart_;
+    chart_ = plot::buildChart(spec);
+    chart_->setMargins(QMargins(4, 4, 4, 4));
+    // plot/ is sized for report figures; a dock is smaller: smaller fonts, no minor grid.
+    QFont small;
+    small.setPointSizeF(8);
+    for (QAbstractAxis* a : chart_->axes()) {
+      a->setLabelsFont(small);
+      a->setTitleFont(small);
+      if (auto* la = qobject_cast<QLogValueAxis*>(a)) la->setMinorTickCount(0);
+    }
+    chart_->legend()->setFont(small);
+    view_->setChart(chart_);
+    delete old;
+#else
     chart_->removeAllSeries();
     for (QAbstractAxis* a : chart_->axes()) {
       chart_->removeAxis(a);
@@ -90,46 +158,29 @@ bool SpectraDock::compute() {
     auto* psd = new QLineSeries;
     psd->setName(QString("PSD of %1").arg(kSeriesNames[which]));
     psd->setColor(QColor("#0072b2"));
-    double yMin = 1e300, yMax = 0;
     for (size_t i = 1; i < sp.f.size(); ++i)
-      if (sp.psd[i] > 0 && std::isfinite(sp.psd[i])) {
-        psd->append(sp.f[i], sp.psd[i]);
-        yMin = std::min(yMin, sp.psd[i]);
-        yMax = std::max(yMax, sp.psd[i]);
-      }
+      if (sp.psd[i] > 0 && std::isfinite(sp.psd[i])) psd->append(sp.f[i], sp.psd[i]);
     auto* line = new QLineSeries;
-    line->setName(QString("fit: slope %1 ± %2 (%3)").arg(fit.slope, 0, 'f', 2).arg(fit.stdErr, 0, 'f', 2).arg(QString::fromStdString(fit.colour)));
-    line->setColor(QColor("#d55e00"));
-    QPen pen(line->color());
+    line->setName(fitName);
+    QPen pen(QColor("#d55e00"));
     pen.setWidthF(2.5);
     pen.setStyle(Qt::DashLine);
     line->setPen(pen);
-    if (!fit.binF.empty()) {
-      // log10 P = a + slope log10 f through the binned points' centroid
-      double mx = 0, my = 0;
-      for (size_t i = 0; i < fit.binF.size(); ++i) {
-        mx += std::log10(fit.binF[i]);
-        my += std::log10(fit.binPsd[i]);
-      }
-      mx /= double(fit.binF.size());
-      my /= double(fit.binF.size());
-      for (double f : {fit.fLow, fit.fHigh}) line->append(f, std::pow(10.0, my + fit.slope * (std::log10(f) - mx)));
-    }
+    for (size_t i = 0; i < fitF.size(); ++i) line->append(fitF[i], fitP[i]);
     chart_->addSeries(psd);
     chart_->addSeries(line);
     auto* ax = new QLogValueAxis;
     ax->setTitleText("frequency (Hz)");
-    ax->setLabelFormat("%g");
     auto* ay = new QLogValueAxis;
     ay->setTitleText("PSD (J²/Hz)");
     ay->setLabelFormat("%.0e");
-    if (yMax > 0) ay->setRange(yMin / 2, yMax * 2);
     chart_->addAxis(ax, Qt::AlignBottom);
     chart_->addAxis(ay, Qt::AlignLeft);
     for (auto* ser : {psd, line}) {
       ser->attachAxis(ax);
       ser->attachAxis(ay);
     }
+#endif
     result_->setText(QString("%1: slope %2 ± %3 over %4–%5 Hz (%6 log bins, r² %7): %8 noise. %9 segments of %10 samples.")
                          .arg(kSeriesNames[which])
                          .arg(fit.slope, 0, 'f', 2)

@@ -5,6 +5,7 @@
 #include <QDockWidget>
 
 class QChart;
+class QChartView;
 class QComboBox;
 class QLabel;
 
@@ -24,6 +25,7 @@ class SpectraDock : public QDockWidget {
   Simulation* sim_;
   QComboBox* series_;
   QChart* chart_;
+  QChartView* view_;
   QLabel* result_;
 };
 
