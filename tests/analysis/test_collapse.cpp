@@ -17,7 +17,9 @@ std::vector<CollapseCurve> curvesWithD(double D, unsigned seed) {
     auto y = truncatedParetoSamples(3000, 0.5, 1.0, 80.0, seed + static_cast<unsigned>(i));
     const double s = std::pow(eps[i], D);
     for (double& v : y) v *= 1e-6 * s;
-    c.push_back({"P" + std::to_string(i + 1), y, eps[i]});
+    std::string label = "P";  // appended: GCC 12 warns falsely (-Wrestrict) on "P" + std::string
+    label += std::to_string(i + 1);
+    c.push_back({label, y, eps[i]});
   }
   return c;
 }
