@@ -201,7 +201,8 @@ QString MainWindow::saveScene(const QString& path) {
 }
 
 QString MainWindow::exportRun(const QString& dir, bool force) {
-  if (!run_->ensureReady()) return "the run cannot be set up";
+  // The run so far (even if the scene was edited since); a fresh one at t = 0 if none was made.
+  if (!sim_->ready() && !run_->ensureReady()) return "the run cannot be set up";
   const QString err = sim_->exportRun(dir, force);
   if (!err.isEmpty()) showError("Cannot export the run", err);
   else statusBar()->showMessage("Exported the run to " + dir);

@@ -100,8 +100,8 @@ RunDock::RunDock(SceneDocument* doc, Simulation* sim, QWidget* parent) : QDockWi
   connect(sim_, &Simulation::stopped, this, [this](const QString& reason) { message_->setText("Stopped: " + reason); });
   connect(doc_, &SceneDocument::changed, this, [this] {
     stale_ = true;
-    if (sim_->ready() && sim_->status().steps > 0 && !sim_->running())
-      message_->setText("The scene changed: Reset (or Start) begins a new run with it.");
+    if (sim_->ready() && sim_->status().steps > 0)
+      message_->setText("The scene changed: Reset begins a new run with it; Start and Step go on with the current run.");
     refresh();
   });
   connect(backend_, &QComboBox::currentIndexChanged, this, [this] { stale_ = true; });
@@ -133,13 +133,15 @@ bool RunDock::ensureReady() {
   return resetRun();
 }
 
+bool RunDock::continuing() const { return sim_->ready() && sim_->status().steps > 0; }
+
 void RunDock::start() {
   if (sim_->running()) return;
-  if (sim_->ready() && !stale_ && sim_->status().finished) {
-    message_->setText("The run reached the scene's duration; Reset to run again or raise the duration.");
+  if (continuing() && sim_->status().finished) {
+    message_->setText("The run reached the scene's duration; Reset to run again.");
     return;
   }
-  if (!ensureReady()) return;
+  if (!continuing() && !ensureReady()) return;
   message_->setText("Running…");
   sim_->start();
 }
@@ -152,13 +154,13 @@ void RunDock::pause() {
 
 void RunDock::stepOnce() {
   if (sim_->running()) return;
-  if (!ensureReady()) return;
+  if (!continuing() && !ensureReady()) return;
   sim_->step(stepCount_->value());
 }
 
 void RunDock::refresh() {
   const RunStatus& st = sim_->status();
-  const bool ready = sim_->ready() && !stale_;
+  const bool ready = sim_->ready() && (!stale_ || st.steps > 0);
   time_->setText(ready ? QString("%1 s of %2 s (step %3, Δt %4 µs)")
                              .arg(st.timeS, 0, 'f', 5)
                              .arg(st.durationS, 0, 'g', 4)

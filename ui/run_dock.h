@@ -22,7 +22,8 @@ class RunDock : public QDockWidget {
  public:
   RunDock(SceneDocument* doc, Simulation* sim, QWidget* parent = nullptr);
 
-  /// Builds the backend if the scene changed since the last reset. Returns false (and shows why) on failure.
+  /// Builds the backend if the scene changed since the last reset (Reset,
+  /// or Start / Step before any step was taken). Returns false (and shows why) on failure.
   bool ensureReady();
   bool resetRun();
   void start();
@@ -40,6 +41,8 @@ class RunDock : public QDockWidget {
 
  private:
   void refresh();
+  /// A run has started (steps taken): Start and Step go on with it even when the scene changed since.
+  bool continuing() const;
 
   SceneDocument* doc_;
   Simulation* sim_;

@@ -64,7 +64,7 @@ class Viewport : public QOpenGLWidget {
   /// Above this many spheres, drags and wheel zooms draw the grains as
   /// shaded sphere splats (vtkPointGaussianMapper, two triangles a sphere);
   /// the glyph spheres come back when the mouse is released.
-  static constexpr int kInteractiveSplatSpheres = 30000;
+  static constexpr int kInteractiveSplatSpheres = 8000;
   /// Switches to the splats (above kInteractiveSplatSpheres only) or back to the glyphs.
   void setInteractiveMapper(bool on);
   bool splatting() const { return splatting_; }

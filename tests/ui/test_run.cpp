@@ -82,6 +82,31 @@ TEST(GuiRun, StartPauseAndStepChangeTheSimulatedTime) {
   EXPECT_EQ(sim->samples().size(), 1u);
 }
 
+TEST(GuiRun, EditingTheSceneDuringARunKeepsItUntilReset) {
+  auto w = makeWindow();
+  ASSERT_TRUE(w);
+  Simulation* sim = w->simulation();
+  auto* step = w->runDock()->findChild<QPushButton*>("step");
+  ASSERT_TRUE(step);
+  w->runDock()->stepCount()->setValue(10);
+  QTest::mouseClick(step, Qt::LeftButton);
+  sim->sync();
+  ASSERT_EQ(sim->status().steps, 10);
+  const int spheres = w->viewport()->sphereCount();
+  Scene s = w->document()->scene();
+  s.fill.layers.front().grainCount += 20;
+  ASSERT_TRUE(w->document()->trySet(s).empty());
+  EXPECT_EQ(w->viewport()->sphereCount(), spheres) << "the live run stays in the viewport";
+  QTest::mouseClick(step, Qt::LeftButton);  // goes on with the current run
+  sim->sync();
+  EXPECT_EQ(sim->status().steps, 20);
+  EXPECT_TRUE(w->runDock()->message()->text().contains("Reset")) << w->runDock()->message()->text().toStdString();
+  ASSERT_TRUE(w->runDock()->resetRun());  // the edited scene: 20 grains more
+  EXPECT_EQ(sim->status().steps, 0);
+  EXPECT_EQ(sim->status().grains, int(w->document()->grains().size()));
+  EXPECT_EQ(w->viewport()->sphereCount(), spheres + 4 * 20);
+}
+
 TEST(GuiRun, ExportWritesASeriesThatVtkReads) {
   auto w = makeWindow();
   ASSERT_TRUE(w);
