@@ -71,6 +71,15 @@ Series truncatedLine(const TruncatedParetoFit& f, std::size_t nAll, const std::s
 
 }  // namespace
 
+const std::vector<std::string>& allFigureFiles() {
+  static const std::vector<std::string> files = {
+      "potential_energy.png",  "pile_kinetic_energy.png", "ccdf_periods.png",    "ccdf_overall.png",
+      "collapse.png",          "phase_ek_dek.png",        "phase_dek_d2ek.png",  "spectrum_pile.png",
+      "spectrum_stream.png",   "spectrum_rotation.png",   "avalanche_sizes.png", "avalanche_durations.png",
+      "pile_profile.png"};
+  return files;
+}
+
 void envelope(const std::vector<double>& t, const std::vector<double>& y, std::size_t maxPoints,
               std::vector<double>& outT, std::vector<double>& outY) {
   outT.clear();

@@ -17,6 +17,10 @@ struct Figure {
 // Only figures whose analysis succeeded are returned.
 std::vector<Figure> reportFigures(const Report& r);
 
+// Every file name reportFigures can return (so that a rerun can remove the
+// figures of a previous run that this run does not make).
+const std::vector<std::string>& allFigureFiles();
+
 // Min/max envelope of a long series to at most about maxPoints points, in
 // time order, so bursts stay visible.
 void envelope(const std::vector<double>& t, const std::vector<double>& y, std::size_t maxPoints,

@@ -71,6 +71,13 @@ int runAnalyzeCommand(const AnalyzeOptions& options) {
         report.messages.push_back("figure " + f.file + ": " + e.what());
       }
     }
+    // figures of an earlier analysis that this one does not make would be stale
+    for (const auto& name : allFigureFiles()) {
+      bool made = false;
+      for (const auto& f : report.figures) made = made || f.file == name;
+      std::error_code rmEc;
+      if (!made && fs::remove(out / name, rmEc)) say("removed stale " + (out / name).string());
+    }
     writeFileAtomic(out / "report.json", reportJson(report));
     writeFileAtomic(out / "report.md", reportMarkdown(report));
     for (const auto& m : report.messages) say("note: " + m);

@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "analysis/report_figures.h"
 #include "app/analyze_command.h"
 #include "synthetic_run.h"
 
@@ -127,11 +128,13 @@ TEST(AnalyzeCommand, EndToEndOnASyntheticRun) {
   const fs::path out = dir / "analysis";
   ASSERT_TRUE(fs::exists(out / "report.json"));
   ASSERT_TRUE(fs::exists(out / "report.md"));
+  // every figure of docs/analysis-report.md
   const std::vector<std::string> expected = {
       "potential_energy.png", "pile_kinetic_energy.png", "ccdf_periods.png",   "ccdf_overall.png",
       "collapse.png",         "phase_ek_dek.png",        "phase_dek_d2ek.png", "spectrum_pile.png",
       "spectrum_stream.png",  "spectrum_rotation.png",   "avalanche_sizes.png", "avalanche_durations.png",
       "pile_profile.png"};
+  EXPECT_EQ(expected, sp::analysis::allFigureFiles());
   for (const auto& f : expected) {
     ASSERT_TRUE(fs::exists(out / f)) << f;
     EXPECT_GT(fs::file_size(out / f), 5000u) << f;
@@ -256,10 +259,16 @@ TEST(AnalyzeCommand, MalformedEnergyCsvNamesLineAndColumn) {
   std::ofstream outFile(dir / "energy.csv");
   for (const auto& s : lines) outFile << s << "\n";
   outFile.close();
+  // a figure left by an earlier analysis, which this one cannot make
+  fs::create_directories(dir / "analysis");
+  std::ofstream(dir / "analysis" / "ccdf_periods.png") << "stale";
+  std::ofstream(dir / "analysis" / "notes.txt") << "the user's own file";
   sp::AnalyzeOptions o;
   o.runDir = dir.string();
   o.quiet = true;
   EXPECT_EQ(sp::runAnalyzeCommand(o), 2);
+  EXPECT_FALSE(fs::exists(dir / "analysis" / "ccdf_periods.png"));
+  EXPECT_TRUE(fs::exists(dir / "analysis" / "notes.txt"));  // only our own figure names are removed
   const json r = readJson(dir / "analysis" / "report.json");
   validateReport(r);
   const std::string msg = r.at("input").at("energy_csv").at("message");
