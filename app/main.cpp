@@ -36,6 +36,8 @@ int main(int argc, char** argv) {
   runCmd->add_flag("-q,--quiet", run.quiet, "no progress or summary output");
   runCmd->add_flag("--frame-forces", run.frameForces, "add the per-sphere contact force array to the frames");
   runCmd->add_flag("--frame-orientation", run.frameOrientation, "add the grain orientation quaternion to the frames");
+  runCmd->add_option("--partitions", run.partitions, "write each frame as a .pvtu with N spatial pieces (parallel ParaView), 1..4096");
+  runCmd->add_flag("--per-grain", run.perGrain, "one point per grain (orientation + child offsets): about 3x smaller frames");
 
   std::string validatePath;
   CLI::App* validateCmd = app.add_subcommand("validate", "check a scene file and list every problem");

@@ -139,6 +139,10 @@ int runRunCommand(const RunOptions& o) {
     std::cerr << "sandpile: --precision must be double or float, got '" << o.precision << "'\n";
     return kExitBadInput;
   }
+  if (o.partitions < 1 || o.partitions > 4096) {
+    std::cerr << "sandpile: --partitions must be in [1, 4096], got " << o.partitions << "\n";
+    return kExitBadInput;
+  }
   if (o.threads < 0 || o.threads > 1024) {
     std::cerr << "sandpile: --threads must be in [0, 1024] (0: all cores), got " << o.threads << "\n";
     return kExitBadInput;
@@ -173,6 +177,8 @@ int runRunCommand(const RunOptions& o) {
   io::FrameOptions frameOptions;
   frameOptions.force = o.frameForces;
   frameOptions.orientation = o.frameOrientation;
+  frameOptions.partitions = o.partitions;
+  frameOptions.perGrain = o.perGrain;
 
   const Integration& in = l.scene.integration;
   const auto stepsPerSample = std::max<std::int64_t>(1, std::llround(in.sampleIntervalS / in.timeStepS));

@@ -16,6 +16,8 @@ struct RunOptions {
   bool quiet = false;
   bool frameForces = false;
   bool frameOrientation = false;
+  int partitions = 1;              // >1: each frame a .pvtu of N spatial pieces
+  bool perGrain = false;           // one point per grain (about 3x smaller frames)
 };
 
 /// Exit codes: 0 ok, 2 bad input (nothing written), 3 numerical failure

@@ -81,6 +81,7 @@ TEST(Cli, BadFlagsExitTwo) {
   EXPECT_EQ(run("run --duration -1 -o " + dir.string()).code, 2);
   EXPECT_EQ(run("run --threads -3 -o " + dir.string()).code, 2);
   EXPECT_EQ(run("run --no-such-flag").code, 2);
+  EXPECT_EQ(run("run --partitions 0 -o " + dir.string()).code, 2);
   EXPECT_EQ(run("validate /nonexistent/scene.json").code, 2);
   EXPECT_FALSE(fs::exists(dir));
 }
@@ -132,6 +133,17 @@ TEST(Cli, RunWritesTheFolderAndRefusesToOverwriteWithoutForce) {
   EXPECT_EQ(again.code, 2);
   EXPECT_NE(again.output.find("--force"), std::string::npos) << again.output;
   EXPECT_EQ(run(args + " --force").code, 0);
+  fs::remove_all(dir);
+}
+
+TEST(Cli, PartitionedAndPerGrainFrames) {
+  const fs::path dir = tempDir("frames");
+  fs::create_directories(dir);
+  writeText(dir / "two.json", twoSpheres().dump());
+  ASSERT_EQ(run("run " + (dir / "two.json").string() + " --partitions 2 -o " + (dir / "p").string()).code, 0);
+  EXPECT_TRUE(fs::exists(dir / "p" / "frames" / "frame_000000.pvtu"));
+  ASSERT_EQ(run("run " + (dir / "two.json").string() + " --per-grain -o " + (dir / "g").string()).code, 0);
+  EXPECT_TRUE(fs::exists(dir / "g" / "frames" / "frame_000000.vtu"));
   fs::remove_all(dir);
 }
 
