@@ -6,11 +6,14 @@
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QElapsedTimer>
+#include <QSlider>
 #include <QSurfaceFormat>
+#include <algorithm>
 #include <cstdio>
 #include <functional>
 
 #include "ui/main_window.h"
+#include "ui/replay_dock.h"
 #include "ui/run_dock.h"
 #include "ui/simulation.h"
 #include "ui/spectra_dock.h"
@@ -64,8 +67,9 @@ int main(int argc, char** argv) {
   QCommandLineOption replay("replay", "Open a run folder for replay at start.", "DIR");
   QCommandLineOption splatsOpt("splats", "Screenshot with the sphere splats used while dragging (large scenes).");
   QCommandLineOption spectraOpt("spectra", "Compute the Spectra panel before the screenshot.");
+  QCommandLineOption frameOpt("frame", "With --replay: show frame K (-1: the last).", "K", "0");
   QCommandLineOption noRestore("no-restore", "Do not restore the saved dock layout.");
-  for (const auto& o : {shot, steps, viewportOnly, size, colour, fps, replay, splatsOpt, spectraOpt, noRestore}) parser.addOption(o);
+  for (const auto& o : {shot, steps, viewportOnly, size, colour, fps, replay, splatsOpt, spectraOpt, frameOpt, noRestore}) parser.addOption(o);
   parser.process(app);
 
   const bool screenshot = parser.isSet(shot);
@@ -109,6 +113,11 @@ int main(int argc, char** argv) {
   if (parser.isSet(replay)) {
     const QString err = window.openRunFolder(parser.value(replay));
     if (!err.isEmpty() && scripted) return 2;
+    if (err.isEmpty()) {
+      const int n = window.replayDock()->frameCount();
+      const int k = parser.value(frameOpt).toInt();
+      window.replayDock()->slider()->setValue(k < 0 ? n + k : std::min(k, n - 1));
+    }
   }
   if (!scripted) return app.exec();
 
