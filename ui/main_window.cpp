@@ -55,6 +55,7 @@ MainWindow::MainWindow(const MainWindowOptions& options, QWidget* parent) : QMai
 
   connect(doc_, &SceneDocument::changed, this, &MainWindow::onSceneChanged);
   connect(sim_, &Simulation::snapshotChanged, this, &MainWindow::showSnapshot);
+  connect(sim_, &Simulation::runningChanged, viewport_, &Viewport::setLive);
   connect(viewport_, &Viewport::glReady, run_, &RunDock::setRenderer);
   connect(run_, &RunDock::error, this, &MainWindow::showError);
   connect(replay_, &ReplayDock::error, this, &MainWindow::showError);

@@ -213,6 +213,7 @@ void Viewport::setGrains(vtkPolyData* grains) {
   if (!grains_->GetPoints()) grains_->SetPoints(vtkSmartPointer<vtkPoints>::New());
   grains_->Modified();
   updateGlyphResolution();
+  setInteractiveMapper(dragging_);  // the sphere count may have crossed the splat threshold
   if (colourBy_ == ColourBy::Speed) updateColouring();
   update();
 }
@@ -304,8 +305,14 @@ void Viewport::resetCamera() {
   update();
 }
 
+void Viewport::setLive(bool live) {
+  live_ = live;
+  setInteractiveMapper(dragging_);
+}
+
 void Viewport::setInteractiveMapper(bool on) {
-  on = on && sphereCount() > kInteractiveSplatSpheres;
+  dragging_ = on;
+  on = (on || live_) && sphereCount() > kInteractiveSplatSpheres;
   if (on == splatting_) return;
   splatting_ = on;
   if (on) grainActor_->SetMapper(splats_);
@@ -315,7 +322,7 @@ void Viewport::setInteractiveMapper(bool on) {
 
 double Viewport::measureFrameRate(int frames, bool interactive) {
   if (frames <= 0) return 0;
-  const bool was = splatting_;
+  const bool was = dragging_;
   splatting_ = interactive;
   grainActor_->SetMapper(interactive ? static_cast<vtkMapper*>(splats_) : static_cast<vtkMapper*>(glyphs_));
   makeCurrent();
@@ -331,7 +338,7 @@ double Viewport::measureFrameRate(int frames, bool interactive) {
   }
   const double s = double(timer.nsecsElapsed()) * 1e-9;
   doneCurrent();
-  splatting_ = !was;
+  splatting_ = interactive;  // the mapper now set; the next line puts back the one the state asks for
   setInteractiveMapper(was);
   return frames / std::max(s, 1e-9);
 }

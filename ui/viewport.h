@@ -67,6 +67,9 @@ class Viewport : public QOpenGLWidget {
   static constexpr int kInteractiveSplatSpheres = 8000;
   /// Switches to the splats (above kInteractiveSplatSpheres only) or back to the glyphs.
   void setInteractiveMapper(bool on);
+  /// While a run is live, large scenes are drawn with the splats too (every
+  /// snapshot is a new frame); the glyphs come back when it pauses.
+  void setLive(bool live);
   bool splatting() const { return splatting_; }
 
   /// The funnel actor's opacity and its surface as drawn (tests).
@@ -105,6 +108,7 @@ class Viewport : public QOpenGLWidget {
   vtkSmartPointer<vtkPointGaussianMapper> splats_;
   QTimer* wheelTimer_ = nullptr;
   bool splatting_ = false;
+  bool dragging_ = false, live_ = false;
   bool userCamera_ = false;  // the user moved the camera: resizes keep it
   vtkSmartPointer<vtkActor> grainActor_, funnelActor_, floorActor_;
   vtkSmartPointer<vtkLookupTable> speedLut_, regionLut_;

@@ -61,6 +61,19 @@ TEST(GuiPanels, MainWindowOpensWithTheDefaultScene) {
   EXPECT_GT(expected, 1000);
   EXPECT_FALSE(w->viewport()->glRenderer().isEmpty());
   EXPECT_NEAR(w->viewport()->funnelOpacity(), 0.25, 1e-12);
+  // Above the splat threshold, drags and live runs draw splats; at rest, glyphs.
+  ASSERT_GT(expected, Viewport::kInteractiveSplatSpheres);
+  Viewport* v = w->viewport();
+  EXPECT_FALSE(v->splatting());
+  const QPoint c = v->rect().center();
+  QTest::mousePress(v, Qt::LeftButton, Qt::NoModifier, c);
+  EXPECT_TRUE(v->splatting());
+  QTest::mouseRelease(v, Qt::LeftButton, Qt::NoModifier, c);
+  EXPECT_FALSE(v->splatting());
+  v->setLive(true);
+  EXPECT_TRUE(v->splatting());
+  v->setLive(false);
+  EXPECT_FALSE(v->splatting());
 }
 
 TEST(GuiPanels, EditingTheOutletRadiusChangesSceneAndPreview) {
