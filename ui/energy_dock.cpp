@@ -83,9 +83,15 @@ EnergyDock::EnergyDock(Simulation* sim, QWidget* parent) : QDockWidget("Energy",
 
 int EnergyDock::pointCount() const { return potential_->count(); }
 
+void EnergyDock::setReplay(const std::vector<EnergySample>& samples) {
+  replay_ = samples;
+  dirty_ = true;
+  redraw();
+}
+
 void EnergyDock::redraw() {
   dirty_ = false;
-  const auto& s = sim_->samples();
+  const auto& s = replay_.empty() ? sim_->samples() : replay_;
   const size_t n = s.size();
   const size_t stride = std::max<size_t>(1, n / 4000);  // keeps redraws cheap for long runs
   QVector<QPointF> pot, kin;

@@ -5,6 +5,9 @@
 #include <QDockWidget>
 #include <QPointF>
 #include <QVector>
+#include <vector>
+
+#include "solver/backend.h"
 
 class QChart;
 class QComboBox;
@@ -23,6 +26,8 @@ class EnergyDock : public QDockWidget {
   /// Points now in the two series (tests).
   int pointCount() const;
   void redraw();
+  /// Shows a replayed run's samples instead of the live run's (empty: back to live).
+  void setReplay(const std::vector<EnergySample>& samples);
 
  private:
   Simulation* sim_;
@@ -32,6 +37,7 @@ class EnergyDock : public QDockWidget {
   QValueAxis *x_, *yPot_, *yKin_;
   QTimer* timer_;
   bool dirty_ = true;
+  std::vector<EnergySample> replay_;
 };
 
 }  // namespace sp::ui

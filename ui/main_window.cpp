@@ -68,8 +68,14 @@ MainWindow::MainWindow(const MainWindowOptions& options, QWidget* parent) : QMai
     viewport_->setGrains(g);
     statusBar()->showMessage(QString("Replay: t = %1 s").arg(t, 0, 'f', 4));
   });
+  connect(replay_, &ReplayDock::energyReady, this, [this](const std::vector<EnergySample>& e) {
+    energy_->setReplay(e);
+    spectra_->setReplay(e);
+  });
   connect(replay_, &ReplayDock::liveRequested, this, [this] {
     replaying_ = false;
+    energy_->setReplay({});
+    spectra_->setReplay({});
     viewport_->setSceneGeometry(io::sceneGeometryMesh(doc_->scene()));
     if (sim_->snapshot() && !run_->stale()) showSnapshot();
     else showPreview();

@@ -96,8 +96,15 @@ QString ReplayDock::openRun(const QString& dir) {
     if (!parse.ok()) return QString("%1: %2").arg(scenePath, QString::fromStdString(io::formatIssues(parse.issues)));
     emit geometryReady(io::sceneGeometryMesh(parse.scene));
   }
+  std::vector<EnergySample> energy;
+  const QString energyPath = d.filePath("energy.csv");
+  if (QFileInfo::exists(energyPath)) {
+    const QString err = readEnergyCsv(energyPath, energy);
+    if (!err.isEmpty()) return err;
+  }
   frames_ = std::move(frames);
   dir_ = dir;
+  emit energyReady(energy);
   info_->setText(QString("%1: %2 frames, %3 s to %4 s").arg(dir).arg(frames_.size()).arg(frames_.front().time).arg(frames_.back().time));
   slider_->blockSignals(true);
   slider_->setRange(0, int(frames_.size()) - 1);
@@ -106,6 +113,51 @@ QString ReplayDock::openRun(const QString& dir) {
   slider_->setEnabled(true);
   play_->setEnabled(true);
   return showFrame(0);
+}
+
+QString ReplayDock::readEnergyCsv(const QString& path, std::vector<EnergySample>& out) {
+  QFile f(path);
+  if (!f.open(QIODevice::ReadOnly | QIODevice::Text)) return QString("%1: cannot open (%2)").arg(path, f.errorString());
+  const QStringList header = QString::fromUtf8(f.readLine()).trimmed().split(',');
+  const auto col = [&](const char* name) { return int(header.indexOf(QString(name))); };
+  const int t = col("time"), p = col("potential"), kx = col("kinetic_pile_x"), ky = col("kinetic_pile_y"), kz = col("kinetic_pile_z");
+  const int sx = col("kinetic_stream_x"), sy = col("kinetic_stream_y"), sz = col("kinetic_stream_z");
+  const int rx = col("rotational_x"), ry = col("rotational_y"), rz = col("rotational_z"), k = col("kinetic");
+  if (t < 0 || p < 0 || kx < 0 || ky < 0 || kz < 0)
+    return QString("%1: the header lacks time, potential or kinetic_pile_x/y/z").arg(path);
+  out.clear();
+  int line = 1;
+  while (!f.atEnd()) {
+    ++line;
+    const QString text = QString::fromUtf8(f.readLine()).trimmed();
+    if (text.isEmpty() || text.startsWith('#')) continue;
+    const QStringList v = text.split(',');
+    if (v.size() != header.size()) return QString("%1 line %2: %3 fields, the header has %4").arg(path).arg(line).arg(v.size()).arg(header.size());
+    bool ok = true;
+    const auto num = [&](int c) {
+      if (c < 0) return 0.0;
+      bool good = false;
+      const double x = v[c].toDouble(&good);
+      ok = ok && good;
+      return x;
+    };
+    EnergySample e;
+    e.timeS = num(t);
+    e.potentialJ = num(p);
+    e.kineticJ = num(k);
+    e.kineticPileJ[0] = num(kx);
+    e.kineticPileJ[1] = num(ky);
+    e.kineticPileJ[2] = num(kz);
+    e.kineticStreamJ[0] = num(sx);
+    e.kineticStreamJ[1] = num(sy);
+    e.kineticStreamJ[2] = num(sz);
+    e.rotationalJ[0] = num(rx);
+    e.rotationalJ[1] = num(ry);
+    e.rotationalJ[2] = num(rz);
+    if (!ok) return QString("%1 line %2: not a number").arg(path).arg(line);
+    out.push_back(e);
+  }
+  return {};
 }
 
 QString ReplayDock::showFrame(int i) {

@@ -10,6 +10,7 @@
 #include <vtkSmartPointer.h>
 
 #include "io/funnel_mesh.h"
+#include "solver/backend.h"
 
 class QLabel;
 class QPushButton;
@@ -30,6 +31,8 @@ class ReplayDock : public QDockWidget {
   double frameTime(int i) const { return frames_[size_t(i)].time; }
   /// Reads and shows frame i; returns an error or empty.
   QString showFrame(int i);
+  /// Reads an energy.csv (the columns of io/run_writer.h); returns an error naming the line, or empty.
+  static QString readEnergyCsv(const QString& path, std::vector<EnergySample>& out);
   bool active() const { return !frames_.empty(); }
   QSlider* slider() const { return slider_; }
 
@@ -37,6 +40,8 @@ class ReplayDock : public QDockWidget {
   void geometryReady(const sp::io::TriangleMesh& mesh);
   void frameReady(vtkSmartPointer<vtkPolyData> grains, double timeS);
   void liveRequested();
+  /// The folder's energy.csv (empty when it has none).
+  void energyReady(const std::vector<sp::EnergySample>& samples);
   void error(const QString& title, const QString& message);
 
  private:

@@ -73,7 +73,7 @@ bool SpectraDock::compute() {
   result_->setText("The analysis module (analysis/) is not part of this build: no spectra.");
   return false;
 #else
-  const auto& s = sim_->samples();
+  const auto& s = replay_.empty() ? sim_->samples() : replay_;
   const int which = series_->currentIndex();
   std::vector<double> x;
   x.reserve(s.size());

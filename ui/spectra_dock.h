@@ -3,6 +3,9 @@
 // series of the current run, with the fitted log-log slope and its noise
 // colour, computed when asked (not live).
 #include <QDockWidget>
+#include <vector>
+
+#include "solver/backend.h"
 
 class QChart;
 class QChartView;
@@ -20,6 +23,8 @@ class SpectraDock : public QDockWidget {
   /// Computes and plots; returns false (and says why in the panel) when it cannot.
   bool compute();
   QLabel* result() const { return result_; }
+  /// Uses a replayed run's samples instead of the live run's (empty: back to live).
+  void setReplay(const std::vector<EnergySample>& samples) { replay_ = samples; }
 
  private:
   Simulation* sim_;
@@ -27,6 +32,7 @@ class SpectraDock : public QDockWidget {
   QChart* chart_;
   QChartView* view_;
   QLabel* result_;
+  std::vector<EnergySample> replay_;
 };
 
 }  // namespace sp::ui

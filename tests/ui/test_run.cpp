@@ -137,6 +137,7 @@ TEST(GuiRun, ExportWritesASeriesThatVtkReads) {
   // Replay the exported folder with the time slider.
   ASSERT_EQ(w->openRunFolder(dir).toStdString(), "");
   EXPECT_EQ(w->replayDock()->frameCount(), frames.size());
+  EXPECT_EQ(w->energyDock()->pointCount(), int(w->simulation()->samples().size())) << "the energy plot shows the folder's energy.csv";
   w->replayDock()->slider()->setValue(w->replayDock()->frameCount() - 1);
   EXPECT_EQ(w->viewport()->sphereCount(), w->simulation()->status().spheres);
   // A folder that is not a run is an error naming the file, not a crash.
