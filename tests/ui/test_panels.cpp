@@ -140,6 +140,22 @@ TEST(GuiPanels, AddingALayerAddsGrainsOfTheNewColour) {
     else zOldMax = std::max(zOldMax, g.positionM.z);
   }
   EXPECT_GT(zNewMin, zOldMax - 1e-3);
+  // A new colour from the picker recolours the layer's grains.
+  ASSERT_TRUE(w->layersDock()->setLayerColour(rows0, QColor(10, 20, 240)));
+  EXPECT_EQ(spheresWithColour(w->viewport()->grains(), 0, 200, 50), 0);
+  EXPECT_EQ(spheresWithColour(w->viewport()->grains(), 10, 20, 240), 4 * 60);
+  // A grain count that is not a number is refused in the table.
+  w->layersDock()->table()->item(rows0, 2)->setText("many");
+  QTest::qWait(10);
+  EXPECT_EQ(w->document()->scene().fill.layers[size_t(rows0)].grainCount, 60);
+  EXPECT_TRUE(w->layersDock()->message()->text().contains("grain_count")) << w->layersDock()->message()->text().toStdString();
+  EXPECT_EQ(w->layersDock()->table()->item(rows0, 2)->text(), "60");
+  // A valid count is taken (deferred to the event loop).
+  w->layersDock()->table()->item(rows0, 2)->setText("80");
+  QTest::qWait(10);
+  EXPECT_EQ(w->document()->scene().fill.layers[size_t(rows0)].grainCount, 80);
+  EXPECT_EQ(spheresWithColour(w->viewport()->grains(), 10, 20, 240), 4 * 80);
+  ASSERT_TRUE(w->layersDock()->setLayerColour(rows0, QColor(0, 200, 50)));
   // Reorder and remove.
   ASSERT_TRUE(w->layersDock()->moveLayer(rows0, -1));
   EXPECT_EQ(w->document()->scene().fill.layers[size_t(rows0 - 1)].name, "green");
