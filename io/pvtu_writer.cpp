@@ -24,6 +24,7 @@
 
 #include "io/atomic_file.h"
 #include "io/vtk_output.h"
+#include "io/vtk_xml_common.h"
 
 namespace fs = std::filesystem;
 
@@ -31,34 +32,14 @@ namespace sp::io {
 
 namespace {
 
-// The settings of io/vtk_output.cpp: appended raw binary, zlib, UInt64 headers.
+// The settings of every VTK XML file of ours (io/vtk_xml_common.h).
 bool writeGridAtomically(vtkUnstructuredGrid* grid, const std::string& path, std::string& error) {
   vtkNew<vtkXMLUnstructuredGridWriter> writer;
   writer->SetInputData(grid);
-  const std::string tmp = temporaryPathFor(path);
-  writer->SetFileName(tmp.c_str());
-  writer->SetDataModeToAppended();
-  writer->EncodeAppendedDataOff();
-  writer->SetCompressorTypeToZLib();
-  writer->SetHeaderTypeToUInt64();
-  const int ok = writer->Write();
-  if (!ok || writer->GetErrorCode() != 0) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    error = "cannot write " + path + " (VTK writer failed)";
-    return false;
-  }
-  return commitTemporary(tmp, path, error);
+  return detail::writeVtkXmlAtomically(writer.Get(), path, error);
 }
 
-template <class Array>
-vtkNew<Array> named(const char* name, int components, vtkIdType tuples) {
-  vtkNew<Array> a;
-  a->SetName(name);
-  a->SetNumberOfComponents(components);
-  a->SetNumberOfTuples(tuples);
-  return a;
-}
+using detail::namedArray;
 
 /// Rotation matrix of the unit quaternion (x, y, z, w) (normalised here).
 std::array<std::array<double, 3>, 3> rotation(const Vec4d& q0) {
@@ -200,18 +181,18 @@ bool writeGrainVtuScaled(const std::string& path, const Snapshot& s, const std::
   vtkNew<vtkPoints> points;
   points->SetDataTypeToFloat();
   points->SetNumberOfPoints(ng);
-  auto grainId = named<vtkIntArray>("grain_id", 1, ng);
-  auto layer = named<vtkIntArray>("layer", 1, ng);
-  auto color = named<vtkUnsignedCharArray>("color", 3, ng);
-  auto region = named<vtkIntArray>("region", 1, ng);
-  auto radius = named<vtkFloatArray>("radius", 1, ng);
-  auto velocity = named<vtkFloatArray>("velocity", 3, ng);
-  auto omega = named<vtkFloatArray>("angular_velocity", 3, ng);
-  auto orientation = named<vtkFloatArray>("orientation", 4, ng);
-  auto childCount = named<vtkUnsignedCharArray>("child_count", 1, ng);
+  auto grainId = namedArray<vtkIntArray>("grain_id", 1, ng);
+  auto layer = namedArray<vtkIntArray>("layer", 1, ng);
+  auto color = namedArray<vtkUnsignedCharArray>("color", 3, ng);
+  auto region = namedArray<vtkIntArray>("region", 1, ng);
+  auto radius = namedArray<vtkFloatArray>("radius", 1, ng);
+  auto velocity = namedArray<vtkFloatArray>("velocity", 3, ng);
+  auto omega = namedArray<vtkFloatArray>("angular_velocity", 3, ng);
+  auto orientation = namedArray<vtkFloatArray>("orientation", 4, ng);
+  auto childCount = namedArray<vtkUnsignedCharArray>("child_count", 1, ng);
   // Int16 in units of CHILD_OFFSET_SCALE (field data, metres): the offsets are
   // shape data, constant in time, and half of a Float32 frame otherwise.
-  auto offsets = named<vtkShortArray>("child_offsets", int(3 * maxChildren), ng);
+  auto offsets = namedArray<vtkShortArray>("child_offsets", int(3 * maxChildren), ng);
   const char* qNames[4] = {"x", "y", "z", "w"};
   for (int c = 0; c < 4; ++c) orientation->SetComponentName(c, qNames[c]);
   vtkNew<vtkFloatArray> force;
@@ -280,15 +261,15 @@ bool writeGrainVtuScaled(const std::string& path, const Snapshot& s, const std::
   if (options.force) pd->AddArray(force);
   pd->SetActiveScalars("color");
   pd->SetActiveVectors("velocity");
-  auto time = named<vtkDoubleArray>("TIME", 1, 1);
+  auto time = namedArray<vtkDoubleArray>("TIME", 1, 1);
   time->SetValue(0, s.timeS);
-  auto step = named<vtkTypeInt64Array>("STEP", 1, 1);
+  auto step = namedArray<vtkTypeInt64Array>("STEP", 1, 1);
   step->SetValue(0, s.step);
-  auto spheres = named<vtkTypeInt64Array>("SPHERES", 1, 1);
+  auto spheres = namedArray<vtkTypeInt64Array>("SPHERES", 1, 1);
   spheres->SetValue(0, vtkTypeInt64(n));
   grid->GetFieldData()->AddArray(time);
   grid->GetFieldData()->AddArray(step);
-  auto offsetUnit = named<vtkDoubleArray>("CHILD_OFFSET_SCALE", 1, 1);
+  auto offsetUnit = namedArray<vtkDoubleArray>("CHILD_OFFSET_SCALE", 1, 1);
   offsetUnit->SetValue(0, scale);
   grid->GetFieldData()->AddArray(spheres);
   grid->GetFieldData()->AddArray(offsetUnit);

@@ -20,39 +20,11 @@
 #include <filesystem>
 
 #include "io/atomic_file.h"
+#include "io/vtk_xml_common.h"
 
 namespace sp::io {
 
-namespace {
-
-template <class Writer>
-bool writeAtomically(Writer* writer, const std::string& path, std::string& error) {
-  const std::string tmp = temporaryPathFor(path);
-  writer->SetFileName(tmp.c_str());
-  writer->SetDataModeToAppended();
-  writer->EncodeAppendedDataOff();
-  writer->SetCompressorTypeToZLib();
-  writer->SetHeaderTypeToUInt64();
-  const int ok = writer->Write();
-  if (!ok || writer->GetErrorCode() != 0) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    error = "cannot write " + path + " (VTK writer failed)";
-    return false;
-  }
-  return commitTemporary(tmp, path, error);
-}
-
-template <class Array>
-vtkNew<Array> named(const char* name, int components, vtkIdType tuples) {
-  vtkNew<Array> a;
-  a->SetName(name);
-  a->SetNumberOfComponents(components);
-  a->SetNumberOfTuples(tuples);
-  return a;
-}
-
-}  // namespace
+using detail::namedArray;
 
 bool writeSnapshotVtu(const std::string& path, const Snapshot& s, const std::vector<std::array<double, 3>>& colors,
                       const FrameOptions& options, std::string& error) {
@@ -78,14 +50,14 @@ bool writeSnapshotVtu(const std::string& path, const Snapshot& s, const std::vec
   vtkNew<vtkPoints> points;
   points->SetDataTypeToDouble();
   points->SetNumberOfPoints(np);
-  auto grainId = named<vtkIntArray>("grain_id", 1, np);
-  auto layer = named<vtkIntArray>("layer", 1, np);
-  auto color = named<vtkUnsignedCharArray>("color", 3, np);
-  auto radius = named<vtkDoubleArray>("radius", 1, np);
-  auto velocity = named<vtkDoubleArray>("velocity", 3, np);
-  auto omega = named<vtkDoubleArray>("angular_velocity", 3, np);
-  auto speed = named<vtkDoubleArray>("speed", 1, np);
-  auto region = named<vtkIntArray>("region", 1, np);
+  auto grainId = namedArray<vtkIntArray>("grain_id", 1, np);
+  auto layer = namedArray<vtkIntArray>("layer", 1, np);
+  auto color = namedArray<vtkUnsignedCharArray>("color", 3, np);
+  auto radius = namedArray<vtkDoubleArray>("radius", 1, np);
+  auto velocity = namedArray<vtkDoubleArray>("velocity", 3, np);
+  auto omega = namedArray<vtkDoubleArray>("angular_velocity", 3, np);
+  auto speed = namedArray<vtkDoubleArray>("speed", 1, np);
+  auto region = namedArray<vtkIntArray>("region", 1, np);
   for (vtkIdType i = 0; i < np; ++i) {
     const Vec3d& p = s.spherePositionM[size_t(i)];
     const Vec3d& v = s.sphereVelocityMps[size_t(i)];
@@ -120,7 +92,7 @@ bool writeSnapshotVtu(const std::string& path, const Snapshot& s, const std::vec
   pd->SetActiveScalars("color");
   pd->SetActiveVectors("velocity");
   if (options.force) {
-    auto force = named<vtkDoubleArray>("force", 3, np);
+    auto force = namedArray<vtkDoubleArray>("force", 3, np);
     for (vtkIdType i = 0; i < np; ++i) {
       const Vec3d& f = s.sphereForceN[size_t(i)];
       force->SetTuple3(i, f.x, f.y, f.z);
@@ -128,7 +100,7 @@ bool writeSnapshotVtu(const std::string& path, const Snapshot& s, const std::vec
     pd->AddArray(force);
   }
   if (options.orientation) {
-    auto q = named<vtkDoubleArray>("orientation", 4, np);
+    auto q = namedArray<vtkDoubleArray>("orientation", 4, np);
     const char* names[4] = {"x", "y", "z", "w"};
     for (int c = 0; c < 4; ++c) q->SetComponentName(c, names[c]);
     for (vtkIdType i = 0; i < np; ++i) {
@@ -137,16 +109,16 @@ bool writeSnapshotVtu(const std::string& path, const Snapshot& s, const std::vec
     }
     pd->AddArray(q);
   }
-  auto time = named<vtkDoubleArray>("TIME", 1, 1);
+  auto time = namedArray<vtkDoubleArray>("TIME", 1, 1);
   time->SetValue(0, s.timeS);
-  auto step = named<vtkTypeInt64Array>("STEP", 1, 1);
+  auto step = namedArray<vtkTypeInt64Array>("STEP", 1, 1);
   step->SetValue(0, s.step);
   grid->GetFieldData()->AddArray(time);
   grid->GetFieldData()->AddArray(step);
 
   vtkNew<vtkXMLUnstructuredGridWriter> writer;
   writer->SetInputData(grid);
-  return writeAtomically(writer.Get(), path, error);
+  return detail::writeVtkXmlAtomically(writer.Get(), path, error);
 }
 
 bool writeGeometryVtp(const std::string& path, const TriangleMesh& funnel,
@@ -174,7 +146,7 @@ bool writeGeometryVtp(const std::string& path, const TriangleMesh& funnel,
   poly->GetCellData()->SetActiveScalars("part");
   vtkNew<vtkXMLPolyDataWriter> writer;
   writer->SetInputData(poly);
-  return writeAtomically(writer.Get(), path, error);
+  return detail::writeVtkXmlAtomically(writer.Get(), path, error);
 }
 
 }  // namespace sp::io
