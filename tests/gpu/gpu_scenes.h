@@ -8,38 +8,13 @@
 #include "gpu/gl_context.h"
 #include "gpu/gpu_solver.h"
 #include "solver/backend.h"
+#include "tests/solver/scene_builders.h"
 
 namespace sp::gputest {
 
-inline Scene explicitScene(double e) {
-  Scene s;
-  s.hasExplicitGrains = true;
-  s.funnel.enabled = false;
-  s.fill.layers.clear();
-  s.gravityMps2 = {0, 0, 0};
-  s.grainMaterial = {"sand", 1e7, 0.3, 2650};
-  s.floorMaterial = {"floor", 1e7, 0.3, 2650};
-  s.funnelMaterial = s.floorMaterial;
-  s.grainGrain = {0.0, e, 0.0};
-  s.grainFloor = {0.0, e, 0.0};
-  s.grainFunnel = {0.0, e, 0.0};
-  s.contact.damping = DampingSource::Restitution;
-  s.contact.tangential = TangentialModel::None;
-  s.integration.policy = TimeStepPolicy::Warn;
-  s.integration.maxOverlapRatio = 0.9;
-  s.domain.minM = {-1, -1, -1};
-  s.domain.maxM = {1, 1, 1};
-  return s;
-}
-
-inline ExplicitGrain sphereAt(Vec3d p, Vec3d v = {}, Vec3d w = {}) {
-  ExplicitGrain g;
-  g.positionM = p;
-  g.velocityMps = v;
-  g.angularVelocityRadps = w;
-  g.shape = GrainShapeKind::Sphere;
-  return g;
-}
+// The same small explicit scenes as the CPU physics tests.
+using test::explicitScene;
+using test::sphereAt;
 
 /// The default funnel scene with two 100-grain layers (200 tetrahedral
 /// grains, 800 spheres) in a smaller, lower funnel so the pour reaches the
