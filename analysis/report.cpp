@@ -1,3 +1,4 @@
+#include "analysis/number_format.h"
 #include "analysis/report.h"
 
 #include <algorithm>
@@ -35,21 +36,8 @@ std::size_t blockFor(const std::vector<double>& x) {
   return std::clamp<std::size_t>(correlationLength(x), 1, std::max<std::size_t>(1, x.size() / 20));
 }
 
-std::string num(double v, int prec = 3) {
-  if (!std::isfinite(v)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", prec, v);
-  return buf;
-}
-
-std::string ci(const Interval& i, int prec = 3) {
-  std::string s("[");  // appended piecewise: GCC 12 warns falsely (-Wrestrict) on "[" + std::string
-  s += num(i.lo, prec);
-  s += ", ";
-  s += num(i.hi, prec);
-  s += "]";
-  return s;
-}
+std::string num(double v, int prec = 3) { return formatNumber(v, prec); }
+std::string ci(const Interval& i, int prec = 3) { return formatInterval(i, prec); }
 
 std::string fixed(double v, int decimals) {
   if (!std::isfinite(v)) return "n/a";

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "analysis/number_format.h"
 #include "analysis/report.h"
 
 namespace sp::analysis {
@@ -55,20 +56,8 @@ void truncatedJson(Json& j, const TruncatedParetoFit& f) {
   j["bootstrap_replicates"] = f.bootstrapReplicates;
 }
 
-std::string num(double v, int prec = 3) {
-  if (!std::isfinite(v)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", prec, v);
-  return buf;
-}
-std::string ci(const Interval& i, int prec = 3) {
-  std::string s("[");  // appended piecewise: GCC 12 warns falsely (-Wrestrict) on "[" + std::string
-  s += num(i.lo, prec);
-  s += ", ";
-  s += num(i.hi, prec);
-  s += "]";
-  return s;
-}
+std::string num(double v, int prec = 3) { return formatNumber(v, prec); }
+std::string ci(const Interval& i, int prec = 3) { return formatInterval(i, prec); }
 }  // namespace
 
 std::string reportJson(const Report& r) {

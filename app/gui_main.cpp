@@ -17,22 +17,10 @@
 #include "ui/run_dock.h"
 #include "ui/simulation.h"
 #include "ui/spectra_dock.h"
+#include "ui/surface_format.h"
 #include "ui/viewport.h"
 
 namespace {
-
-void setDefaultGlFormat() {
-  QSurfaceFormat f;
-  f.setRenderableType(QSurfaceFormat::OpenGL);
-  f.setVersion(3, 2);
-  f.setProfile(QSurfaceFormat::CoreProfile);
-  f.setDepthBufferSize(24);
-  f.setStencilBufferSize(8);
-  f.setAlphaBufferSize(8);
-  f.setSamples(0);
-  f.setSwapInterval(0);
-  QSurfaceFormat::setDefaultFormat(f);
-}
 
 bool waitFor(const std::function<bool()>& done, int ms) {
   QElapsedTimer t;
@@ -47,7 +35,7 @@ bool waitFor(const std::function<bool()>& done, int ms) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  setDefaultGlFormat();  // before the QApplication: VTK needs a core profile >= 3.2
+  sp::ui::setDefaultSurfaceFormat();  // before the QApplication: VTK needs a core profile >= 3.2
   QApplication app(argc, argv);
   QApplication::setOrganizationName("Sandpile");
   QApplication::setApplicationName("sandpile-gui");

@@ -9,21 +9,15 @@
 #include <cstring>
 #include <memory>
 
+#include "ui/surface_format.h"
+
 int main(int argc, char** argv) {
   bool listing = false;  // before InitGoogleTest, which removes the gtest flags from argv
   for (int i = 1; i < argc; ++i)
     if (std::strncmp(argv[i], "--gtest_list_tests", 18) == 0) listing = true;
   ::testing::InitGoogleTest(&argc, argv);
   if (listing) return RUN_ALL_TESTS();
-  QSurfaceFormat f;
-  f.setRenderableType(QSurfaceFormat::OpenGL);
-  f.setVersion(3, 2);
-  f.setProfile(QSurfaceFormat::CoreProfile);
-  f.setDepthBufferSize(24);
-  f.setStencilBufferSize(8);
-  f.setAlphaBufferSize(8);
-  f.setSamples(0);
-  QSurfaceFormat::setDefaultFormat(f);
+  sp::ui::setDefaultSurfaceFormat();
   QApplication app(argc, argv);
   QApplication::setOrganizationName("SandpileTests");
   QApplication::setApplicationName("sandpile-gui-tests");
