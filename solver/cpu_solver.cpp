@@ -225,22 +225,26 @@ class CpuSolver final : public Backend {
   // a few ns per sphere, far below the contact stage).
   void buildGrid() {
     const int n = int(spherePos_.size());
-    std::fill(bucketStart_.begin(), bucketStart_.end(), 0u);
+#pragma omp parallel for num_threads(threads_) schedule(static)
     for (int s = 0; s < n; ++s) {
       const real3& p = spherePos_[s];
       const int ix = cellCoord(p.x, origin_.x), iy = cellCoord(p.y, origin_.y), iz = cellCoord(p.z, origin_.z);
       sphereKey_[s] = L::cellKey(ix, iy, iz);
       sphereBucket_[s] = L::hashCell(ix, iy, iz) & tableMask_;
-      bucketStart_[sphereBucket_[s] + 1]++;
     }
+    // The histogram and the slot assignment stay serial: they are a few
+    // increments per sphere, and their order makes the sort stable.
+    std::fill(bucketStart_.begin(), bucketStart_.end(), 0u);
+    for (int s = 0; s < n; ++s) bucketStart_[sphereBucket_[s] + 1]++;
     for (size_t b = 1; b < bucketStart_.size(); ++b) bucketStart_[b] += bucketStart_[b - 1];
     cursor_.assign(bucketStart_.begin(), bucketStart_.end() - 1);
-    for (int s = 0; s < n; ++s) {
-      const unsigned slot = cursor_[sphereBucket_[s]]++;
-      sorted_[slot] = s;
-      sortedPos_[slot] = real4(spherePos_[s], radius_[s]);
-      sortedGrain_[slot] = sphereGrain_[s];
-      sortedKey_[slot] = sphereKey_[s];
+    for (int s = 0; s < n; ++s) sorted_[cursor_[sphereBucket_[s]]++] = s;
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (int k = 0; k < n; ++k) {
+      const int s = int(sorted_[k]);
+      sortedPos_[k] = real4(spherePos_[s], radius_[s]);
+      sortedGrain_[k] = sphereGrain_[s];
+      sortedKey_[k] = sphereKey_[s];
     }
   }
 
@@ -409,10 +413,14 @@ class CpuSolver final : public Backend {
   // Stage: stop on NaN/Inf or an overlap beyond the allowed fraction of a radius.
   void watchdog() {
     const int ng = int(pos_.size());
-    for (int g = 0; g < ng && !diag_.failed; ++g) {
-      const auto bad = [](const real3& v) { return !std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z); };
-      const char* what = bad(pos_[g]) ? "position" : bad(vel_[g]) ? "velocity" : bad(angMom_[g]) ? "angular momentum" : nullptr;
-      if (what) fail(g, what, std::numeric_limits<double>::quiet_NaN());
+    const auto bad = [](const real3& v) { return !std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z); };
+    int firstBad = ng;  // the lowest index, so the diagnostic does not depend on the thread count
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(min : firstBad)
+    for (int g = 0; g < ng; ++g)
+      if (bad(pos_[g]) || bad(vel_[g]) || bad(angMom_[g])) firstBad = std::min(firstBad, g);
+    if (firstBad < ng) {
+      const int g = firstBad;
+      fail(g, bad(pos_[g]) ? "position" : bad(vel_[g]) ? "velocity" : "angular momentum", std::numeric_limits<double>::quiet_NaN());
     }
     if (!diag_.failed && stepMaxOverlap_ > scene_.integration.maxOverlapRatio) {
       int worst = 0;
