@@ -18,8 +18,8 @@ struct Result {
   std::string output;
 };
 
-Result run(const std::string& args) {
-  const std::string cmd = std::string(SANDPILE_EXE) + " " + args + " 2>&1";
+Result run(const std::string& args, const std::string& env = "") {
+  const std::string cmd = env + (env.empty() ? "" : " ") + std::string(SANDPILE_EXE) + " " + args + " 2>&1";
   Result r{0, ""};
   FILE* p = popen(cmd.c_str(), "r");
   std::array<char, 4096> buf;
@@ -179,6 +179,25 @@ TEST(Cli, GpuBackendSaysClearlyWhenUnavailable) {
     EXPECT_NE(r.output.find("--backend gpu"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(dir / "out"));
   }
+  fs::remove_all(dir);
+}
+
+TEST(Cli, WithoutGl43TheGpuBackendFailsAtOnceAndAutoSaysItPickedTheCpu) {
+  // Mesa's override makes the driver offer only OpenGL 3.3 (no compute).
+  const std::string noCompute = "MESA_GL_VERSION_OVERRIDE=3.3";
+  const fs::path dir = tempDir("gl33");
+  fs::create_directories(dir);
+  writeText(dir / "two.json", twoSpheres().dump());
+  const Result gpu = run("run " + (dir / "two.json").string() + " --backend gpu -o " + (dir / "gpu").string(), noCompute);
+  if (gpu.code == 0) GTEST_SKIP() << "this GL driver is not Mesa and ignores MESA_GL_VERSION_OVERRIDE";
+  EXPECT_EQ(gpu.code, 2) << gpu.output;
+  EXPECT_NE(gpu.output.find("OpenGL 4.3"), std::string::npos) << gpu.output;
+  EXPECT_FALSE(fs::exists(dir / "gpu"));
+  const Result autoPick = run("run " + (dir / "two.json").string() + " --backend auto -o " + (dir / "auto").string(), noCompute);
+  EXPECT_EQ(autoPick.code, 0) << autoPick.output;
+  EXPECT_NE(autoPick.output.find("picked the CPU"), std::string::npos) << autoPick.output;
+  std::ifstream runJson(dir / "auto" / "run.json");
+  EXPECT_EQ(nlohmann::json::parse(runJson)["backend"].get<std::string>().rfind("cpu", 0), 0u);
   fs::remove_all(dir);
 }
 
