@@ -168,8 +168,7 @@ int runRunCommand(const RunOptions& o) {
   for (const auto& w : l.model.warnings)
     if (!o.quiet) std::cerr << "sandpile: warning: " << w << "\n";
 
-  std::vector<std::array<double, 3>> colors;
-  for (const Layer& layer : l.scene.fill.layers) colors.push_back(layer.colorRgb);
+  std::vector<std::array<double, 3>> colors = io::layerColors(l.scene);
   if (colors.empty()) colors.push_back({0.8, 0.7, 0.4});
   int maxLayer = 0;
   for (const GrainInit& g : l.grains) maxLayer = std::max(maxLayer, g.layer);

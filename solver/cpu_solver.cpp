@@ -34,7 +34,6 @@ class CpuSolver final : public Backend {
   CpuSolver(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model, int threads)
       : scene_(scene), threads_(std::max(1, threads)) {
     for (int k = 0; k < kPairKinds; ++k) laws_[k] = convertLaw<Real>(model.laws[k]);
-    for (int k = 0; k < kPairKinds; ++k) reducedMass_[k] = Real(model.reducedMassKg[k]);
     dt_ = Real(model.stepS);
     substeps_ = model.substeps;
     gravity_ = real3(scene.gravityMps2);
@@ -506,7 +505,6 @@ class CpuSolver final : public Backend {
   Scene scene_;
   int threads_;
   PairLaw laws_[kPairKinds];
-  Real reducedMass_[kPairKinds];
   Real dt_;
   int substeps_ = 1;
   real3 gravity_;

@@ -70,7 +70,7 @@ FillResult buildInitialGrains(const Scene& scene) {
                               : 0.0;
   const double bound = childMax + radius;
   const double spacing = 2 * bound * (1 + scene.fill.latticeGapRatio);
-  const double clearance = bound * (1 + scene.fill.latticeGapRatio) + 0.5 * f.wallThicknessM * 0.0;
+  const double clearance = bound * (1 + scene.fill.latticeGapRatio);
   const double cosTheta = std::cos(f.halfAngleDeg() * std::numbers::pi / 180.0);
   const double z0 = f.outletHeightM;
   const double zTop = z0 + f.coneHeightM + f.cylinderHeightM;
