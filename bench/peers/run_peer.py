@@ -205,7 +205,7 @@ def make_deck(code, s, K, names, dv):
     e_wall = E / (1.0 + nu) if LAMMPS_WALL_E_BUG else E
     sub = {
         "SCENE": names["scene"], "DATA": names["data"],
-        "SKIN": fmt(0.2 * R), "YOUNG": fmt(E), "YOUNG_WALL": fmt(e_wall),
+        "SKIN": fmt(0.2 * R), "BINSIZE": fmt(2.2 * R), "YOUNG": fmt(E), "YOUNG_WALL": fmt(e_wall),
         "POISSON": fmt(nu), "RESTITUTION": fmt(s["restitution"]),
         "RESTITUTION_IN": "%.10g" % dv["lammps_e_in"],
         "FRICTION": fmt(s["friction"]), "KT": fmt(s["tangential_viscosity_ns_per_m"]),
@@ -231,7 +231,7 @@ def contact_model(code, s, dv):
                 "coefficientRestitution=%g coefficientFriction=%g; normal damping gamma_n=-2 sqrt(5/6) beta(e) "
                 "sqrt(S_n m*), S_n=2 E* a (rebounds a Hertz collision at e); tangential viscosity is LIGGGHTS' own "
                 "gamma_t=-2 sqrt(5/6) beta sqrt(8 G* a m*) (%.3g N s/m pair, %.3g wall at the weight overlap) "
-                "instead of %g, capped by mu F_n; nve/sphere; skin %.3g m, delay 0"
+                "instead of %g, capped by mu F_n; nve/sphere; skin %.3g m, delay 0, binsize 2R+skin"
                 % (float(s["youngs_modulus_pa"]), float(s["poisson_ratio"]), float(s["restitution"]),
                    float(s["friction"]), dv["liggghts_gammat_pair"], dv["liggghts_gammat_wall"],
                    float(s["tangential_viscosity_ns_per_m"]), skin))
@@ -242,7 +242,7 @@ def contact_model(code, s, dv):
             "%.4g %g + fix wall/gran granular (same, E passed as E/(1+nu) to undo the wall's E/(2(1-nu)), "
             "x_gamma_t %.4g) zplane; tsuji eta=alpha(e_in) sqrt(m* 4/3 E* a) with %s; tangential "
             "viscosity x_gamma_t*eta_n equals %g N s/m only at the weight overlap, capped by mu |F_n|; "
-            "nve/sphere; skin %.3g m, delay 0"
+            "nve/sphere; skin %.3g m, delay 0, binsize 2R+skin"
             % (float(s["youngs_modulus_pa"]), dv["lammps_e_in"], float(s["poisson_ratio"]),
                dv["xgt_pair"], float(s["friction"]), dv["xgt_wall"], cal,
                float(s["tangential_viscosity_ns_per_m"]), skin))
