@@ -25,6 +25,7 @@ sandpile_add_library(sandpile_ui
     run_dock.cpp
     energy_dock.cpp
     spectra_dock.cpp
+    avalanche_dock.cpp
     replay_dock.cpp
     main_window.cpp
     image_compare.cpp

@@ -16,6 +16,7 @@
 #include <vtkPolyData.h>
 
 #include "io/funnel_mesh.h"
+#include "ui/avalanche_dock.h"
 #include "ui/energy_dock.h"
 #include "ui/funnel_dock.h"
 #include "ui/grain_data.h"
@@ -45,6 +46,7 @@ MainWindow::MainWindow(const MainWindowOptions& options, QWidget* parent) : QMai
   run_ = new RunDock(doc_, sim_, this);
   energy_ = new EnergyDock(sim_, this);
   spectra_ = new SpectraDock(sim_, this);
+  avalanches_ = new AvalancheDock(sim_, this);
   replay_ = new ReplayDock(this);
   setDockOptions(QMainWindow::AnimatedDocks | QMainWindow::AllowTabbedDocks | QMainWindow::AllowNestedDocks);
   restoreDefaultLayout();
@@ -57,6 +59,7 @@ MainWindow::MainWindow(const MainWindowOptions& options, QWidget* parent) : QMai
   connect(sim_, &Simulation::snapshotChanged, this, &MainWindow::showSnapshot);
   connect(sim_, &Simulation::runningChanged, viewport_, &Viewport::setLive);
   connect(viewport_, &Viewport::glReady, run_, &RunDock::setRenderer);
+  connect(viewport_, &Viewport::glReady, this, [this] { sim_->setShareContext(viewport_->context()); });
   connect(run_, &RunDock::error, this, &MainWindow::showError);
   connect(replay_, &ReplayDock::error, this, &MainWindow::showError);
   connect(replay_, &ReplayDock::geometryReady, this, [this](const io::TriangleMesh& m) { viewport_->setSceneGeometry(m); });
@@ -71,11 +74,13 @@ MainWindow::MainWindow(const MainWindowOptions& options, QWidget* parent) : QMai
   connect(replay_, &ReplayDock::energyReady, this, [this](const std::vector<EnergySample>& e) {
     energy_->setReplay(e);
     spectra_->setReplay(e);
+    avalanches_->setReplay(e);
   });
   connect(replay_, &ReplayDock::liveRequested, this, [this] {
     replaying_ = false;
     energy_->setReplay({});
     spectra_->setReplay({});
+    avalanches_->setReplay({});
     viewport_->setSceneGeometry(io::sceneGeometryMesh(doc_->scene()));
     if (sim_->snapshot() && !run_->stale()) showSnapshot();
     else showPreview();
@@ -94,7 +99,7 @@ MainWindow::MainWindow(const MainWindowOptions& options, QWidget* parent) : QMai
 MainWindow::~MainWindow() { sim_->pause(); }
 
 void MainWindow::restoreDefaultLayout() {
-  for (QDockWidget* d : std::initializer_list<QDockWidget*>{funnel_, layers_, materials_, run_, energy_, spectra_, replay_}) {
+  for (QDockWidget* d : std::initializer_list<QDockWidget*>{funnel_, layers_, materials_, run_, energy_, spectra_, avalanches_, replay_}) {
     d->setFloating(false);
     d->show();
   }
@@ -107,6 +112,8 @@ void MainWindow::restoreDefaultLayout() {
   addDockWidget(Qt::BottomDockWidgetArea, energy_);
   addDockWidget(Qt::BottomDockWidgetArea, spectra_);
   splitDockWidget(energy_, spectra_, Qt::Horizontal);
+  tabifyDockWidget(spectra_, avalanches_);
+  spectra_->raise();
   funnel_->raise();
   resizeDocks({funnel_, run_}, {360, 340}, Qt::Horizontal);
   resizeDocks({energy_}, {260}, Qt::Vertical);
@@ -165,7 +172,7 @@ void MainWindow::buildMenus() {
   view->addSeparator();
   view->addAction("Reset &camera", QKeySequence("R"), this, [this] { viewport_->resetCamera(); });
   view->addSeparator();
-  for (QDockWidget* d : std::initializer_list<QDockWidget*>{funnel_, layers_, materials_, run_, energy_, spectra_, replay_})
+  for (QDockWidget* d : std::initializer_list<QDockWidget*>{funnel_, layers_, materials_, run_, energy_, spectra_, avalanches_, replay_})
     view->addAction(d->toggleViewAction());
   view->addAction("Restore default &layout", this, [this] { restoreState(defaultState_); });
 
@@ -218,13 +225,27 @@ QString MainWindow::exportRun(const QString& dir, bool force) {
 
 QString MainWindow::openRunFolder(const QString& dir) {
   const QString err = replay_->openRun(dir);
-  if (!err.isEmpty()) showError("Cannot open the run folder", err);
-  else {
-    replay_->show();
-    replay_->raise();
-    viewport_->resetCamera();
+  if (!err.isEmpty()) {
+    showError("Cannot open the run folder", err);
+    return err;
   }
-  return err;
+  replay_->show();
+  replay_->raise();
+  viewport_->resetCamera();
+  // The panels show what was run: the folder's scene.json becomes the scene
+  // being edited (Reset runs it again). The replay keeps showing the frames.
+  const QString scenePath = QDir(dir).filePath("scene.json");
+  if (QFileInfo::exists(scenePath)) {
+    const QString serr = doc_->load(scenePath, false);
+    if (!serr.isEmpty()) {
+      showError("The run's scene was not loaded into the panels", scenePath + ":\n" + serr);
+    } else {
+      cameraSet_ = false;
+      setWindowTitle(QString("Sandpile – replay of %1").arg(QDir(dir).dirName()));
+      statusBar()->showMessage(QString("Replaying %1; the panels show its scene (scene.json): Reset runs it again.").arg(dir));
+    }
+  }
+  return {};
 }
 
 QImage MainWindow::viewportImage() { return viewport_->grabFramebuffer(); }

@@ -8,6 +8,7 @@
 
 namespace sp::ui {
 
+class AvalancheDock;
 class EnergyDock;
 class FunnelDock;
 class LayersDock;
@@ -48,6 +49,7 @@ class MainWindow : public QMainWindow {
   RunDock* runDock() const { return run_; }
   EnergyDock* energyDock() const { return energy_; }
   SpectraDock* spectraDock() const { return spectra_; }
+  AvalancheDock* avalancheDock() const { return avalanches_; }
   ReplayDock* replayDock() const { return replay_; }
 
   /// Shows the current scene's initial grains (before a run).
@@ -73,6 +75,7 @@ class MainWindow : public QMainWindow {
   RunDock* run_;
   EnergyDock* energy_;
   SpectraDock* spectra_;
+  AvalancheDock* avalanches_;
   ReplayDock* replay_;
   QByteArray defaultState_;
   bool replaying_ = false;

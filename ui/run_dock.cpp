@@ -44,6 +44,11 @@ RunDock::RunDock(SceneDocument* doc, Simulation* sim, QWidget* parent) : QDockWi
   device_ = new QLabel("–");
   device_->setWordWrap(true);
   form->addRow("Solver device", device_);
+  glContext_ = new QLabel("–");
+  glContext_->setObjectName("gpuContext");
+  glContext_->setWordWrap(true);
+  glContext_->setToolTip("GPU runs: the OpenGL context the compute kernels run in");
+  form->addRow("GPU context", glContext_);
   layout->addLayout(form);
 
   auto* buttons = new QGridLayout;
@@ -124,6 +129,8 @@ bool RunDock::resetRun() {
   }
   stale_ = false;
   message_->setText(sim_->status().backend.isEmpty() ? QString() : "Ready: " + sim_->status().backend + " backend.");
+  if (kind == BackendKind::Gpu && !sim_->status().sharedGlContext)
+    message_->setText(message_->text() + " Runs in a headless EGL context: the context shared with the viewport is not usable here.");
   refresh();
   return true;
 }
@@ -178,6 +185,7 @@ void RunDock::refresh() {
     regions_->setText(QString("%1 in the preview").arg(doc_->grains().size()));
   progress_->setValue(ready && st.durationS > 0 ? int(std::lround(1000 * std::min(1.0, st.timeS / st.durationS))) : 0);
   device_->setText(st.device.isEmpty() ? QString("–") : st.device);
+  glContext_->setText(st.glContext.isEmpty() ? QString("–") : st.glContext);
   const bool running = sim_->running();
   start_->setEnabled(!running);
   pause_->setEnabled(running);

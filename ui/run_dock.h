@@ -34,6 +34,8 @@ class RunDock : public QDockWidget {
   QLabel* timeLabel() const { return time_; }
   QLabel* message() const { return message_; }
   QSpinBox* stepCount() const { return stepCount_; }
+  QComboBox* backendChoice() const { return backend_; }
+  QLabel* glContextLabel() const { return glContext_; }
 
  signals:
   /// An error the user must see (the main window shows a dialog).
@@ -50,7 +52,7 @@ class RunDock : public QDockWidget {
   QSpinBox* threads_;
   QSpinBox* stepCount_;
   QPushButton *start_, *pause_, *step_, *reset_;
-  QLabel *time_, *rate_, *regions_, *renderer_, *message_, *device_;
+  QLabel *time_, *rate_, *regions_, *renderer_, *message_, *device_, *glContext_;
   QProgressBar* progress_;
   bool stale_ = true;
 };

@@ -43,12 +43,12 @@ std::vector<io::SceneIssue> SceneDocument::trySet(const Scene& s) {
   return issues;
 }
 
-QString SceneDocument::load(const QString& path) {
+QString SceneDocument::load(const QString& path, bool remember) {
   io::SceneParse parse = io::parseSceneFile(path.toStdString());
   if (!parse.ok()) return QString::fromStdString(io::formatIssues(parse.issues));
   std::vector<io::SceneIssue> issues = trySet(parse.scene);
   if (!issues.empty()) return QString::fromStdString(io::formatIssues(issues));
-  fileName_ = path;
+  if (remember) fileName_ = path;
   return {};
 }
 

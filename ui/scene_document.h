@@ -30,7 +30,8 @@ class SceneDocument : public QObject {
   static std::vector<io::SceneIssue> check(const Scene& s, std::vector<GrainInit>* grains = nullptr);
 
   /// Loads a scene file; on failure returns the formatted problems and keeps the current scene.
-  QString load(const QString& path);
+  /// `remember`: it becomes fileName() (false for a run folder's scene.json, which Save must not default to).
+  QString load(const QString& path, bool remember = true);
   /// Writes the fully resolved scene as JSON; returns an error message or empty.
   QString save(const QString& path) const;
 

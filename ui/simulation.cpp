@@ -5,6 +5,8 @@
 #include <QDirIterator>
 #include <QFile>
 #include <QFileInfo>
+#include <QOffscreenSurface>
+#include <QOpenGLContext>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -26,20 +28,44 @@ class SimWorker : public QObject {
   std::atomic<bool> running{false};
   std::atomic<bool> snapshotWanted{true};
 
+  ~SimWorker() override { release(); }
+
+  /// Drops the backend while its GL context is still current, then the context.
+  void release() {
+    backend_.reset();
+    if (glContext_) {
+      glContext_->doneCurrent();
+      glContext_.reset();
+    }
+    glNote_.clear();
+    sharedGl_ = false;
+  }
+
   QString setup(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model, BackendKind kind,
-                int threads, const QString& scratchDir, int generation) {
+                int threads, const QString& scratchDir, int generation, QOpenGLContext* share, QOffscreenSurface* surface) {
     running = false;
     generation_ = generation;
-    backend_.reset();
+    release();
     folder_.reset();
     scene_ = scene;
     model_ = model;
     if (!model.refusal.empty()) return QString::fromStdString("integration.time_step_s: " + model.refusal);
     if (kind == BackendKind::Gpu) {
 #ifdef SANDPILE_HAVE_GPU
-      std::string error;
-      backend_ = makeGpuBackend(scene, grains, model, error);
-      if (!backend_) return QString::fromStdString("GPU backend: " + error);
+      QString why;
+      if (share && surface) backend_ = makeSharedGpu(scene, grains, model, share, surface, why);
+      else why = "the viewport has no OpenGL context yet";
+      if (backend_) {
+        sharedGl_ = true;
+        glNote_ = "Qt OpenGL context shared with the viewport (offscreen surface, solver thread)";
+      } else {
+        std::string error;
+        backend_ = makeGpuBackend(scene, grains, model, error);
+        if (!backend_)
+          return QString::fromStdString("GPU backend: " + error) + "\n(the context shared with the viewport failed too: " +
+                 why + ")";
+        glNote_ = "headless EGL context of its own, not shared with the viewport: " + why;
+      }
 #else
       return "GPU backend not built (gpu/ was left out of this build)";
 #endif
@@ -174,6 +200,48 @@ class SimWorker : public QObject {
   }
 
  private:
+#ifdef SANDPILE_HAVE_GPU
+  /// The GPU backend in a QOpenGLContext made here (the solver thread) that
+  /// shares objects with the viewport's, current on `surface` for as long as
+  /// the run exists. Null and `why` when the platform cannot share, or the
+  /// shared context has no OpenGL 4.3 compute, or a kernel does not build.
+  std::unique_ptr<Backend> makeSharedGpu(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model,
+                                         QOpenGLContext* share, QOffscreenSurface* surface, QString& why) {
+    auto ctx = std::make_unique<QOpenGLContext>();
+    ctx->setFormat(surface->requestedFormat());
+    ctx->setShareContext(share);
+    if (!ctx->create()) {
+      why = "Qt could not create an OpenGL 4.3 core context sharing with the viewport's";
+      return nullptr;
+    }
+    if (ctx->shareContext() != share) {
+      why = "the platform refused to share the new context with the viewport's";
+      return nullptr;
+    }
+    if (!ctx->makeCurrent(surface)) {
+      why = "the shared context cannot be made current on an offscreen surface";
+      return nullptr;
+    }
+    const QSurfaceFormat f = ctx->format();
+    if (f.version() < qMakePair(4, 3)) {
+      why = QString("the shared context is OpenGL %1.%2; the kernels need 4.3 compute").arg(f.majorVersion()).arg(f.minorVersion());
+      ctx->doneCurrent();
+      return nullptr;
+    }
+    std::string error;
+    std::unique_ptr<gpu::GlContext> wrapped = gpu::GlContext::wrapCurrent(error);
+    std::unique_ptr<Backend> b;
+    if (wrapped) b = gpu::makeGpuBackend(std::shared_ptr<gpu::GlContext>(std::move(wrapped)), scene, grains, model, error);
+    if (!b) {
+      why = QString::fromStdString(error);
+      ctx->doneCurrent();
+      return nullptr;
+    }
+    glContext_ = std::move(ctx);
+    return b;
+  }
+#endif
+
   void advance(std::int64_t n, std::vector<EnergySample>& samples) {
     backend_->step(n);
     const EnergySample s = backend_->sample();
@@ -210,6 +278,8 @@ class SimWorker : public QObject {
     st.finished = backend_->stepCount() >= totalSteps_;
     st.backend = QString::fromStdString(backend_->name());
     st.device = QString::fromStdString(backend_->device());
+    st.glContext = glNote_;
+    st.sharedGlContext = sharedGl_;
     return st;
   }
 
@@ -244,6 +314,9 @@ class SimWorker : public QObject {
   std::chrono::steady_clock::time_point lastSnapshot_{};
   int lastRegions_[3] = {0, 0, 0};
   int generation_ = 0;
+  std::unique_ptr<QOpenGLContext> glContext_;  // the shared context of a GPU run (this thread's)
+  QString glNote_;
+  bool sharedGl_ = false;
 };
 
 Simulation::Simulation(QObject* parent) : QObject(parent) {
@@ -256,6 +329,8 @@ Simulation::Simulation(QObject* parent) : QObject(parent) {
 
 Simulation::~Simulation() {
   worker_->running = false;
+  // The backend and its GL context go in the thread that made them.
+  QMetaObject::invokeMethod(worker_, [w = worker_] { w->release(); }, Qt::BlockingQueuedConnection);
   thread_.quit();
   thread_.wait();
 }
@@ -268,8 +343,18 @@ QString Simulation::reset(const Scene& scene, const std::vector<GrainInit>& grai
   const QString dir = scratch_->filePath("run");
   QString error;
   const int gen = ++generation_;
+  if (kind == BackendKind::Gpu && shareContext_ && !surface_) {
+    // QOffscreenSurface::create() must run in the GUI thread; the worker uses it.
+    QSurfaceFormat f = shareContext_->format();
+    f.setVersion(4, 3);
+    f.setProfile(QSurfaceFormat::CoreProfile);
+    surface_ = std::make_unique<QOffscreenSurface>();
+    surface_->setFormat(f);
+    surface_->create();
+  }
+  QOffscreenSurface* surface = surface_ && surface_->isValid() ? surface_.get() : nullptr;
   QMetaObject::invokeMethod(
-      worker_, [&] { error = worker_->setup(scene, grains, model, kind, threads, dir, gen); },
+      worker_, [&] { error = worker_->setup(scene, grains, model, kind, threads, dir, gen, shareContext_, surface); },
       Qt::BlockingQueuedConnection);
   samples_.clear();
   snapshot_.reset();

@@ -15,6 +15,9 @@
 
 #include "solver/backend.h"
 
+class QOffscreenSurface;
+class QOpenGLContext;
+
 namespace sp::ui {
 
 class SimWorker;
@@ -32,6 +35,10 @@ struct RunStatus {
   bool running = false;
   bool finished = false;         // reached the scene's duration
   QString backend, device;
+  /// GPU runs: which OpenGL context the kernels run in ("Qt context shared
+  /// with the viewport" or the headless EGL fallback and why); empty for the CPU.
+  QString glContext;
+  bool sharedGlContext = false;
 };
 
 class Simulation : public QObject {
@@ -45,6 +52,10 @@ class Simulation : public QObject {
   QString reset(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model,
                 BackendKind kind = BackendKind::Cpu, int threads = 0);
   bool ready() const { return ready_; }
+  /// The viewport's context: GPU runs use a context shared with it, made in
+  /// the worker thread on an offscreen surface (headless EGL if that fails).
+  void setShareContext(QOpenGLContext* context) { shareContext_ = context; }
+  QOpenGLContext* shareContext() const { return shareContext_; }
 
   void start();
   void pause();
@@ -85,6 +96,8 @@ class Simulation : public QObject {
   std::unique_ptr<QTemporaryDir> scratch_;
   bool ready_ = false;
   int generation_ = 0;
+  QOpenGLContext* shareContext_ = nullptr;
+  std::unique_ptr<QOffscreenSurface> surface_;  // made in the GUI thread, used by the worker
 };
 
 }  // namespace sp::ui

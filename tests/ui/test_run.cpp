@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <QDir>
+#include <QDoubleSpinBox>
+#include <QTableWidget>
 #include <QFile>
 #include <QLabel>
 #include <QSlider>
@@ -19,6 +21,8 @@
 
 #include "gui_test_util.h"
 #include "ui/energy_dock.h"
+#include "ui/funnel_dock.h"
+#include "ui/layers_dock.h"
 #include "ui/replay_dock.h"
 #include "ui/run_dock.h"
 #include "ui/scene_document.h"
@@ -142,6 +146,43 @@ TEST(GuiRun, ExportWritesASeriesThatVtkReads) {
   EXPECT_EQ(w->viewport()->sphereCount(), w->simulation()->status().spheres);
   // A folder that is not a run is an error naming the file, not a crash.
   EXPECT_TRUE(w->openRunFolder(tmp.path()).contains("sandpile.pvd"));
+}
+
+TEST(GuiRun, OpeningARunFolderLoadsItsSceneIntoThePanels) {
+  // A run of the small test scene (3 layers of 100 grains, 1.5 mm outlet) ...
+  QTemporaryDir tmp;
+  ASSERT_TRUE(tmp.isValid());
+  const QString dir = tmp.filePath("small-run");
+  Scene runScene;
+  {
+    auto w = makeWindow();
+    ASSERT_TRUE(w);
+    ASSERT_TRUE(w->runDock()->ensureReady());
+    w->simulation()->stepBlocking(200);
+    ASSERT_EQ(w->exportRun(dir).toStdString(), "");
+    runScene = w->document()->scene();
+  }
+  // ... opened in a window that has the default scene (5000 grains, 2.5 mm outlet).
+  auto w = makeWindow(QString());
+  ASSERT_TRUE(w);
+  auto* outlet = w->funnelDock()->findChild<QDoubleSpinBox*>("outletRadius");
+  ASSERT_TRUE(outlet);
+  ASSERT_GT(std::abs(outlet->value() - runScene.funnel.outletRadiusM * 1e3), 0.1) << "the scenes must differ";
+  ASSERT_NE(w->document()->scene().name, runScene.name);
+  ASSERT_EQ(w->openRunFolder(dir).toStdString(), "");
+  EXPECT_EQ(w->document()->scene().name, runScene.name);
+  EXPECT_NEAR(outlet->value(), runScene.funnel.outletRadiusM * 1e3, 1e-9) << "Funnel panel: the run's outlet radius";
+  auto* table = w->layersDock()->findChild<QTableWidget*>();
+  ASSERT_TRUE(table);
+  ASSERT_EQ(table->rowCount(), int(runScene.fill.layers.size()));
+  EXPECT_EQ(table->item(0, 0)->text().toStdString(), runScene.fill.layers[0].name) << "Layers panel: the run's layers";
+  EXPECT_EQ(w->document()->grains().size(), size_t(300));
+  EXPECT_TRUE(w->document()->fileName().isEmpty() || !w->document()->fileName().startsWith(dir))
+      << "Save must not default to the run folder's scene.json";
+  // The viewport keeps the replayed frame; Reset runs the replayed scene again.
+  EXPECT_EQ(w->viewport()->sphereCount(), 1200);
+  ASSERT_TRUE(w->runDock()->resetRun());
+  EXPECT_EQ(w->simulation()->status().grains, 300);
 }
 
 TEST(GuiRun, SpectraOfTheRun) {
