@@ -31,6 +31,7 @@
 #include <vtkPolyDataMapper.h>
 #include <vtkPolyDataNormals.h>
 #include <vtkProperty.h>
+#include <vtkProperty2D.h>
 #include <vtkRenderer.h>
 #include <vtkScalarBarActor.h>
 #include <vtkSphereSource.h>
@@ -140,12 +141,29 @@ Viewport::Viewport(QWidget* parent) : QOpenGLWidget(parent) {
   regionLut_->SetAnnotation(vtkVariant(2), "pile");
   legend_ = vtkSmartPointer<vtkScalarBarActor>::New();
   legend_->SetNumberOfLabels(5);
-  legend_->SetWidth(0.08);
+  legend_->SetLabelFormat("%.3g");
+  // Fixed font sizes (VTK otherwise scales the text with the bar, and the
+  // title, wider than the bar, spread over the top label); the labels sit
+  // right of the bar, the title above it with a gap, on a light backing.
+  legend_->UnconstrainedFontSizeOn();
+  legend_->SetVerticalTitleSeparation(10);
+  legend_->SetBarRatio(0.25);
+  legend_->SetTextPad(4);
+  legend_->SetWidth(0.16);
   legend_->SetHeight(0.5);
-  legend_->SetPosition(0.9, 0.25);
-  legend_->GetTitleTextProperty()->SetColor(0.1, 0.1, 0.1);
-  legend_->GetLabelTextProperty()->SetColor(0.1, 0.1, 0.1);
-  legend_->GetAnnotationTextProperty()->SetColor(0.1, 0.1, 0.1);
+  legend_->SetPosition(0.82, 0.2);
+  legend_->SetMaximumWidthInPixels(130);
+  legend_->DrawBackgroundOn();
+  legend_->GetBackgroundProperty()->SetColor(1, 1, 1);
+  legend_->GetBackgroundProperty()->SetOpacity(0.6);
+  for (vtkTextProperty* t : {legend_->GetTitleTextProperty(), legend_->GetLabelTextProperty(), legend_->GetAnnotationTextProperty()}) {
+    t->SetColor(0.1, 0.1, 0.1);
+    t->ShadowOff();
+    t->ItalicOff();
+    t->SetFontSize(13);
+  }
+  legend_->GetTitleTextProperty()->BoldOn();
+  legend_->GetTitleTextProperty()->SetFontSize(14);
   legend_->VisibilityOff();
   renderer_->AddViewProp(legend_);
 
@@ -264,6 +282,7 @@ void Viewport::updateColouring() {
       glyphs_->UseLookupTableScalarRangeOn();
       legend_->SetLookupTable(speedLut_);
       legend_->SetTitle("speed (m/s)");
+      legend_->DrawBackgroundOn();
       legend_->VisibilityOn();
       break;
     }
@@ -278,6 +297,7 @@ void Viewport::updateColouring() {
       glyphs_->UseLookupTableScalarRangeOn();
       legend_->SetLookupTable(regionLut_);
       legend_->SetTitle("region");
+      legend_->DrawBackgroundOff();  // VTK puts the annotations left of the bar, outside the backing
       legend_->VisibilityOn();
       break;
   }
