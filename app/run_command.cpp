@@ -13,6 +13,7 @@
 #include "io/run_writer.h"
 #include "io/scene_json.h"
 #include "solver/backend.h"
+#include "solver/flow_monitor.h"
 #ifdef SANDPILE_HAVE_GPU
 #include "gpu/gpu_solver.h"
 #endif
@@ -212,6 +213,20 @@ int runRunCommand(const RunOptions& o) {
     return kExitOther;
   }
 
+  // Reports (a jammed outlet) go to stderr once and into run.json's
+  // "events" and "warnings"; the run goes on to its duration.
+  FlowMonitor flow(l.scene);
+  nlohmann::json events = nlohmann::json::array();
+  const auto watchFlow = [&](const EnergySample& e, bool progressLine) {  // every sample after t = 0
+    const std::optional<FlowEvent> ev = flow.observe(e);
+    if (!ev) return;
+    if (!o.quiet) std::cerr << (progressLine ? "\n" : "") << "sandpile: warning: " << ev->message << "; the run goes on\n";
+    events.push_back({{"kind", ev->kind}, {"time_s", ev->timeS}, {"since_s", ev->sinceS}, {"grains_in_funnel", ev->grainsInFunnel},
+                      {"outlet_radius_m", ev->outletRadiusM}, {"outlet_radius_grain_sizes", ev->outletRadiusInGrainSizes},
+                      {"message", ev->message}});
+    info["warnings"].push_back(ev->message);
+  };
+
   const auto start = std::chrono::steady_clock::now();
   auto lastPrint = start;
   std::int64_t sampleIndex = 0;
@@ -220,7 +235,9 @@ int runRunCommand(const RunOptions& o) {
     while (backend->stepCount() < totalSteps) {
       const std::int64_t n = std::min<std::int64_t>(stepsPerSample, totalSteps - backend->stepCount());
       backend->step(n);
-      folder->appendEnergy(backend->sample());
+      const EnergySample sample = backend->sample();
+      folder->appendEnergy(sample);
+      watchFlow(sample, tty);
       ++sampleIndex;
       const Diagnostic& d = backend->diagnostic();
       const bool last = backend->stepCount() >= totalSteps;
@@ -260,6 +277,7 @@ int runRunCommand(const RunOptions& o) {
     info["removed_grains"] = st.removedGrains;
     info["max_overlap_ratio"] = st.maxOverlapRatio;
     info["frames"] = folder->frames().size();
+    info["events"] = events;
     folder->writeRunInfo(info);
     if (!o.quiet) {
       std::printf("sandpile: %s in %s: %lld steps, %.4f s simulated, %.1f s wall, %.3g sphere-steps/s, %d grains removed\n",

@@ -201,4 +201,70 @@ TEST(Cli, WithoutGl43TheGpuBackendFailsAtOnceAndAutoSaysItPickedTheCpu) {
   fs::remove_all(dir);
 }
 
+TEST(Cli, GrainsLeavingTheDomainAreCountedInRunJsonAndTheSummary) {
+  const fs::path dir = tempDir("removed");
+  fs::create_directories(dir);
+  nlohmann::json scene = twoSpheres();
+  scene["grains"][0]["velocity_mps"] = {-5.0, 0, 0};  // reaches the domain's x = -0.01 face in 2 ms
+  scene["grains"][1]["velocity_mps"] = {0.0, 0, 0};
+  writeText(dir / "out.json", scene.dump());
+  const Result r = run("run " + (dir / "out.json").string() + " -o " + (dir / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("1 grains removed"), std::string::npos) << r.output;
+  std::ifstream runJson(dir / "out" / "run.json");
+  const nlohmann::json info = nlohmann::json::parse(runJson);
+  EXPECT_EQ(info["removed_grains"], 1);
+  EXPECT_EQ(info["status"], "finished");
+  fs::remove_all(dir);
+}
+
+// A funnel whose outlet radius (0.5 mm) is under one grain size: the grains
+// jam in it after the gate opens at 10 ms (the scene of the solver test
+// HardCases.GrainsWedgedInANarrowOutlet...). The run reports it once and goes on.
+TEST(Cli, JammedOutletIsReportedOnceOnStderrAndInRunJsonAndTheRunGoesOn) {
+  const fs::path dir = tempDir("jam");
+  fs::create_directories(dir);
+  const nlohmann::json scene = nlohmann::json::parse(R"({
+    "name": "narrow-outlet",
+    "funnel": {"outlet_radius_m": 0.5e-3, "top_radius_m": 4e-3, "cone_height_m": 6e-3, "outlet_height_m": 5e-3},
+    "fill": {"gate_open_time_s": 0.01, "layers": [{"name": "a", "color": "#ff0000", "grain_count": 100}]},
+    "integration": {"duration_s": 0.2, "frame_interval_s": 0.1, "time_step_policy": "warn"}})");
+  writeText(dir / "jam.json", scene.dump());
+  const Result r = run("run " + (dir / "jam.json").string() + " --threads 1 -o " + (dir / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string says = "warning: outlet jammed: ";
+  const size_t at = r.output.find(says);
+  ASSERT_NE(at, std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find(says, at + 1), std::string::npos) << "reported twice: " << r.output;
+  EXPECT_NE(r.output.find("grains in the funnel, none has left it since t = ", at), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("(outlet radius 0.0005 m is 0.87 grain sizes)", at), std::string::npos) << r.output;
+  std::ifstream runJson(dir / "out" / "run.json");
+  const nlohmann::json info = nlohmann::json::parse(runJson);
+  EXPECT_EQ(info["status"], "finished");
+  EXPECT_EQ(info["steps"], 20000);  // went on to the duration
+  ASSERT_EQ(info["events"].size(), 1u) << info.dump(2);
+  const nlohmann::json& e = info["events"][0];
+  EXPECT_EQ(e["kind"], "outlet_jammed");
+  EXPECT_GT(e["grains_in_funnel"].get<int>(), 50);
+  EXPECT_GE(e["since_s"].get<double>(), 0.01);
+  EXPECT_NEAR(e["time_s"].get<double>() - e["since_s"].get<double>(), 0.05, 2e-4);  // the monitor's window
+  EXPECT_DOUBLE_EQ(e["outlet_radius_m"].get<double>(), 0.5e-3);
+  bool inWarnings = false;
+  for (const auto& w : info["warnings"]) inWarnings |= w.get<std::string>() == e["message"].get<std::string>();
+  EXPECT_TRUE(inWarnings) << info["warnings"].dump();
+  fs::remove_all(dir);
+}
+
+TEST(Cli, FreelyPouringRunHasNoEvents) {
+  const fs::path dir = tempDir("noevents");
+  fs::create_directories(dir);
+  writeText(dir / "two.json", twoSpheres().dump());
+  ASSERT_EQ(run("run " + (dir / "two.json").string() + " -o " + (dir / "out").string()).code, 0);
+  std::ifstream runJson(dir / "out" / "run.json");
+  const nlohmann::json info = nlohmann::json::parse(runJson);
+  EXPECT_TRUE(info["events"].is_array());
+  EXPECT_TRUE(info["events"].empty());
+  fs::remove_all(dir);
+}
+
 }  // namespace
