@@ -181,6 +181,9 @@ TEST(GuiRun, OpeningARunFolderLoadsItsSceneIntoThePanels) {
       << "Save must not default to the run folder's scene.json";
   // The viewport keeps the replayed frame; Reset runs the replayed scene again.
   EXPECT_EQ(w->viewport()->sphereCount(), 1200);
+  QTest::qWait(200);
+  QDir().mkpath(outputDir());
+  EXPECT_TRUE(w->windowImage().save(outputDir() + "/replay_scene_window.png"));
   ASSERT_TRUE(w->runDock()->resetRun());
   EXPECT_EQ(w->simulation()->status().grains, 300);
 }
