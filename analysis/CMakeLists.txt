@@ -16,6 +16,7 @@ sandpile_add_library(sandpile_analysis
     spectrum.cpp
     avalanches.cpp
     angle_of_repose.cpp
+    pile_compare.cpp
     report.cpp
     report_text.cpp
   DEPS Eigen3::Eigen PkgConfig::FFTW3 nlohmann_json::nlohmann_json)

@@ -9,6 +9,9 @@
 #ifdef SANDPILE_HAVE_ANALYSIS
 #include "app/analyze_command.h"
 #endif
+#ifdef SANDPILE_HAVE_BENCH
+#include "app/bench_command.h"
+#endif
 
 int main(int argc, char** argv) {
   // libgomp reads OMP_WAIT_POLICY when it loads, before main. Its default
@@ -53,8 +56,29 @@ int main(int argc, char** argv) {
   analyzeCmd->add_flag("-q,--quiet", analyze.quiet, "no progress output");
 #endif
 
-  CLI::App* benchCmd = app.add_subcommand("bench", "speed against error sweep (not implemented yet, see README)");
+#ifdef SANDPILE_HAVE_BENCH
+  sp::BenchOptions bench;
+  CLI::App* benchCmd = app.add_subcommand("bench", "speed against error sweep: table, Pareto plot, peers (docs/speed-vs-error.md)");
+  benchCmd->add_option("-o,--output", bench.outputDir, "output folder (default: bench-results)");
+  benchCmd->add_flag("--force", bench.force, "overwrite a non-empty output folder");
+  benchCmd->add_flag("-q,--quiet", bench.quiet, "no progress output");
+  benchCmd->add_flag("--quick", bench.quick, "few cases on a small pour: 150 grains, 0.15 s, reference divisor 4 unless given");
+  benchCmd->add_option("--grains", bench.grains, "grains in the bench pour (20..200000)");
+  benchCmd->add_option("--duration", bench.durationS, "simulated time of each case [s]");
+  benchCmd->add_option("--threads", bench.threads, "CPU threads (default 1: per-core figures)");
+  benchCmd->add_option("--backends", bench.backends, "cpu and/or gpu, comma separated")->delimiter(',');
+  benchCmd->add_option("--reference-divisor", bench.referenceDivisor, "reference time step = case time step / this (2..100)");
+  benchCmd->add_option("--cases", bench.only, "run only these cases (and their references), comma separated")->delimiter(',');
+  bool listCases = false;
+  benchCmd->add_flag("--list", listCases, "list the cases and exit");
+  benchCmd->add_flag("--peers", bench.peers, "also run LIGGGHTS and LAMMPS on the sphere scene (bench/peers/)");
+  benchCmd->add_option("--peer-spheres", bench.peerSpheres, "spheres in the peer scene");
+  benchCmd->add_option("--peer-duration", bench.peerDurationS, "simulated time of the peer scene [s]");
+  benchCmd->add_option("--peers-dir", bench.peersDir, "folder with run_peer.py (default: the source tree's bench/peers)");
+#else
+  CLI::App* benchCmd = app.add_subcommand("bench", "speed against error sweep (this build has no analysis/plot layer)");
   benchCmd->allow_extras();
+#endif
 
   try {
     app.parse(argc, argv);
@@ -72,7 +96,16 @@ int main(int argc, char** argv) {
   }
 #endif
   if (*benchCmd) {
-    std::cerr << "sandpile bench: not implemented yet (issue 6); the Google Benchmark binaries in build/bench/ measure the solvers\n";
+#ifdef SANDPILE_HAVE_BENCH
+    if (bench.quick) {  // smaller defaults, unless given
+      if (benchCmd->count("--grains") == 0) bench.grains = 150;
+      if (benchCmd->count("--duration") == 0) bench.durationS = 0.15;
+      if (benchCmd->count("--reference-divisor") == 0) bench.referenceDivisor = 4;
+    }
+    if (listCases) return sp::printBenchCases(bench);
+    return sp::runBenchCommand(bench);
+#endif
+    std::cerr << "sandpile bench: this build has no analysis/plot layer (Qt6 Charts); rebuild with them\n";
     return 1;
   }
   return 1;

@@ -70,6 +70,15 @@ void readContact(ObjectReader&& r, ContactModel& c) {
   r.finish();
 }
 
+void readSavings(ObjectReader&& r, Savings& s) {
+  r.boolean("sleep", s.sleep);
+  r.number("sleep_speed_mps", s.sleepSpeedMps);
+  r.number("sleep_time_s", s.sleepTimeS);
+  r.number("wake_margin_ratio", s.wakeMarginRatio);
+  r.boolean("wall_culling", s.wallCulling);
+  r.finish();
+}
+
 void readShape(ObjectReader&& r, GrainShape& s) {
   r.enumeration("kind", s.kind, kShape);
   r.number("sphere_diameter_m", s.sphereDiameterM);
@@ -246,6 +255,7 @@ SceneParse parseScene(const json& j) {
   readFill(r.child("fill"), s.fill);
   readDomain(r.child("domain"), s.domain);
   readIntegration(r.child("integration"), s.integration);
+  readSavings(r.child("savings"), s.savings);
   readGrains(r, s);
   r.finish();
   for (SceneIssue& issue : validateScene(s)) {
@@ -348,6 +358,12 @@ json sceneToJson(const Scene& s) {
                       {"time_step_policy", toString(in.policy)},
                       {"min_steps_per_contact", in.minStepsPerContact},
                       {"max_overlap_ratio", in.maxOverlapRatio}};
+  const Savings& sv = s.savings;
+  j["savings"] = {{"sleep", sv.sleep},
+                  {"sleep_speed_mps", sv.sleepSpeedMps},
+                  {"sleep_time_s", sv.sleepTimeS},
+                  {"wake_margin_ratio", sv.wakeMarginRatio},
+                  {"wall_culling", sv.wallCulling}};
   if (s.hasExplicitGrains) {
     json grains = json::array();
     for (const ExplicitGrain& g : s.grains)

@@ -157,6 +157,12 @@ void checkGrains(Checker& c, const Scene& s) {
   }
 }
 
+void checkSavings(Checker& c, const Savings& s) {
+  c.require(s.sleepSpeedMps > 0 && s.sleepSpeedMps <= 1, "savings.sleep_speed_mps", "> 0 and <= 1 m/s", s.sleepSpeedMps);
+  c.require(s.sleepTimeS > 0 && s.sleepTimeS <= 10, "savings.sleep_time_s", "> 0 and <= 10 s", s.sleepTimeS);
+  c.require(s.wakeMarginRatio >= 0 && s.wakeMarginRatio <= 2, "savings.wake_margin_ratio", ">= 0 and <= 2",
+            s.wakeMarginRatio);
+}
 }  // namespace
 
 std::vector<SceneIssue> validateScene(const Scene& s) {
@@ -201,6 +207,7 @@ std::vector<SceneIssue> validateScene(const Scene& s) {
   checkFill(c, s);
   checkIntegration(c, s.integration);
   checkGrains(c, s);
+  checkSavings(c, s.savings);
   return issues;
 }
 

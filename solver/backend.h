@@ -55,6 +55,9 @@ struct RunStats {
   double contactsPerStep = 0;   // mean over the run
   int removedGrains = 0;
   double maxOverlapRatio = 0;   // over the whole run
+  std::int64_t awakeSphereSteps = 0;  // sphere-steps that went through the force loop (savings.sleep)
+  std::int64_t funnelTestsSkipped = 0;  // funnel wall tests left out (savings.wall_culling)
+  int sleepingGrains = 0;       // now
 };
 
 class Backend {

@@ -4,7 +4,12 @@
 //   removeEscaped (and every 200 steps: reorder grains along the grid)
 //   -> [velocity-verlet: kick half, drift]
 //   -> updateSpheres -> buildGrid -> sphereContacts (+ walls) -> reduceToGrains
-//   -> integrate -> updateRegions -> watchdog
+//   -> integrate -> updateRegions -> updateSleep -> watchdog
+//
+// Savings (scene.savings): sleeping grains keep their place in the grid, as
+// fixed obstacles, but leave sphereContacts, reduceToGrains and integrate
+// (the awake-sphere list is what those loops walk); wall culling skips the
+// funnel test of a sphere that has moved less than its last measured gap.
 //
 // Forces are gathered per sphere (each sphere sums what acts on it), so no
 // two threads write the same memory and the summation order is fixed: the
@@ -45,6 +50,8 @@ class CpuSolver final : public Backend {
     for (Real r : radius_) maxR = std::max(maxR, double(r));
     cellSize_ = Real(2.0 * std::max(maxR, 1e-9));
     origin_ = real3(scene.domain.minM);
+    sleepSpeed_ = Real(scene.savings.sleepSpeedMps);
+    wakeMargin_ = Real(scene.savings.wakeMarginRatio * maxR);
     computeForces();  // velocity-verlet needs the forces of the initial state
   }
 
@@ -69,6 +76,9 @@ class CpuSolver final : public Backend {
     s.contactsPerStep = substepCount_ ? double(contactSum_) / double(substepCount_) : 0.0;
     s.removedGrains = removed_;
     s.maxOverlapRatio = runMaxOverlap_;
+    s.awakeSphereSteps = awakeSphereSteps_;
+    s.funnelTestsSkipped = funnelSkipped_;
+    s.sleepingGrains = int(pos_.size()) - awakeGrainCount_;
     return s;
   }
 
@@ -151,6 +161,11 @@ class CpuSolver final : public Backend {
       id_.push_back(int(gi));
       firstSphere_.push_back(int(bodyOffset_.size()));
       sphereCountOf_.push_back(int(g.clump.childOffsetsM.size()));
+      double reach = 0;
+      for (const Vec3d& o : g.clump.childOffsetsM) reach = std::max(reach, length(o) + g.clump.sphereRadiusM);
+      boundingRadius_.push_back(Real(reach));
+      asleep_.push_back(0);
+      stillTime_.push_back(Real(0));
       for (const Vec3d& o : g.clump.childOffsetsM) {
         bodyOffset_.push_back(real3(o));
         radius_.push_back(Real(g.clump.sphereRadiusM));
@@ -179,6 +194,23 @@ class CpuSolver final : public Backend {
     bucketStart_.assign(table + 1, 0);
     tableMask_ = unsigned(table - 1);
     touchedPile_.assign(pos_.size(), 0);
+    wake_.assign(pos_.size(), 0);
+    wallCheckPos_.assign(n, real3(Real(0)));
+    wallGap_.assign(n, Real(-1));  // unknown: test at once
+    rebuildAwakeList();
+  }
+
+  // The spheres and grains the force loop and the integrator walk: all of
+  // them unless some sleep.
+  void rebuildAwakeList() {
+    awakeSpheres_.clear();
+    awakeGrains_.clear();
+    for (int g = 0; g < int(pos_.size()); ++g) {
+      if (asleep_[g]) continue;
+      awakeGrains_.push_back(g);
+      for (int s = firstSphere_[g], e = firstSphere_[g] + sphereCountOf_[g]; s < e; ++s) awakeSpheres_.push_back(s);
+    }
+    awakeGrainCount_ = int(awakeGrains_.size());
   }
 
   // ---- one integration step ------------------------------------------------------
@@ -193,7 +225,9 @@ class CpuSolver final : public Backend {
     integrate(verlet);
     ++substepCount_;
     sphereSteps_ += std::int64_t(spherePos_.size());
+    awakeSphereSteps_ += std::int64_t(awakeSpheres_.size());
     updateRegions();
+    if (scene_.savings.sleep) updateSleep();
     watchdog();
   }
 
@@ -250,15 +284,19 @@ class CpuSolver final : public Backend {
   // Stage: everything that acts on each sphere: other grains' spheres, then
   // floor, funnel and gate. Writes only sphere s's own slots.
   void sphereContacts() {
-    const int n = int(spherePos_.size());
-    long contacts = 0;
+    const int n = int(awakeSpheres_.size());
+    const bool sleeping = scene_.savings.sleep;
+    const bool culling = scene_.savings.wallCulling && funnel_.enabled;
+    const Real wake2 = sleepSpeed_ * sleepSpeed_;
+    long contacts = 0, skipped = 0;
     Real maxRatio = 0;
     const PairLaw lawGG = laws_[kGrainGrain], lawGW = laws_[kGrainFunnel], lawGF = laws_[kGrainFloor];
     const bool gateClosed = !gateOpen_;
     const Real gateZ = Real(scene_.funnel.outletHeightM);
     const Real gateR = Real(scene_.funnel.outletRadiusM + scene_.funnel.wallThicknessM);
-#pragma omp parallel for num_threads(threads_) schedule(dynamic, 256) reduction(+ : contacts) reduction(max : maxRatio)
-    for (int s = 0; s < n; ++s) {
+#pragma omp parallel for num_threads(threads_) schedule(dynamic, 256) reduction(+ : contacts, skipped) reduction(max : maxRatio)
+    for (int a = 0; a < n; ++a) {
+      const int s = awakeSpheres_[a];
       const int gi = sphereGrain_[s];
       const real3 xi = spherePos_[s];
       const Real ri = radius_[s];
@@ -286,6 +324,18 @@ class CpuSolver final : public Backend {
               const real3 d(pj.x - xi.x, pj.y - xi.y, pj.z - xi.z);
               const Real reach = ri + pj.w;
               const Real dist2 = dot(d, d);
+              if (sleeping && asleep_[gj]) {
+                // A sleeper wakes when this sphere, moving, comes within the
+                // wake margin of it (it is arriving, pushing or leaving).
+                const Real near = reach + wakeMargin_;
+                if (dist2 < near * near) {
+                  const real3 rel = Vi + cross(Wi, xi - Xi);
+                  if (dot(rel, rel) > wake2) {
+#pragma omp atomic write
+                    wake_[gj] = std::uint8_t(1);
+                  }
+                }
+              }
               if (dist2 >= reach * reach) continue;
               const Real dist = std::sqrt(dist2);
               // Coincident centres: any normal will do, as long as i and j
@@ -320,7 +370,21 @@ class CpuSolver final : public Backend {
         return true;
       };
       if (wall(L::floorContact(xi, ri), lawGF)) pile = 1;
-      if (funnel_.enabled) wall(L::funnelContact(funnel_, xi, ri), lawGW);
+      if (culling) {
+        // The funnel is fixed: a sphere that has moved less than the gap it
+        // had when last tested cannot have reached it.
+        const real3 moved = xi - wallCheckPos_[s];
+        if (wallGap_[s] > Real(0) && dot(moved, moved) < wallGap_[s] * wallGap_[s]) {
+          ++skipped;
+        } else {
+          const typename L::WallHit hit = L::funnelContact(funnel_, xi, ri);
+          wall(hit, lawGW);
+          wallCheckPos_[s] = xi;
+          wallGap_[s] = -hit.overlap * Real(0.999);  // a hair under the gap: rounding never lets a contact through
+        }
+      } else if (funnel_.enabled) {
+        wall(L::funnelContact(funnel_, xi, ri), lawGW);
+      }
       if (gateClosed) wall(L::gateContact(xi, ri, funnel_.centreX, funnel_.centreY, gateZ, gateR), lawGW);
       sphereForce_[s] = f;
       sphereTorque_[s] = t;
@@ -329,6 +393,7 @@ class CpuSolver final : public Backend {
       maxRatio = std::max(maxRatio, ratio);
     }
     contactSum_ += contacts;
+    funnelSkipped_ += skipped;
     stepMaxOverlap_ = double(maxRatio);
     sampleMaxOverlap_ = std::max(sampleMaxOverlap_, stepMaxOverlap_);
     runMaxOverlap_ = std::max(runMaxOverlap_, stepMaxOverlap_);
@@ -336,9 +401,10 @@ class CpuSolver final : public Backend {
 
   // Stage: sum the children's forces and torques per grain, add gravity.
   void reduceToGrains() {
-    const int ng = int(pos_.size());
+    const int ng = int(awakeGrains_.size());
 #pragma omp parallel for num_threads(threads_) schedule(static)
-    for (int g = 0; g < ng; ++g) {
+    for (int a = 0; a < ng; ++a) {
+      const int g = awakeGrains_[a];
       real3 f = gravity_ * mass_[g], t(Real(0));
       int pile = 0;
       for (int s = firstSphere_[g], e = firstSphere_[g] + sphereCountOf_[g]; s < e; ++s) {
@@ -354,10 +420,11 @@ class CpuSolver final : public Backend {
 
   // velocity-verlet first half: kick by the previous forces, drift.
   void kickAndDrift() {
-    const int ng = int(pos_.size());
+    const int ng = int(awakeGrains_.size());
     const Real h = Real(0.5) * dt_;
 #pragma omp parallel for num_threads(threads_) schedule(static)
-    for (int g = 0; g < ng; ++g) {
+    for (int a = 0; a < ng; ++a) {
+      const int g = awakeGrains_[a];
       vel_[g] += force_[g] * (h / mass_[g]);
       pos_[g] += vel_[g] * dt_;
       angMom_[g] += torque_[g] * h;
@@ -369,11 +436,12 @@ class CpuSolver final : public Backend {
 
   // Stage: advance velocities and poses with the chosen scheme.
   void integrate(bool verlet) {
-    const int ng = int(pos_.size());
+    const int ng = int(awakeGrains_.size());
     const Real dt = dt_, h = Real(0.5) * dt_;
     const Integrator scheme = scene_.integration.scheme;
 #pragma omp parallel for num_threads(threads_) schedule(static)
-    for (int g = 0; g < ng; ++g) {
+    for (int k = 0; k < ng; ++k) {
+      const int g = awakeGrains_[k];
       const real3 a = force_[g] / mass_[g];
       if (verlet) {
         vel_[g] += a * h;
@@ -407,6 +475,47 @@ class CpuSolver final : public Backend {
       if (touchedPile_[g]) { region_[g] = kRegionPile; continue; }
       if (region_[g] == kRegionFunnel && funnelScene && pos_[g].z < Real(f.outletHeightM)) region_[g] = kRegionStream;
     }
+  }
+
+  // Stage: sleeping sets. Pile grains that stayed slow for sleep_time_s fall
+  // asleep (velocity and spin set to zero: they become fixed obstacles);
+  // sleepers flagged by a moving neighbour in sphereContacts wake. The set
+  // changes rarely, so the awake lists are rebuilt only when it does.
+  void updateSleep() {
+    bool changed = false;
+    const Real dt = dt_;
+    const Real limit = Real(scene_.savings.sleepTimeS);
+    const Real v2 = sleepSpeed_ * sleepSpeed_;
+    for (int g = 0; g < int(pos_.size()); ++g) {
+      if (asleep_[g]) {
+        if (wake_[g]) {
+          asleep_[g] = 0;
+          stillTime_[g] = 0;
+          changed = true;
+        }
+        wake_[g] = 0;
+        continue;
+      }
+      const Real spin = length(omega_[g]) * boundingRadius_[g];
+      if (region_[g] != kRegionPile || dot(vel_[g], vel_[g]) > v2 || spin * spin > v2) {
+        stillTime_[g] = 0;
+        continue;
+      }
+      stillTime_[g] += dt;
+      if (stillTime_[g] >= limit) {
+        asleep_[g] = 1;
+        vel_[g] = real3(Real(0));
+        omega_[g] = real3(Real(0));
+        angMom_[g] = real3(Real(0));
+        force_[g] = real3(Real(0));
+        torque_[g] = real3(Real(0));
+        // Its spheres keep their last contact forces for the frames, but not
+        // their overlaps: the watchdog looks only at what was computed now.
+        for (int k = firstSphere_[g], e = firstSphere_[g] + sphereCountOf_[g]; k < e; ++k) overlapRatio_[k] = Real(0);
+        changed = true;
+      }
+    }
+    if (changed) rebuildAwakeList();
   }
 
   // Stage: stop on NaN/Inf or an overlap beyond the allowed fraction of a radius.
@@ -494,6 +603,7 @@ class CpuSolver final : public Backend {
     }
     gather(pos_); gather(vel_); gather(quat_); gather(invInertia_); gather(angMom_); gather(omega_);
     gather(mass_); gather(force_); gather(torque_); gather(layer_); gather(region_); gather(id_);
+    gather(boundingRadius_); gather(asleep_); gather(stillTime_);
     firstSphere_.swap(first);
     sphereCountOf_.swap(count);
     bodyOffset_.swap(offsets);
@@ -519,6 +629,15 @@ class CpuSolver final : public Backend {
   std::vector<Real> mass_;
   std::vector<int> layer_, region_, id_, firstSphere_, sphereCountOf_;
   std::vector<std::uint8_t> touchedPile_ = {};
+  // sleeping sets (savings.sleep)
+  std::vector<Real> boundingRadius_, stillTime_;
+  std::vector<std::uint8_t> asleep_, wake_;
+  std::vector<int> awakeSpheres_, awakeGrains_;
+  int awakeGrainCount_ = 0;
+  Real sleepSpeed_ = 0, wakeMargin_ = 0;
+  // wall culling (savings.wall_culling): where each sphere's funnel gap was measured
+  std::vector<real3> wallCheckPos_;
+  std::vector<Real> wallGap_;
   // spheres (one entry per child sphere)
   std::vector<real3> bodyOffset_, spherePos_, lever_, sphereForce_, sphereTorque_;
   std::vector<Real> radius_, overlapRatio_;
@@ -531,7 +650,7 @@ class CpuSolver final : public Backend {
   unsigned tableMask_ = 0;
   int stepsSinceReorder_ = 0;
 
-  std::int64_t steps_ = 0, substepCount_ = 0, sphereSteps_ = 0, contactSum_ = 0;
+  std::int64_t steps_ = 0, substepCount_ = 0, sphereSteps_ = 0, contactSum_ = 0, awakeSphereSteps_ = 0, funnelSkipped_ = 0;
   int removed_ = 0;
   double stepMaxOverlap_ = 0, sampleMaxOverlap_ = 0, runMaxOverlap_ = 0;
   Diagnostic diag_;

@@ -106,6 +106,24 @@ struct Integration {
   double maxOverlapRatio = 0.5;       // watchdog: overlap / radius that stops the run
 };
 
+/// Work the solver may skip because the scene does not need it
+/// (docs/speed-vs-error.md measures what each one saves and what it costs).
+struct Savings {
+  /// Sleeping sets: pile grains slower than sleepSpeedMps (centre speed and
+  /// |omega| times the grain's bounding radius) for sleepTimeS leave the force
+  /// loop and the integrator; they stay in the grid as fixed obstacles and wake
+  /// when a neighbour within wakeMarginRatio sphere radii moves faster than
+  /// the sleep speed relative to them. CPU backend only.
+  bool sleep = false;
+  double sleepSpeedMps = 1e-3;   // [m/s]
+  double sleepTimeS = 2e-3;      // [s]
+  double wakeMarginRatio = 0.5;  // [-] gap, in sphere radii, within which a moving neighbour wakes a sleeper
+  /// Funnel wall tests only for spheres that could have reached the wall:
+  /// a sphere that has moved less than its last measured gap to the funnel
+  /// skips the test. Exact (a bound, not an approximation). CPU backend only.
+  bool wallCulling = true;
+};
+
 struct Scene {
   std::string name = "default-funnel";
   Vec3d gravityMps2{0, 0, -9.81};
@@ -121,6 +139,7 @@ struct Scene {
   Fill fill;
   DomainBox domain;
   Integration integration;
+  Savings savings;
   std::uint64_t seed = 1;
   bool hasExplicitGrains = false;
   std::vector<ExplicitGrain> grains;
