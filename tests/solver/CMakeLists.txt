@@ -1,4 +1,24 @@
 sandpile_add_test(test_solver
-  SOURCES test_binary_collisions.cpp test_dynamics.cpp test_funnel.cpp test_hard_cases.cpp
+  SOURCES test_binary_collisions.cpp test_dynamics.cpp test_funnel.cpp test_hard_cases.cpp test_flow_monitor.cpp
   DEPS sandpile_solver
   LABELS solver)
+
+# Issue 6's hard cases that take many steps (about a minute each at 1 thread;
+# docs/hard-cases.md).
+sandpile_add_test(test_hard_cases_long
+  SOURCES test_hard_cases_long.cpp
+  DEPS sandpile_solver
+  LABELS solver hard TIMEOUT 900)
+
+# The full-size column (1,000 grains, 1e6 steps): hours, label `long`, which
+# scripts/test.sh leaves out unless given --long.
+sandpile_add_test(test_hard_cases_column_long
+  SOURCES test_hard_cases_column_long.cpp
+  DEPS sandpile_solver
+  LABELS long TIMEOUT 28800)
+
+# scene.savings: wall culling and Verlet lists exact, sleeping sets sleep and wake.
+sandpile_add_test(test_savings
+  SOURCES test_savings.cpp
+  DEPS sandpile_solver
+  LABELS solver TIMEOUT 300)
