@@ -8,7 +8,7 @@ sandpile_add_test(test_solver
 sandpile_add_test(test_hard_cases_long
   SOURCES test_hard_cases_long.cpp
   DEPS sandpile_solver
-  LABELS solver hard TIMEOUT 900)
+  LABELS hard TIMEOUT 900)
 
 # The full-size column (1,000 grains, 1e6 steps): hours, label `long`, which
 # scripts/test.sh leaves out unless given --long.
