@@ -88,10 +88,22 @@ std::vector<Case> sweepCases(const BenchOptions& o) {
     edit(s);
     return s;
   };
-  cases.push_back(makeCase("reference", "reference", "", with([&](Scene& s) { s.integration.timeStepS = dt / o.referenceDivisor; })));
-  cases.push_back(makeCase("sphere-reference", "reference", "", with([&](Scene& s) {
-                             s.shape.kind = GrainShapeKind::Sphere;
+  // References use Verlet lists: exact (tests/solver/test_savings.cpp), and
+  // 2-3x faster for the long reference runs.
+  cases.push_back(makeCase("reference", "reference", "", with([&](Scene& s) {
                              s.integration.timeStepS = dt / o.referenceDivisor;
+                             s.savings.neighbourSkinRatio = 1.0;
+                           })));
+  // Single spheres weigh a quarter of a clump: a quarter of the tangential
+  // viscosity keeps its relaxation time m / k_t (and the stable step).
+  const auto sphereGrains = [](Scene& s) {
+    s.shape.kind = GrainShapeKind::Sphere;
+    for (PairProperties* p : {&s.grainGrain, &s.grainFunnel, &s.grainFloor}) p->tangentialViscosityNsPerM *= 0.25;
+  };
+  cases.push_back(makeCase("sphere-reference", "reference", "", with([&](Scene& s) {
+                             sphereGrains(s);
+                             s.integration.timeStepS = dt / o.referenceDivisor;
+                             s.savings.neighbourSkinRatio = 1.0;
                            })));
   cases.push_back(makeCase("baseline", "time step", "reference", base));
   cases.push_back(makeCase("seed-2", "noise floor", "reference", with([](Scene& s) { s.seed = 2; })));
@@ -110,23 +122,32 @@ std::vector<Case> sweepCases(const BenchOptions& o) {
     c.precision = Precision::Float;
     cases.push_back(c);
   }
-  cases.push_back(makeCase("sphere", "grain shape", "sphere-reference", with([](Scene& s) { s.shape.kind = GrainShapeKind::Sphere; })));
+  cases.push_back(makeCase("sphere", "grain shape", "sphere-reference", with(sphereGrains)));
   cases.push_back(makeCase("paper-damping", "damping source", "reference", with([](Scene& s) { s.contact.damping = DampingSource::Paper; })));
   cases.push_back(makeCase("paper-damping-dt-" + microseconds(dt * 0.5), "damping source", "reference", with([&](Scene& s) {
                              s.contact.damping = DampingSource::Paper;
                              s.integration.timeStepS = dt * 0.5;
                            })));
   cases.push_back(makeCase("wall-culling", "savings", "reference", with([](Scene& s) { s.savings.wallCulling = true; })));
+  for (double skin : {0.5, 1.0})
+    cases.push_back(makeCase("verlet-skin-" + fmt(skin, 2) + "R", "savings", "reference",
+                             with([&](Scene& s) { s.savings.neighbourSkinRatio = skin; })));
   for (double v : {1e-3, 3e-3})
     cases.push_back(makeCase("sleep-" + fmt(v * 1e3, 2) + "mm/s", "savings", "reference", with([&](Scene& s) {
                                s.savings.sleep = true;
                                s.savings.sleepSpeedMps = v;
                              })));
   {
-    Case c = makeCase("float+culling+sleep", "savings", "reference", with([](Scene& s) {
-      s.savings.sleep = true;
+    Case c = makeCase("exact-savings", "savings", "reference", with([](Scene& s) {
       s.savings.wallCulling = true;
+      s.savings.neighbourSkinRatio = 1.0;
     }));
+    cases.push_back(c);
+    c = makeCase("exact-savings+float", "savings", "reference", c.scene);
+    c.precision = Precision::Float;
+    cases.push_back(c);
+    c = makeCase("all-savings+float", "savings", "reference", c.scene);
+    c.scene.savings.sleep = true;
     c.precision = Precision::Float;
     cases.push_back(c);
   }
@@ -138,7 +159,7 @@ std::vector<Case> sweepCases(const BenchOptions& o) {
   }
   if (o.quick) {
     // The CLI test: a reference, the baseline and one case per kind of change.
-    const std::vector<std::string> keep{"reference", "baseline", "euler", "float", "wall-culling", "sleep-1mm/s", "gpu"};
+    const std::vector<std::string> keep{"reference", "baseline", "euler", "float", "wall-culling", "verlet-skin-1R", "sleep-1mm/s", "gpu"};
     std::erase_if(cases, [&](const Case& c) { return std::find(keep.begin(), keep.end(), c.name) == keep.end(); });
   }
   if (!o.only.empty()) {
@@ -283,6 +304,7 @@ std::string caseConfig(const Case& c, const CaseResult& r) {
                   ", dt " + microseconds(r.stepS) + ", " + std::string(io::toString(s.shape.kind)) + ", " +
                   std::string(io::toString(s.contact.damping)) + " damping";
   if (s.savings.wallCulling) t += ", wall culling";
+  if (s.savings.neighbourSkinRatio > 0) t += ", Verlet skin " + fmt(s.savings.neighbourSkinRatio, 2) + " R";
   if (s.savings.sleep) t += ", sleep < " + fmt(s.savings.sleepSpeedMps * 1e3, 2) + " mm/s";
   if (s.seed != 1) t += ", seed " + std::to_string(s.seed);
   return t;

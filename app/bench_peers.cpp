@@ -40,17 +40,24 @@ Scene sphereScene(const PeerBenchOptions& o) {
   s.shape.kind = GrainShapeKind::Sphere;
   s.contact.damping = DampingSource::Restitution;
   s.contact.tangential = TangentialModel::RegularisedCoulomb;
-  s.grainGrain = {0.5, 0.5, 1e-3};
+  // k_t 1e-4 N s/m: a single sphere weighs a quarter of a clump, so the
+  // clumps' 1e-3 would need a 3 us step (2/7 m_eff / k_t); LIGGGHTS's own
+  // tangential damping is of this order (bench/peers/README.md).
+  s.grainGrain = {0.5, 0.5, 1e-4};
   s.grainFloor = s.grainGrain;
   s.grainFunnel = s.grainGrain;
   s.floorMaterial = s.grainMaterial;
   s.integration.scheme = Integrator::VelocityVerlet;
+  // 5 us: single spheres' contacts are shorter than the clumps' (about 95 us
+  // at the block's 0.15 m/s landing speed, i.e. 19 steps).
+  s.integration.timeStepS = 5e-6;
   s.integration.durationS = o.durationS;
   s.integration.sampleIntervalS = 100e-6;
   s.domain.minM = {-0.02, -0.02, -0.001};
   s.domain.maxM = {0.02, 0.02, 0.03};
   s.savings.sleep = false;
   s.savings.wallCulling = false;
+  s.savings.neighbourSkinRatio = 1.0;  // Verlet lists, as the peers use (exact)
   s.hasExplicitGrains = true;
   const double r = 0.5 * s.shape.sphereDiameterM, a = 2.1 * r;
   const int side = 10, layers = (o.spheres + side * side - 1) / (side * side);
@@ -120,7 +127,7 @@ Outcome runOurs(const Scene& base, int divisor, int threads) {
   out.wallS = wall;
   out.sphereStepsPerS = double(backend->stats().sphereSteps) / wall;
   out.version = "sandpile " SANDPILE_VERSION;
-  out.contactModel = "hertz + restitution damping (Kuwabara-Kono form) + regularised Coulomb, velocity-verlet, double";
+  out.contactModel = "hertz + restitution damping (Kuwabara-Kono form) + regularised Coulomb, velocity-verlet, double, Verlet lists (skin 1 R)";
   return out;
 }
 

@@ -76,6 +76,7 @@ void readSavings(ObjectReader&& r, Savings& s) {
   r.number("sleep_time_s", s.sleepTimeS);
   r.number("wake_margin_ratio", s.wakeMarginRatio);
   r.boolean("wall_culling", s.wallCulling);
+  r.number("neighbour_skin_ratio", s.neighbourSkinRatio);
   r.finish();
 }
 
@@ -363,7 +364,8 @@ json sceneToJson(const Scene& s) {
                   {"sleep_speed_mps", sv.sleepSpeedMps},
                   {"sleep_time_s", sv.sleepTimeS},
                   {"wake_margin_ratio", sv.wakeMarginRatio},
-                  {"wall_culling", sv.wallCulling}};
+                  {"wall_culling", sv.wallCulling},
+                  {"neighbour_skin_ratio", sv.neighbourSkinRatio}};
   if (s.hasExplicitGrains) {
     json grains = json::array();
     for (const ExplicitGrain& g : s.grains)

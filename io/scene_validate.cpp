@@ -162,6 +162,8 @@ void checkSavings(Checker& c, const Savings& s) {
   c.require(s.sleepTimeS > 0 && s.sleepTimeS <= 10, "savings.sleep_time_s", "> 0 and <= 10 s", s.sleepTimeS);
   c.require(s.wakeMarginRatio >= 0 && s.wakeMarginRatio <= 2, "savings.wake_margin_ratio", ">= 0 and <= 2",
             s.wakeMarginRatio);
+  c.require(s.neighbourSkinRatio >= 0 && s.neighbourSkinRatio <= 2, "savings.neighbour_skin_ratio",
+            ">= 0 and <= 2 (0: no Verlet lists)", s.neighbourSkinRatio);
 }
 }  // namespace
 

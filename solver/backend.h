@@ -58,6 +58,8 @@ struct RunStats {
   std::int64_t awakeSphereSteps = 0;  // sphere-steps that went through the force loop (savings.sleep)
   std::int64_t funnelTestsSkipped = 0;  // funnel wall tests left out (savings.wall_culling)
   int sleepingGrains = 0;       // now
+  std::int64_t wakeUps = 0;     // sleeping grains woken so far (savings.sleep)
+  std::int64_t neighbourListBuilds = 0;  // Verlet-list rebuilds (savings.neighbour_skin_ratio)
 };
 
 class Backend {

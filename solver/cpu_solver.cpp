@@ -48,7 +48,10 @@ class CpuSolver final : public Backend {
     load(grains);
     double maxR = 0;
     for (Real r : radius_) maxR = std::max(maxR, double(r));
-    cellSize_ = Real(2.0 * std::max(maxR, 1e-9));
+    // Verlet lists need cells as wide as the largest reach plus the skin.
+    skin_ = Real(scene.savings.neighbourSkinRatio * maxR);
+    useLists_ = scene.savings.neighbourSkinRatio > 0;
+    cellSize_ = Real(2.0 * std::max(maxR, 1e-9)) + skin_;
     origin_ = real3(scene.domain.minM);
     sleepSpeed_ = Real(scene.savings.sleepSpeedMps);
     wakeMargin_ = Real(scene.savings.wakeMarginRatio * maxR);
@@ -79,6 +82,8 @@ class CpuSolver final : public Backend {
     s.awakeSphereSteps = awakeSphereSteps_;
     s.funnelTestsSkipped = funnelSkipped_;
     s.sleepingGrains = int(pos_.size()) - awakeGrainCount_;
+    s.neighbourListBuilds = listBuilds_;
+    s.wakeUps = wakeUps_;
     return s;
   }
 
@@ -197,6 +202,7 @@ class CpuSolver final : public Backend {
     wake_.assign(pos_.size(), 0);
     wallCheckPos_.assign(n, real3(Real(0)));
     wallGap_.assign(n, Real(-1));  // unknown: test at once
+    listStart_.clear();             // sphere indices changed: lists are rebuilt
     rebuildAwakeList();
   }
 
@@ -233,9 +239,72 @@ class CpuSolver final : public Backend {
 
   void computeForces() {
     updateSpheres();
-    buildGrid();
+    if (!useLists_ || listsStale()) {
+      buildGrid();
+      if (useLists_) buildNeighbourLists();
+    }
     sphereContacts();
     reduceToGrains();
+  }
+
+  // Verlet lists hold every partner within reach + skin; they stay exact
+  // until some sphere has moved half the skin since they were built (two
+  // spheres closing in then cover at most the whole skin).
+  bool listsStale() {
+    if (listStart_.size() != spherePos_.size() + 1) return true;
+    const int n = int(spherePos_.size());
+    const Real limit2 = Real(0.25) * skin_ * skin_;
+    int stale = 0;
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : stale)
+    for (int s = 0; s < n; ++s) {
+      const real3 d = spherePos_[s] - listPos_[s];
+      if (dot(d, d) > limit2) stale = 1;
+    }
+    return stale != 0;
+  }
+
+  // Stage (when the lists are stale): each sphere's partners within reach +
+  // skin from the grid, in grid order, as one CSR array (count, then fill).
+  void buildNeighbourLists() {
+    const int n = int(spherePos_.size());
+    listStart_.assign(size_t(n) + 1, 0);
+    const auto scan = [&](int s, auto&& visit) {
+      const real3 xi = spherePos_[s];
+      const int gi = sphereGrain_[s];
+      const int cx = cellCoord(xi.x, origin_.x), cy = cellCoord(xi.y, origin_.y), cz = cellCoord(xi.z, origin_.z);
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy) {
+          const unsigned rowKey = L::cellKey(0, cy + dy, cz + dz);
+          const unsigned b0 = L::hashCell(cx - 1, cy + dy, cz + dz) & tableMask_;
+          const unsigned runs = b0 + 2 <= tableMask_ ? 1u : 2u;
+          for (unsigned run = 0; run < runs; ++run) {
+            const unsigned first = run == 0 ? bucketStart_[b0] : bucketStart_[0];
+            const unsigned last = runs == 1 ? bucketStart_[b0 + 3] : (run == 0 ? bucketStart_[tableMask_ + 1] : bucketStart_[(b0 + 3) & tableMask_]);
+            for (unsigned k = first; k < last; ++k) {
+              if (!L::keyInRun(sortedKey_[k], rowKey, cx) || sortedGrain_[k] == gi) continue;
+              const real4 pj = sortedPos_[k];
+              const real3 d(pj.x - xi.x, pj.y - xi.y, pj.z - xi.z);
+              const Real near = radius_[s] + pj.w + skin_;
+              if (dot(d, d) < near * near) visit(int(sorted_[k]));
+            }
+          }
+        }
+    };
+#pragma omp parallel for num_threads(threads_) schedule(dynamic, 256)
+    for (int s = 0; s < n; ++s) {
+      unsigned count = 0;
+      scan(s, [&](int) { ++count; });
+      listStart_[size_t(s) + 1] = count;
+    }
+    for (int s = 0; s < n; ++s) listStart_[size_t(s) + 1] += listStart_[size_t(s)];
+    listPartner_.resize(listStart_[size_t(n)]);
+#pragma omp parallel for num_threads(threads_) schedule(dynamic, 256)
+    for (int s = 0; s < n; ++s) {
+      unsigned k = listStart_[size_t(s)];
+      scan(s, [&](int sj) { listPartner_[k++] = sj; });
+    }
+    listPos_ = spherePos_;
+    ++listBuilds_;
   }
 
   // Stage: world positions and levers of the child spheres from grain poses.
@@ -305,57 +374,70 @@ class CpuSolver final : public Backend {
       real3 f(Real(0)), t(Real(0));
       int pile = 0;
       Real ratio = 0;
-      const int cx = cellCoord(xi.x, origin_.x), cy = cellCoord(xi.y, origin_.y), cz = cellCoord(xi.z, origin_.z);
-      for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy) {
-          // Cells cx-1..cx+1 of this row are buckets b0..b0+2 (wrapping at
-          // the table end): one run of the sorted arrays, scanned in order.
-          const unsigned rowKey = L::cellKey(0, cy + dy, cz + dz);
-          const unsigned b0 = L::hashCell(cx - 1, cy + dy, cz + dz) & tableMask_;
-          const unsigned runs = b0 + 2 <= tableMask_ ? 1u : 2u;
-          for (unsigned run = 0; run < runs; ++run) {
-            const unsigned first = run == 0 ? bucketStart_[b0] : bucketStart_[0];
-            const unsigned last = runs == 1 ? bucketStart_[b0 + 3] : (run == 0 ? bucketStart_[tableMask_ + 1] : bucketStart_[(b0 + 3) & tableMask_]);
-            for (unsigned k = first; k < last; ++k) {
-              if (!L::keyInRun(sortedKey_[k], rowKey, cx)) continue;
-              const int gj = sortedGrain_[k];
-              if (gj == gi) continue;
-              const real4 pj = sortedPos_[k];
-              const real3 d(pj.x - xi.x, pj.y - xi.y, pj.z - xi.z);
-              const Real reach = ri + pj.w;
-              const Real dist2 = dot(d, d);
-              if (sleeping && asleep_[gj]) {
-                // A sleeper wakes when this sphere, moving, comes within the
-                // wake margin of it (it is arriving, pushing or leaving).
-                const Real near = reach + wakeMargin_;
-                if (dist2 < near * near) {
-                  const real3 rel = Vi + cross(Wi, xi - Xi);
-                  if (dot(rel, rel) > wake2) {
+      // One partner sphere sj (of grain gj, centre and radius pj): the
+      // grain-grain law, and the wake test of a sleeping partner.
+      long localContacts = 0;
+      const auto partner = [&](const real4& pj, int gj, int sj) {
+        const real3 d(pj.x - xi.x, pj.y - xi.y, pj.z - xi.z);
+        const Real reach = ri + pj.w;
+        const Real dist2 = dot(d, d);
+        if (sleeping && asleep_[gj]) {
+          // A sleeper wakes when this sphere, moving, comes within the
+          // wake margin of it (it is arriving, pushing or leaving).
+          const Real near = reach + wakeMargin_;
+          if (dist2 < near * near) {
+            const real3 rel = Vi + cross(Wi, xi - Xi);
+            if (dot(rel, rel) > wake2) {
 #pragma omp atomic write
-                    wake_[gj] = std::uint8_t(1);
-                  }
-                }
-              }
-              if (dist2 >= reach * reach) continue;
-              const Real dist = std::sqrt(dist2);
-              // Coincident centres: any normal will do, as long as i and j
-              // use opposite ones (ordered by sphere index).
-              const real3 normal = dist > Real(0) ? d / dist : real3(Real(0), Real(0), s < int(sorted_[k]) ? Real(1) : Real(-1));
-              const Real overlap = reach - dist;
-              const real3 c = xi + normal * (ri - Real(0.5) * overlap);
-              const real3 vci = Vi + cross(Wi, c - Xi);
-              const real3 vcj = vel_[gj] + cross(omega_[gj], c - pos_[gj]);
-              const Real mj = mass_[gj];
-              const Real damping = L::dampingFor(lawGG, mi * mj / (mi + mj));
-              const real3 F = L::contactForce(lawGG, damping, normal, overlap, vcj - vci);
-              f += F;
-              t += cross(c - Xi, F);
-              pile |= region_[gj] == kRegionPile ? 1 : 0;
-              ratio = std::max(ratio, overlap / std::min(ri, pj.w));
-              ++contacts;
+              wake_[gj] = std::uint8_t(1);
             }
           }
         }
+        if (dist2 >= reach * reach) return;
+        const Real dist = std::sqrt(dist2);
+        // Coincident centres: any normal will do, as long as i and j
+        // use opposite ones (ordered by sphere index).
+        const real3 normal = dist > Real(0) ? d / dist : real3(Real(0), Real(0), s < sj ? Real(1) : Real(-1));
+        const Real overlap = reach - dist;
+        const real3 c = xi + normal * (ri - Real(0.5) * overlap);
+        const real3 vci = Vi + cross(Wi, c - Xi);
+        const real3 vcj = vel_[gj] + cross(omega_[gj], c - pos_[gj]);
+        const Real mj = mass_[gj];
+        const Real damping = L::dampingFor(lawGG, mi * mj / (mi + mj));
+        const real3 F = L::contactForce(lawGG, damping, normal, overlap, vcj - vci);
+        f += F;
+        t += cross(c - Xi, F);
+        pile |= region_[gj] == kRegionPile ? 1 : 0;
+        ratio = std::max(ratio, overlap / std::min(ri, pj.w));
+        ++localContacts;
+      };
+      if (useLists_) {
+        // Verlet list: the partners within reach + skin when it was built.
+        for (unsigned k = listStart_[s], e = listStart_[s + 1]; k < e; ++k) {
+          const int sj = listPartner_[k];
+          partner(real4(spherePos_[sj], radius_[sj]), sphereGrain_[sj], sj);
+        }
+      } else {
+        const int cx = cellCoord(xi.x, origin_.x), cy = cellCoord(xi.y, origin_.y), cz = cellCoord(xi.z, origin_.z);
+        for (int dz = -1; dz <= 1; ++dz)
+          for (int dy = -1; dy <= 1; ++dy) {
+            // Cells cx-1..cx+1 of this row are buckets b0..b0+2 (wrapping at
+            // the table end): one run of the sorted arrays, scanned in order.
+            const unsigned rowKey = L::cellKey(0, cy + dy, cz + dz);
+            const unsigned b0 = L::hashCell(cx - 1, cy + dy, cz + dz) & tableMask_;
+            const unsigned runs = b0 + 2 <= tableMask_ ? 1u : 2u;
+            for (unsigned run = 0; run < runs; ++run) {
+              const unsigned first = run == 0 ? bucketStart_[b0] : bucketStart_[0];
+              const unsigned last = runs == 1 ? bucketStart_[b0 + 3] : (run == 0 ? bucketStart_[tableMask_ + 1] : bucketStart_[(b0 + 3) & tableMask_]);
+              for (unsigned k = first; k < last; ++k) {
+                if (!L::keyInRun(sortedKey_[k], rowKey, cx)) continue;
+                const int gj = sortedGrain_[k];
+                if (gj != gi) partner(sortedPos_[k], gj, int(sorted_[k]));
+              }
+            }
+          }
+      }
+      contacts += localContacts;
       // Walls (static, so the partner's velocity is zero).
       const auto wall = [&](const typename L::WallHit& hit, const PairLaw& law) {
         if (!(hit.overlap > Real(0))) return false;
@@ -491,6 +573,7 @@ class CpuSolver final : public Backend {
         if (wake_[g]) {
           asleep_[g] = 0;
           stillTime_[g] = 0;
+          ++wakeUps_;
           changed = true;
         }
         wake_[g] = 0;
@@ -635,6 +718,13 @@ class CpuSolver final : public Backend {
   std::vector<int> awakeSpheres_, awakeGrains_;
   int awakeGrainCount_ = 0;
   Real sleepSpeed_ = 0, wakeMargin_ = 0;
+  // Verlet neighbour lists (savings.neighbour_skin_ratio > 0)
+  bool useLists_ = false;
+  Real skin_ = 0;
+  std::vector<unsigned> listStart_;
+  std::vector<int> listPartner_;
+  std::vector<real3> listPos_;
+  std::int64_t listBuilds_ = 0, wakeUps_ = 0;
   // wall culling (savings.wall_culling): where each sphere's funnel gap was measured
   std::vector<real3> wallCheckPos_;
   std::vector<Real> wallGap_;

@@ -122,6 +122,11 @@ struct Savings {
   /// a sphere that has moved less than its last measured gap to the funnel
   /// skips the test. Exact (a bound, not an approximation). CPU backend only.
   bool wallCulling = true;
+  /// Verlet neighbour lists: each sphere's partners within reach + skin
+  /// (skin = this times the largest sphere radius) are kept until some
+  /// sphere has moved half the skin; 0 rebuilds the grid every step. Exact
+  /// (a bound), only the summation order differs. CPU backend only.
+  double neighbourSkinRatio = 0.0;  // [-]
 };
 
 struct Scene {
