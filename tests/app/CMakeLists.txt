@@ -4,3 +4,13 @@ sandpile_add_test(test_cli
   LABELS app)
 target_compile_definitions(test_cli PRIVATE SANDPILE_EXE="$<TARGET_FILE:sandpile>")
 add_dependencies(test_cli sandpile)
+
+# `sandpile bench` (only in builds with the analysis and plot layers).
+if(TARGET sandpile_bench_command)
+  sandpile_add_test(test_bench_cli
+    SOURCES test_bench_cli.cpp
+    DEPS nlohmann_json::nlohmann_json
+    LABELS app TIMEOUT 300)
+  target_compile_definitions(test_bench_cli PRIVATE SANDPILE_EXE="$<TARGET_FILE:sandpile>")
+  add_dependencies(test_bench_cli sandpile)
+endif()
