@@ -1,6 +1,7 @@
 // The full-size resting column of issue 6: 1,000 tetrahedral grains in the
-// closed funnel for 1e6 steps (10 s). Hours at one thread, so ctest label
-// `long`, left out of the default run: `scripts/test.sh --long` runs it.
+// closed funnel for 1e6 steps (10 s). About 40 minutes on the 2-core
+// development machine, so ctest label `long`, left out of the default run:
+// `scripts/test.sh --long` runs it.
 // SANDPILE_LONG_REST_STEPS=N shortens the resting phase for a look at the
 // trend (the bounds below are stated for the full 1e6 steps).
 #include <omp.h>

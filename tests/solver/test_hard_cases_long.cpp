@@ -1,8 +1,9 @@
 // Hard cases of issue 6 that need many steps: resting piles at e_n = 0.01 and
-// e_n = 1 for 1e6 steps, a small column in a closed funnel for 1e6 steps, the
-// 1,000-grain column for as long as CI affords, and grains wedged in a narrow
-// outlet. Every test asserts a bound that a regression would break; bounds,
-// measured values and run times are in docs/hard-cases.md.
+// e_n = 1 for 1e6 steps, a small column in a closed funnel for 1e6 steps, and
+// the 1,000-grain column for as long as CI affords (its 1e6-step version is in
+// test_hard_cases_column_long.cpp, label long; the wedged outlet is in
+// test_hard_cases.cpp). Every test asserts a bound that a regression would
+// break; bounds, measured values and run times are in docs/hard-cases.md.
 #include "resting_pile.h"
 
 namespace sp::test {
