@@ -65,8 +65,10 @@ Scene benchScene(const BenchOptions& o) {
   s.integration.scheme = Integrator::VelocityVerlet;
   s.integration.policy = TimeStepPolicy::Refuse;
   s.contact.damping = DampingSource::Restitution;
+  // The baseline is the plain solver: every saving off, each case turns one on.
   s.savings.sleep = false;
   s.savings.wallCulling = false;
+  s.savings.neighbourSkinRatio = 0;
   return s;
 }
 
@@ -106,7 +108,8 @@ std::vector<Case> sweepCases(const BenchOptions& o) {
                              s.savings.neighbourSkinRatio = 1.0;
                            })));
   cases.push_back(makeCase("baseline", "time step", "reference", base));
-  cases.push_back(makeCase("seed-2", "noise floor", "reference", with([](Scene& s) { s.seed = 2; })));
+  for (std::uint64_t seed : {2, 3})
+    cases.push_back(makeCase("seed-" + std::to_string(seed), "noise floor", "reference", with([&](Scene& s) { s.seed = seed; })));
   for (double f : {0.25, 0.5})
     cases.push_back(makeCase("dt-" + microseconds(dt * f), "time step", "reference",
                              with([&](Scene& s) { s.integration.timeStepS = dt * f; })));
@@ -122,7 +125,12 @@ std::vector<Case> sweepCases(const BenchOptions& o) {
     c.precision = Precision::Float;
     cases.push_back(c);
   }
-  cases.push_back(makeCase("sphere", "grain shape", "sphere-reference", with(sphereGrains)));
+  // Single spheres have shorter contacts than clumps (a quarter of the mass):
+  // their stable step is about 7 us, so they run at half the clump step.
+  cases.push_back(makeCase("sphere-dt-" + microseconds(dt / 2), "grain shape", "sphere-reference", with([&](Scene& s) {
+                             sphereGrains(s);
+                             s.integration.timeStepS = dt / 2;
+                           })));
   cases.push_back(makeCase("paper-damping", "damping source", "reference", with([](Scene& s) { s.contact.damping = DampingSource::Paper; })));
   cases.push_back(makeCase("paper-damping-dt-" + microseconds(dt * 0.5), "damping source", "reference", with([&](Scene& s) {
                              s.contact.damping = DampingSource::Paper;
@@ -494,9 +502,15 @@ int runBenchCommand(const BenchOptions& o) {
     spec.series.push_back(line);
   }
   for (size_t i : front) j["pareto_front"].push_back(plotted[i]->spec->name);
-  if (byName.count("seed-2") && results[byName["seed-2"]].failure.empty()) {
-    spec.verticalLines.push_back({results[byName["seed-2"]].errors.profileRms, "#999999"});
-    spec.verticalLinesName = "noise floor (seed 2)";
+  // The noise floor: the largest profile error of the runs that differ from
+  // the baseline only in the fill's random seed.
+  double noise = 0;
+  for (const char* name : {"seed-2", "seed-3"})
+    if (byName.count(name) && results[byName[name]].failure.empty()) noise = std::max(noise, results[byName[name]].errors.profileRms);
+  if (noise > 0) {
+    spec.verticalLines.push_back({noise, "#999999"});
+    spec.verticalLinesName = "noise floor (other fill seeds)";
+    j["noise_floor_profile_rms"] = noise;
   }
 
   std::string error;

@@ -12,6 +12,9 @@
 #include <cstdio>
 #include <functional>
 
+#include <QComboBox>
+
+#include "ui/avalanche_dock.h"
 #include "ui/main_window.h"
 #include "ui/replay_dock.h"
 #include "ui/run_dock.h"
@@ -57,7 +60,11 @@ int main(int argc, char** argv) {
   QCommandLineOption spectraOpt("spectra", "Compute the Spectra panel before the screenshot.");
   QCommandLineOption frameOpt("frame", "With --replay: show frame K (-1: the last).", "K", "0");
   QCommandLineOption noRestore("no-restore", "Do not restore the saved dock layout.");
-  for (const auto& o : {shot, steps, viewportOnly, size, colour, fps, replay, splatsOpt, spectraOpt, frameOpt, noRestore}) parser.addOption(o);
+  QCommandLineOption avalanchesOpt("avalanches", "Compute the Avalanches panel (and show it) before the screenshot.");
+  QCommandLineOption backendOpt("backend", "Backend of the scripted steps: cpu or gpu.", "cpu|gpu", "cpu");
+  for (const auto& o : {shot, steps, viewportOnly, size, colour, fps, replay, splatsOpt, spectraOpt, frameOpt, noRestore,
+                        avalanchesOpt, backendOpt})
+    parser.addOption(o);
   parser.process(app);
 
   const bool screenshot = parser.isSet(shot);
@@ -82,6 +89,12 @@ int main(int argc, char** argv) {
   const QString colourBy = parser.value(colour);
   if (colourBy != "layer" && colourBy != "speed" && colourBy != "region") {
     std::fprintf(stderr, "sandpile-gui: --colour-by must be layer, speed or region, got '%s'\n", qPrintable(colourBy));
+    return 2;
+  }
+
+  const QString backendName = parser.value(backendOpt);
+  if (backendName != "cpu" && backendName != "gpu") {
+    std::fprintf(stderr, "sandpile-gui: --backend must be cpu or gpu, got '%s'\n", qPrintable(backendName));
     return 2;
   }
 
@@ -114,11 +127,23 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "sandpile-gui: the viewport got no OpenGL context (is there a display? try xvfb-run)\n");
     return 1;
   }
+  window.runDock()->backendChoice()->setCurrentIndex(backendName == "gpu" ? 1 : 0);
   if (nSteps > 0) {
     if (!window.runDock()->ensureReady()) return 2;
+    QElapsedTimer stepTimer;
+    stepTimer.start();
     window.simulation()->stepBlocking(nSteps);
+    const auto& rs = window.simulation()->status();
+    std::printf("sandpile-gui: %lld steps on %s in %.2f s (%.3g sphere-steps/s; %s%s%s)\n", nSteps, qPrintable(rs.backend),
+                stepTimer.nsecsElapsed() * 1e-9, double(nSteps) * rs.spheres / std::max(1e-9, stepTimer.nsecsElapsed() * 1e-9),
+                qPrintable(rs.device), rs.glContext.isEmpty() ? "" : "; ", qPrintable(rs.glContext));
   }
   if (parser.isSet(spectraOpt)) window.spectraDock()->compute();
+  if (parser.isSet(avalanchesOpt)) {
+    window.avalancheDock()->show();
+    window.avalancheDock()->raise();
+    window.avalancheDock()->compute();
+  }
   window.viewport()->resetCamera();
   waitFor([] { return false; }, 300);  // let the docks and charts lay out and repaint
   const auto& st = window.simulation()->status();

@@ -100,6 +100,10 @@ std::unique_ptr<Backend> makeBackend(const RunOptions& o, const Loaded& l, std::
     auto gpu = makeGpuBackend(l.scene, l.grains, l.model, gpuError);
     if (gpu) {
       if (o.backend == "auto" && !o.quiet) std::cerr << "sandpile: --backend auto picked the GPU (" << gpu->device() << ")\n";
+      // The savings are CPU-only; the exact ones change nothing but speed,
+      // sleeping changes results, so say that it is not applied.
+      if (l.scene.savings.sleep && !o.quiet)
+        std::cerr << "sandpile: warning: savings.sleep is CPU-only; the GPU backend runs every grain\n";
       return gpu;
     }
     if (o.backend == "gpu") {

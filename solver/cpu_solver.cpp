@@ -243,6 +243,7 @@ class CpuSolver final : public Backend {
       buildGrid();
       if (useLists_) buildNeighbourLists();
     }
+    if (useLists_) pairForces();
     sphereContacts();
     reduceToGrains();
   }
@@ -285,7 +286,8 @@ class CpuSolver final : public Backend {
               const real4 pj = sortedPos_[k];
               const real3 d(pj.x - xi.x, pj.y - xi.y, pj.z - xi.z);
               const Real near = radius_[s] + pj.w + skin_;
-              if (dot(d, d) < near * near) visit(int(sorted_[k]));
+              // Each pair once, in the list of its lower-numbered sphere.
+              if (int(sorted_[k]) > s && dot(d, d) < near * near) visit(int(sorted_[k]));
             }
           }
         }
@@ -303,8 +305,82 @@ class CpuSolver final : public Backend {
       unsigned k = listStart_[size_t(s)];
       scan(s, [&](int sj) { listPartner_[k++] = sj; });
     }
+    // The transpose: for each sphere, the pairs in which it is the partner
+    // (in increasing pair order, so the sums below have a fixed order).
+    revStart_.assign(size_t(n) + 1, 0);
+    for (int sj : listPartner_) revStart_[size_t(sj) + 1]++;
+    for (int s = 0; s < n; ++s) revStart_[size_t(s) + 1] += revStart_[size_t(s)];
+    revPair_.resize(listPartner_.size());
+    revOwner_.resize(listPartner_.size());
+    cursor_.assign(revStart_.begin(), revStart_.end() - 1);
+    for (int s = 0; s < n; ++s)
+      for (unsigned k = listStart_[size_t(s)]; k < listStart_[size_t(s) + 1]; ++k) {
+        const unsigned r = cursor_[size_t(listPartner_[k])]++;
+        revPair_[r] = k;
+        revOwner_[r] = s;
+      }
+    pairForce_.resize(listPartner_.size());
+    pairPoint_.resize(listPartner_.size());
+    pairRatio_.resize(listPartner_.size());
     listPos_ = spherePos_;
     ++listBuilds_;
+  }
+
+  // Stage (with Verlet lists): the grain-grain law once per listed pair, the
+  // force on the lower-numbered sphere stored with the contact point; the
+  // partner takes minus it in sphereContacts. Pairs of two sleepers are
+  // skipped; a sleeper next to a moving sphere is woken.
+  void pairForces() {
+    const int n = int(spherePos_.size());
+    const bool sleeping = scene_.savings.sleep;
+    const Real wake2 = sleepSpeed_ * sleepSpeed_;
+    const PairLaw lawGG = laws_[kGrainGrain];
+#pragma omp parallel for num_threads(threads_) schedule(dynamic, 256)
+    for (int s = 0; s < n; ++s) {
+      const int gi = sphereGrain_[s];
+      const real3 xi = spherePos_[s];
+      const Real ri = radius_[s];
+      const real3 Xi = pos_[gi], Vi = vel_[gi], Wi = omega_[gi];
+      const Real mi = mass_[gi];
+      const bool iAsleep = sleeping && asleep_[gi];
+      for (unsigned k = listStart_[size_t(s)], e = listStart_[size_t(s) + 1]; k < e; ++k) {
+        const int sj = listPartner_[k];
+        const int gj = sphereGrain_[sj];
+        pairRatio_[k] = Real(0);
+        const bool jAsleep = sleeping && asleep_[gj];
+        if (iAsleep && jAsleep) continue;
+        const real3 d = spherePos_[sj] - xi;
+        const Real rj = radius_[sj];
+        const Real reach = ri + rj;
+        const Real dist2 = dot(d, d);
+        if (iAsleep != jAsleep) {
+          // The moving one wakes the sleeper when it comes within the wake
+          // margin (arriving, pushing or leaving).
+          const Real near = reach + wakeMargin_;
+          if (dist2 < near * near) {
+            const int mover = iAsleep ? gj : gi;
+            const real3 at = iAsleep ? spherePos_[sj] : xi;
+            const real3 rel = vel_[mover] + cross(omega_[mover], at - pos_[mover]);
+            if (dot(rel, rel) > wake2) {
+#pragma omp atomic write
+              wake_[iAsleep ? gi : gj] = std::uint8_t(1);
+            }
+          }
+        }
+        if (dist2 >= reach * reach) continue;
+        const Real dist = std::sqrt(dist2);
+        const real3 normal = dist > Real(0) ? d / dist : real3(Real(0), Real(0), Real(1));  // s < sj
+        const Real overlap = reach - dist;
+        const real3 c = xi + normal * (ri - Real(0.5) * overlap);
+        const real3 vci = Vi + cross(Wi, c - Xi);
+        const real3 vcj = vel_[gj] + cross(omega_[gj], c - pos_[gj]);
+        const Real mj = mass_[gj];
+        const Real damping = L::dampingFor(lawGG, mi * mj / (mi + mj));
+        pairForce_[k] = L::contactForce(lawGG, damping, normal, overlap, vcj - vci);
+        pairPoint_[k] = c;
+        pairRatio_[k] = overlap / std::min(ri, rj);
+      }
+    }
   }
 
   // Stage: world positions and levers of the child spheres from grain poses.
@@ -412,11 +488,19 @@ class CpuSolver final : public Backend {
         ++localContacts;
       };
       if (useLists_) {
-        // Verlet list: the partners within reach + skin when it was built.
-        for (unsigned k = listStart_[s], e = listStart_[s + 1]; k < e; ++k) {
-          const int sj = listPartner_[k];
-          partner(real4(spherePos_[sj], radius_[sj]), sphereGrain_[sj], sj);
-        }
+        // Pair forces from pairForces: + where this sphere is the first of
+        // the pair, - where it is the partner, in a fixed order.
+        const auto add = [&](unsigned k, Real sign, int other) {
+          if (!(pairRatio_[k] > Real(0))) return;
+          const real3 F = pairForce_[k] * sign;
+          f += F;
+          t += cross(pairPoint_[k] - Xi, F);
+          pile |= region_[sphereGrain_[other]] == kRegionPile ? 1 : 0;
+          ratio = std::max(ratio, pairRatio_[k]);
+          ++localContacts;
+        };
+        for (unsigned k = listStart_[size_t(s)], e = listStart_[size_t(s) + 1]; k < e; ++k) add(k, Real(1), listPartner_[k]);
+        for (unsigned r = revStart_[size_t(s)], e = revStart_[size_t(s) + 1]; r < e; ++r) add(revPair_[r], Real(-1), revOwner_[r]);
       } else {
         const int cx = cellCoord(xi.x, origin_.x), cy = cellCoord(xi.y, origin_.y), cz = cellCoord(xi.z, origin_.z);
         for (int dz = -1; dz <= 1; ++dz)
@@ -721,8 +805,10 @@ class CpuSolver final : public Backend {
   // Verlet neighbour lists (savings.neighbour_skin_ratio > 0)
   bool useLists_ = false;
   Real skin_ = 0;
-  std::vector<unsigned> listStart_;
-  std::vector<int> listPartner_;
+  std::vector<unsigned> listStart_, revStart_, revPair_;
+  std::vector<int> listPartner_, revOwner_;
+  std::vector<real3> pairForce_, pairPoint_;
+  std::vector<Real> pairRatio_;
   std::vector<real3> listPos_;
   std::int64_t listBuilds_ = 0, wakeUps_ = 0;
   // wall culling (savings.wall_culling): where each sphere's funnel gap was measured

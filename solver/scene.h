@@ -126,7 +126,7 @@ struct Savings {
   /// (skin = this times the largest sphere radius) are kept until some
   /// sphere has moved half the skin; 0 rebuilds the grid every step. Exact
   /// (a bound), only the summation order differs. CPU backend only.
-  double neighbourSkinRatio = 0.0;  // [-]
+  double neighbourSkinRatio = 1.0;  // [-]
 };
 
 struct Scene {

@@ -38,7 +38,8 @@ SP_FN real powerOf(real x, real e) {
 
 // Damping coefficient for a contact between bodies of reduced mass m_eff.
 SP_FN real dampingFor(PairLaw law, real reducedMass) {
-  if (law.dampingMassExponent == real(0.0) || reducedMass == law.referenceReducedMass)
+  // Equal masses (up to the rounding of m_i m_j / (m_i + m_j)) need no pow().
+  if (law.dampingMassExponent == real(0.0) || abs(reducedMass - law.referenceReducedMass) <= real(1e-6) * law.referenceReducedMass)
     return law.dampingCoefficient;
   real ratio = reducedMass / law.referenceReducedMass;
   return law.dampingCoefficient * powerOf(ratio, law.dampingMassExponent);
@@ -95,12 +96,27 @@ SP_FN real4 integrateOrientation(real4 q, real3 angularVelocity, real dt) {
   real halfAngle = real(0.5) * rate * dt;
   if (!(halfAngle > real(1e-12))) return normalize(q);
   real3 axis = angularVelocity * (real(1.0) / rate);  // as C++ Vec3 / scalar rounds
-  real s = sin(halfAngle);
-  real4 dq = real4(axis.x * s, axis.y * s, axis.z * s, cos(halfAngle));
+  real s;
+  real c;
+  if (halfAngle < real(0.05)) {
+    // Taylor series to the x^7 / x^8 terms: below 0.05 rad the first term
+    // left out is under 1e-16 relative, and sin/cos cost a tenth of a step.
+    real x2 = halfAngle * halfAngle;
+    s = halfAngle * (real(1.0) - x2 / real(6.0) * (real(1.0) - x2 / real(20.0) * (real(1.0) - x2 / real(42.0))));
+    c = real(1.0) - x2 / real(2.0) * (real(1.0) - x2 / real(12.0) * (real(1.0) - x2 / real(30.0) * (real(1.0) - x2 / real(56.0))));
+  } else {
+    s = sin(halfAngle);
+    c = cos(halfAngle);
+  }
+  real4 dq = real4(axis.x * s, axis.y * s, axis.z * s, c);
   return normalize(quaternionProduct(dq, q));
 }
 // omega = R I_body^-1 R^T L, with the body frame on the principal axes.
+// A body with equal principal moments (a sphere, a regular tetrahedral
+// clump) needs no rotation: omega = L / I in any frame.
 SP_FN real3 angularVelocityFromMomentum(real4 q, real3 inverseInertiaBody, real3 angularMomentum) {
+  if (inverseInertiaBody.x == inverseInertiaBody.y && inverseInertiaBody.y == inverseInertiaBody.z)
+    return angularMomentum * inverseInertiaBody.x;
   real3 lb = rotateVectorInverse(q, angularMomentum);
   real3 wb = real3(lb.x * inverseInertiaBody.x, lb.y * inverseInertiaBody.y, lb.z * inverseInertiaBody.z);
   return rotateVector(q, wb);

@@ -142,10 +142,10 @@ TEST(BenchCli, BadOptionsExitTwoNamingTheOptionAndWriteNothing) {
 TEST(BenchCli, ListNamesEveryCaseAndItsReference) {
   const Result r = run("bench --list");
   ASSERT_EQ(r.code, 0) << r.output;
-  for (const char* name : {"reference", "sphere-reference", "baseline", "seed-2", "euler", "symplectic-euler", "float", "sphere",
+  for (const char* name : {"reference", "sphere-reference", "baseline", "seed-2", "seed-3", "euler", "symplectic-euler", "float", "sphere-dt-5us",
                            "paper-damping", "wall-culling", "verlet-skin-1R", "sleep-1mm/s", "all-savings+float"})
     EXPECT_NE(r.output.find(std::string(name) + "  ["), std::string::npos) << name;
-  EXPECT_NE(r.output.find("sphere  [grain shape]  velocity-verlet, double, dt 10us, sphere"), std::string::npos);
+  EXPECT_NE(r.output.find("sphere-dt-5us  [grain shape]  velocity-verlet, double, dt 5us, sphere"), std::string::npos);
   EXPECT_NE(r.output.find("(compared with sphere-reference)"), std::string::npos);
 }
 
