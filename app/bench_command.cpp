@@ -61,6 +61,10 @@ Scene benchScene(const BenchOptions& o) {
   s.name = "bench-pour";
   const int layers = int(s.fill.layers.size());
   for (int k = 0; k < layers; ++k) s.fill.layers[k].grainCount = o.grains / layers + (k < o.grains % layers ? 1 : 0);
+  // Outlet 5 mm above the floor, not 20: at 1000 grains a 20 mm drop with
+  // e_n = 0.5 spreads the pour into a monolayer (0.6 mm high), whose profile
+  // and angle say little; from 5 mm it builds a heap.
+  s.funnel.outletHeightM = 5e-3;
   s.integration.durationS = o.durationS;
   s.integration.scheme = Integrator::VelocityVerlet;
   s.integration.policy = TimeStepPolicy::Refuse;
@@ -342,11 +346,11 @@ int runBenchCommand(const BenchOptions& o) {
     return bad("--reference-divisor must be in [2, 100], got " + std::to_string(o.referenceDivisor));
   for (const std::string& b : o.backends)
     if (b != "cpu" && b != "gpu") return bad("--backends takes cpu and/or gpu, got '" + b + "'");
-  if (o.peers && (o.peerSpheres < 8 || o.peerSpheres > 1000000))
+  if ((o.peers || o.peersOnly) && (o.peerSpheres < 8 || o.peerSpheres > 1000000))
     return bad("--peer-spheres must be in [8, 1000000], got " + std::to_string(o.peerSpheres));
-  if (o.peers && !(o.peerDurationS > 0 && o.peerDurationS <= 10))
+  if ((o.peers || o.peersOnly) && !(o.peerDurationS > 0 && o.peerDurationS <= 10))
     return bad("--peer-duration must be > 0 and <= 10 s, got " + fmt(o.peerDurationS));
-  std::vector<Case> cases = sweepCases(o);
+  std::vector<Case> cases = o.peersOnly ? std::vector<Case>{} : sweepCases(o);
   for (const std::string& name : o.only)
     if (std::none_of(cases.begin(), cases.end(), [&](const Case& c) { return c.name == name; }))
       return bad("--cases: no case named '" + name + "' (run with --list to see them)");
@@ -447,85 +451,90 @@ int runBenchCommand(const BenchOptions& o) {
     j["cases"].push_back(jc);
   }
 
-  // The plot: speed against the height-profile error, the front joined, the
-  // noise floor (a run that differs only in the fill's random seed) marked.
-  plot::PlotSpec spec;
-  spec.title = "Speed against error: " + std::to_string(o.grains) + "-grain pour, " + fmt(o.durationS) + " s, " +
-               std::to_string(o.threads) + " thread(s), " + cpuModel();
-  spec.x.label = "height-profile error vs reference (RMS / pile height)";
-  spec.x.log = true;
-  spec.y.label = "sphere-steps per second";
-  spec.y.log = true;
-  spec.legend = plot::LegendPosition::Right;
-  spec.width = 1200;
-  spec.height = 700;
-  std::vector<double> ex, sy;
-  std::vector<const CaseResult*> plotted;
-  for (const CaseResult& r : results) {
-    if (r.spec->reference.empty() || !r.failure.empty() || !(r.errors.profileRms > 0) || !(r.sphereStepsPerS > 0)) continue;
-    ex.push_back(r.errors.profileRms);
-    sy.push_back(r.sphereStepsPerS);
-    plotted.push_back(&r);
-  }
-  std::map<std::string, size_t> groupSeries;
-  for (size_t i = 0; i < plotted.size(); ++i) {
-    const std::string& g = plotted[i]->spec->group;
-    if (!groupSeries.count(g)) {
-      plot::Series s;
-      s.name = g;
-      s.style = plot::SeriesStyle::Scatter;
-      s.markerSize = 11;
-      s.color = plot::paletteColor(groupSeries.size());
-      groupSeries[g] = spec.series.size();
-      spec.series.push_back(s);
+  // The plots: speed against an error measure, the front joined, the noise
+  // floor (the largest error of runs that differ only in the fill's random
+  // seed) marked. One for the height profile, one for the potential energy.
+  const auto paretoPlot = [&](auto errorOf, const std::string& label, const std::string& key, plot::PlotSpec& spec) {
+    spec.title = "Speed against " + label.substr(0, label.find(" vs")) + ": " + std::to_string(o.grains) + "-grain pour, " +
+                 fmt(o.durationS) + " s, " + std::to_string(o.threads) + " thread(s), " + cpuModel();
+    spec.x.label = label;
+    spec.x.log = true;
+    spec.y.label = "sphere-steps per second";
+    spec.y.log = true;
+    spec.legend = plot::LegendPosition::Right;
+    spec.width = 1200;
+    spec.height = 700;
+    std::vector<double> ex, sy;
+    std::vector<const CaseResult*> plotted;
+    for (const CaseResult& r : results) {
+      if (r.spec->reference.empty() || !r.failure.empty() || !(errorOf(r) > 0) || !(r.sphereStepsPerS > 0)) continue;
+      ex.push_back(errorOf(r));
+      sy.push_back(r.sphereStepsPerS);
+      plotted.push_back(&r);
     }
-    spec.series[groupSeries[g]].x.push_back(ex[i]);
-    spec.series[groupSeries[g]].y.push_back(sy[i]);
-    spec.annotations.push_back({ex[i], sy[i], plotted[i]->spec->name});
-  }
-  if (!ex.empty()) {  // frame the points, a factor of 2 (x) and 1.5 (y) around them
-    spec.x.min = *std::min_element(ex.begin(), ex.end()) / 2;
-    spec.x.max = *std::max_element(ex.begin(), ex.end()) * 2;
-    spec.y.min = *std::min_element(sy.begin(), sy.end()) / 1.5;
-    spec.y.max = *std::max_element(sy.begin(), sy.end()) * 1.5;
-  }
-  const std::vector<size_t> front = paretoFront(ex, sy);
-  if (front.size() > 1) {
-    plot::Series line;
-    line.name = "Pareto front";
-    line.style = plot::SeriesStyle::DashedLine;
-    line.color = "#444444";
-    for (size_t i : front) {
-      line.x.push_back(ex[i]);
-      line.y.push_back(sy[i]);
+    std::map<std::string, size_t> groupSeries;
+    for (size_t i = 0; i < plotted.size(); ++i) {
+      const std::string& g = plotted[i]->spec->group;
+      if (!groupSeries.count(g)) {
+        plot::Series ser;
+        ser.name = g;
+        ser.style = plot::SeriesStyle::Scatter;
+        ser.markerSize = 11;
+        ser.color = plot::paletteColor(groupSeries.size());
+        groupSeries[g] = spec.series.size();
+        spec.series.push_back(ser);
+      }
+      spec.series[groupSeries[g]].x.push_back(ex[i]);
+      spec.series[groupSeries[g]].y.push_back(sy[i]);
+      spec.annotations.push_back({ex[i], sy[i], plotted[i]->spec->name});
     }
-    spec.series.push_back(line);
-  }
-  for (size_t i : front) j["pareto_front"].push_back(plotted[i]->spec->name);
-  // The noise floor: the largest profile error of the runs that differ from
-  // the baseline only in the fill's random seed.
-  double noise = 0;
-  for (const char* name : {"seed-2", "seed-3"})
-    if (byName.count(name) && results[byName[name]].failure.empty()) noise = std::max(noise, results[byName[name]].errors.profileRms);
-  if (noise > 0) {
-    spec.verticalLines.push_back({noise, "#999999"});
-    spec.verticalLinesName = "noise floor (other fill seeds)";
-    j["noise_floor_profile_rms"] = noise;
-  }
+    if (!ex.empty()) {  // frame the points, a factor of 2 (x) and 1.5 (y) around them
+      spec.x.min = *std::min_element(ex.begin(), ex.end()) / 2;
+      spec.x.max = *std::max_element(ex.begin(), ex.end()) * 2;
+      spec.y.min = *std::min_element(sy.begin(), sy.end()) / 1.5;
+      spec.y.max = *std::max_element(sy.begin(), sy.end()) * 1.5;
+    }
+    const std::vector<size_t> front = paretoFront(ex, sy);
+    if (front.size() > 1) {
+      plot::Series line;
+      line.name = "Pareto front";
+      line.style = plot::SeriesStyle::DashedLine;
+      line.color = "#444444";
+      for (size_t i : front) {
+        line.x.push_back(ex[i]);
+        line.y.push_back(sy[i]);
+      }
+      spec.series.push_back(line);
+    }
+    for (size_t i : front) j["pareto_front_" + key].push_back(plotted[i]->spec->name);
+    double noise = 0;
+    for (const char* name : {"seed-2", "seed-3"})
+      if (byName.count(name) && results[byName[name]].failure.empty()) noise = std::max(noise, errorOf(results[byName[name]]));
+    if (noise > 0) {
+      spec.verticalLines.push_back({noise, "#999999"});
+      spec.verticalLinesName = "noise floor (other fill seeds)";
+      j["noise_floor_" + key] = noise;
+    }
+    return !ex.empty();
+  };
+  plot::PlotSpec profileSpec, energySpec;
+  const bool haveProfile = paretoPlot([](const CaseResult& r) { return r.errors.profileRms; },
+                                      "height-profile error vs reference (RMS / pile height)", "profile_rms", profileSpec);
+  const bool haveEnergy = paretoPlot([](const CaseResult& r) { return r.errors.potentialEnergyRel; },
+                                     "potential-energy error vs reference (relative)", "potential_energy_rel", energySpec);
 
   std::string error;
-  bool ok = io::writeFileAtomically(o.outputDir + "/sweep.csv", csv.str(), error) &&
-            io::writeFileAtomically(o.outputDir + "/sweep.md", md.str(), error);
-  if (ok && !ex.empty()) {
-    try {
-      plot::renderLinePlot(spec, o.outputDir + "/pareto.png");
-    } catch (const std::exception& ex2) {
-      error = std::string("pareto.png: ") + ex2.what();
-      ok = false;
-    }
+  bool ok = o.peersOnly || (io::writeFileAtomically(o.outputDir + "/sweep.csv", csv.str(), error) &&
+                            io::writeFileAtomically(o.outputDir + "/sweep.md", md.str(), error));
+  try {
+    if (ok && haveProfile) plot::renderLinePlot(profileSpec, o.outputDir + "/pareto.png");
+    if (ok && haveEnergy) plot::renderLinePlot(energySpec, o.outputDir + "/pareto_potential_energy.png");
+  } catch (const std::exception& ex) {
+    error = std::string("plot: ") + ex.what();
+    ok = false;
   }
 
-  if (ok && o.peers) {
+  if (ok && (o.peers || o.peersOnly)) {
     PeerBenchOptions po;
     po.spheres = o.peerSpheres;
     po.durationS = o.peerDurationS;
@@ -543,7 +552,7 @@ int runBenchCommand(const BenchOptions& o) {
     std::cerr << "sandpile bench: " << error << "\n";
     return kExitOther;
   }
-  if (!o.quiet) {
+  if (!o.quiet && !o.peersOnly) {
     std::cout << md.str();
     std::cout << "sandpile bench: wrote " << o.outputDir << "/sweep.md, sweep.csv, pareto.png, bench.json\n";
   }

@@ -22,6 +22,7 @@ struct BenchOptions {
   int referenceDivisor = 10;     // reference time step = case time step / this
   std::vector<std::string> only; // run only these cases (and their references)
   bool peers = false;            // run bench/peers/ on the sphere scene
+  bool peersOnly = false;        // only the peer comparison, no sweep
   int peerSpheres = 2000;
   double peerDurationS = 0.06;   // [s]
   std::string peersDir;          // default: the source tree's bench/peers

@@ -92,10 +92,15 @@ analysis::PileOutcome pileBase(const Scene& s) {
   return p;
 }
 
-Outcome runOurs(const Scene& base, int divisor, int threads) {
+// Ours at time step dt * multiplier / divisor. A multiplier > 1 runs past
+// the stable estimate on purpose (policy warn): the time step at which our
+// error still matches a peer's at the scene's step is what "speed at equal
+// error" compares.
+Outcome runOurs(const Scene& base, int divisor, int threads, int multiplier = 1) {
   Outcome out;
   Scene s = base;
-  s.integration.timeStepS /= divisor;
+  s.integration.timeStepS = s.integration.timeStepS * multiplier / divisor;
+  if (multiplier > 1) s.integration.policy = TimeStepPolicy::Warn;
   FillResult fill = buildInitialGrains(s);
   const ResolvedModel model = resolveModel(s, fill.grains);
   if (!model.refusal.empty()) {
@@ -255,10 +260,15 @@ bool runPeerBench(const PeerBenchOptions& opt, nlohmann::json& out, std::string&
     say(code + " ...");
     rows.push_back({code, runPeer(code, s, 1, o), runPeer(code, s, o.referenceDivisor, o)});
   }
-  const Outcome& ourRef = rows[0].reference;
+  for (int multiplier : {2, 4}) {
+    say("sandpile at " + std::to_string(multiplier) + "x the time step ...");
+    rows.push_back({"sandpile-dt-x" + std::to_string(multiplier), runOurs(s, 1, o.threads, multiplier), rows[0].reference});
+    rows.back().run.version += " (dt x" + std::to_string(multiplier) + ")";
+  }
+  const Outcome& ourRef = rows[0].reference;  // rows is complete: no reallocation below
   std::ostringstream md, csv;
-  md << "| code | model | sphere-steps/s per core | ours / theirs | profile err (own ref) | E_p err (own ref) | <E_k> err (own ref) | profile err (our ref) | E_p err (our ref) |\n"
-        "|---|---|---|---|---|---|---|---|---|\n";
+  md << "| code | model | dt | sphere-steps/s per core | ours / theirs | wall s for the scene | profile err (own ref) | E_p err (own ref) | <E_k> err (own ref) | profile err (our ref) | E_p err (our ref) |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n";
   csv << "code,version,contact_model,spheres,steps,wall_s,sphere_steps_per_s,ours_over_theirs,profile_rms_own_ref,"
          "potential_energy_rel_own_ref,mean_ke_rel_own_ref,profile_rms_our_ref,potential_energy_rel_our_ref,failure\n";
   const double ours = rows[0].run.sphereStepsPerS;
@@ -276,8 +286,10 @@ bool runPeerBench(const PeerBenchOptions& opt, nlohmann::json& out, std::string&
       vsOurs = cmp(r.run.pile, ourRef.pile);
     }
     const double ratio = r.run.sphereStepsPerS > 0 ? ours / r.run.sphereStepsPerS : NAN;
-    md << "| " << r.run.version << " | " << r.run.contactModel << " | " << (r.run.failure.empty() ? fmt(r.run.sphereStepsPerS) : "failed: " + r.run.failure)
-       << " | " << fmt(ratio) << " | " << fmt(own.profileRms) << " | " << fmt(own.potentialEnergyRel) << " | "
+    const double dtUsed = r.run.steps > 0 ? o.durationS / double(r.run.steps) : NAN;
+    md << "| " << r.run.version << " | " << r.run.contactModel << " | " << fmt(dtUsed * 1e6) << " us | "
+       << (r.run.failure.empty() ? fmt(r.run.sphereStepsPerS) : "failed: " + r.run.failure) << " | " << fmt(ratio) << " | "
+       << fmt(r.run.wallS) << " | " << fmt(own.profileRms) << " | " << fmt(own.potentialEnergyRel) << " | "
        << fmt(own.meanPileKineticRel) << " | " << fmt(vsOurs.profileRms) << " | " << fmt(vsOurs.potentialEnergyRel) << " |\n";
     csv << r.code << ",\"" << r.run.version << "\",\"" << r.run.contactModel << "\"," << r.run.spheres << "," << r.run.steps << ","
         << r.run.wallS << "," << r.run.sphereStepsPerS << "," << ratio << "," << own.profileRms << "," << own.potentialEnergyRel
@@ -285,6 +297,8 @@ bool runPeerBench(const PeerBenchOptions& opt, nlohmann::json& out, std::string&
     jr["version"] = r.run.version;
     jr["contact_model"] = r.run.contactModel;
     jr["sphere_steps_per_s"] = r.run.sphereStepsPerS;
+    jr["wall_s"] = r.run.wallS;
+    jr["time_step_s"] = dtUsed;
     jr["ours_over_theirs"] = std::isfinite(ratio) ? nlohmann::json(ratio) : nlohmann::json();
     jr["failure"] = failure;
     const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };

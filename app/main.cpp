@@ -72,6 +72,7 @@ int main(int argc, char** argv) {
   bool listCases = false;
   benchCmd->add_flag("--list", listCases, "list the cases and exit");
   benchCmd->add_flag("--peers", bench.peers, "also run LIGGGHTS and LAMMPS on the sphere scene (bench/peers/)");
+  benchCmd->add_flag("--peers-only", bench.peersOnly, "only the peer comparison, no sweep");
   benchCmd->add_option("--peer-spheres", bench.peerSpheres, "spheres in the peer scene");
   benchCmd->add_option("--peer-duration", bench.peerDurationS, "simulated time of the peer scene [s]");
   benchCmd->add_option("--peers-dir", bench.peersDir, "folder with run_peer.py (default: the source tree's bench/peers)");

@@ -100,11 +100,34 @@ TEST(BenchCli, QuickSweepWritesTableCsvPlotAndJson) {
   nlohmann::json j;
   std::ifstream(dir / "bench.json") >> j;
   EXPECT_EQ(j["cases"].size(), rows.size());
-  EXPECT_FALSE(j["pareto_front"].empty());
+  EXPECT_FALSE(j["pareto_front_profile_rms"].empty());
+  EXPECT_FALSE(j["pareto_front_potential_energy_rel"].empty());
+  EXPECT_TRUE(fs::exists(dir / "pareto_potential_energy.png"));
   std::ifstream md(dir / "sweep.md");
   std::stringstream text;
   text << md.rdbuf();
   EXPECT_NE(text.str().find("| baseline | time step |"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+// The backend axis: the GPU backend (llvmpipe in CI) against the same CPU
+// reference. Without OpenGL 4.3 the case is a row with its failure, not a crash.
+TEST(BenchCli, GpuCaseRunsAgainstTheCpuReference) {
+  const fs::path dir = tempDir("gpu");
+  const Result r = run("bench --quick -q --grains 60 --duration 0.12 --backends gpu --cases gpu -o " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  auto rows = readSweep(dir / "sweep.csv");
+  ASSERT_TRUE(rows.count("gpu") && rows.count("reference"));
+  if (rows["gpu"]["failure"].find("backend:") == 0) {
+    // No GL 4.3 here: the failure names the backend and the run still wrote its table.
+    EXPECT_NE(rows["gpu"]["failure"].find("OpenGL"), std::string::npos) << rows["gpu"]["failure"];
+    GTEST_SKIP() << "no OpenGL 4.3 compute: " << rows["gpu"]["failure"];
+  }
+  EXPECT_EQ(rows["gpu"]["failure"], "");
+  EXPECT_NE(rows["gpu"]["device"].find("gpu"), std::string::npos) << rows["gpu"]["device"];
+  EXPECT_EQ(std::stol(rows["gpu"]["steps"]) * 4, std::stol(rows["reference"]["steps"]));
+  const double ep = std::stod(rows["gpu"]["potential_energy_rel_error"]);
+  EXPECT_TRUE(std::isfinite(ep) && ep < 0.2) << ep;
   fs::remove_all(dir);
 }
 
