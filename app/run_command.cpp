@@ -116,6 +116,7 @@ std::unique_ptr<Backend> makeBackend(const RunOptions& o, const Loaded& l, std::
       error = "--backend gpu: this build has no GPU backend (gpu/ was not built)";
       return nullptr;
     }
+    if (!o.quiet) std::cerr << "sandpile: --backend auto picked the CPU (this build has no GPU backend)\n";
 #endif
   }
   return makeCpuBackend(l.scene, l.grains, l.model, precision, threads);

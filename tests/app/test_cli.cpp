@@ -191,7 +191,9 @@ TEST(Cli, WithoutGl43TheGpuBackendFailsAtOnceAndAutoSaysItPickedTheCpu) {
   const Result gpu = run("run " + (dir / "two.json").string() + " --backend gpu -o " + (dir / "gpu").string(), noCompute);
   if (gpu.code == 0) GTEST_SKIP() << "this GL driver is not Mesa and ignores MESA_GL_VERSION_OVERRIDE";
   EXPECT_EQ(gpu.code, 2) << gpu.output;
-  EXPECT_NE(gpu.output.find("OpenGL 4.3"), std::string::npos) << gpu.output;
+  // A build without gpu/ (e.g. the sanitizer build) says that instead.
+  const bool noGpuModule = gpu.output.find("this build has no GPU backend") != std::string::npos;
+  EXPECT_TRUE(noGpuModule || gpu.output.find("OpenGL 4.3") != std::string::npos) << gpu.output;
   EXPECT_FALSE(fs::exists(dir / "gpu"));
   const Result autoPick = run("run " + (dir / "two.json").string() + " --backend auto -o " + (dir / "auto").string(), noCompute);
   EXPECT_EQ(autoPick.code, 0) << autoPick.output;
