@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds (Release) and runs the test suite with ctest.
 # Usage: scripts/test.sh [--long] [extra ctest args]   (BUILD_DIR overrides build-test/)
-# By default the tests labelled `long` (~40 min: the 1,000-grain column for 1e6
+# By default the tests labelled `long` (~15 min on 2 cores: the 1,000-grain column for 1e6
 # steps, docs/hard-cases.md) are left out (ctest -LE long); --long runs only
 # them (ctest -L long).
 set -euo pipefail

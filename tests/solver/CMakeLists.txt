@@ -10,7 +10,7 @@ sandpile_add_test(test_hard_cases_long
   DEPS sandpile_solver
   LABELS hard TIMEOUT 900)
 
-# The full-size column (1,000 grains, 1e6 steps): ~40 min, label `long`, which
+# The full-size column (1,000 grains, 1e6 steps): ~15 min on 2 cores, label `long`, which
 # scripts/test.sh leaves out unless given --long.
 sandpile_add_test(test_hard_cases_column_long
   SOURCES test_hard_cases_column_long.cpp
