@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "analysis/number_format.h"
 #include "analysis/pile_compare.h"
 #include "app/bench_peers.h"
 #include "io/atomic_file.h"
@@ -44,12 +45,7 @@ struct Case {
   std::string backend = "cpu";
 };
 
-std::string fmt(double v, int digits = 3) {
-  if (!std::isfinite(v)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
+std::string fmt(double v, int digits = 3) { return analysis::formatNumber(v, digits); }
 
 std::string microseconds(double s) { return fmt(s * 1e6, 3) + "us"; }
 

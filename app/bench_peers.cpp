@@ -10,6 +10,7 @@
 #include <random>
 #include <sstream>
 
+#include "analysis/number_format.h"
 #include "analysis/pile_compare.h"
 #include "io/atomic_file.h"
 #include "io/scene_json.h"
@@ -21,12 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string fmt(double v, int digits = 3) {
-  if (!std::isfinite(v)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
+std::string fmt(double v, int digits = 3) { return analysis::formatNumber(v, digits); }
 
 // The sphere scene: a 10 x 10 x n block on a jittered cubic lattice (spacing
 // 2.1 R) resting just above the floor; it collapses into a low heap. One set

@@ -272,25 +272,14 @@ class CpuSolver final : public Backend {
     const auto scan = [&](int s, auto&& visit) {
       const real3 xi = spherePos_[s];
       const int gi = sphereGrain_[s];
-      const int cx = cellCoord(xi.x, origin_.x), cy = cellCoord(xi.y, origin_.y), cz = cellCoord(xi.z, origin_.z);
-      for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy) {
-          const unsigned rowKey = L::cellKey(0, cy + dy, cz + dz);
-          const unsigned b0 = L::hashCell(cx - 1, cy + dy, cz + dz) & tableMask_;
-          const unsigned runs = b0 + 2 <= tableMask_ ? 1u : 2u;
-          for (unsigned run = 0; run < runs; ++run) {
-            const unsigned first = run == 0 ? bucketStart_[b0] : bucketStart_[0];
-            const unsigned last = runs == 1 ? bucketStart_[b0 + 3] : (run == 0 ? bucketStart_[tableMask_ + 1] : bucketStart_[(b0 + 3) & tableMask_]);
-            for (unsigned k = first; k < last; ++k) {
-              if (!L::keyInRun(sortedKey_[k], rowKey, cx) || sortedGrain_[k] == gi) continue;
-              const real4 pj = sortedPos_[k];
-              const real3 d(pj.x - xi.x, pj.y - xi.y, pj.z - xi.z);
-              const Real near = radius_[s] + pj.w + skin_;
-              // Each pair once, in the list of its lower-numbered sphere.
-              if (int(sorted_[k]) > s && dot(d, d) < near * near) visit(int(sorted_[k]));
-            }
-          }
-        }
+      forEachGridNeighbour(xi, [&](unsigned k) {
+        if (sortedGrain_[k] == gi) return;
+        const real4 pj = sortedPos_[k];
+        const real3 d(pj.x - xi.x, pj.y - xi.y, pj.z - xi.z);
+        const Real near = radius_[s] + pj.w + skin_;
+        // Each pair once, in the list of its lower-numbered sphere.
+        if (int(sorted_[k]) > s && dot(d, d) < near * near) visit(int(sorted_[k]));
+      });
     };
 #pragma omp parallel for num_threads(threads_) schedule(dynamic, 256)
     for (int s = 0; s < n; ++s) {
@@ -399,6 +388,26 @@ class CpuSolver final : public Backend {
     return int(std::clamp(c, Real(-1e6), Real(1e6)));
   }
 
+  // Every sorted-array slot k whose sphere lies in the 27 cells around x, in
+  // grid order. Cells cx-1..cx+1 of a row are buckets b0..b0+2 (wrapping at
+  // the table end): one run of the sorted arrays per row, scanned in order.
+  template <class Visit>
+  void forEachGridNeighbour(const real3& x, Visit&& visit) const {
+    const int cx = cellCoord(x.x, origin_.x), cy = cellCoord(x.y, origin_.y), cz = cellCoord(x.z, origin_.z);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy) {
+        const unsigned rowKey = L::cellKey(0, cy + dy, cz + dz);
+        const unsigned b0 = L::hashCell(cx - 1, cy + dy, cz + dz) & tableMask_;
+        const unsigned runs = b0 + 2 <= tableMask_ ? 1u : 2u;
+        for (unsigned run = 0; run < runs; ++run) {
+          const unsigned first = run == 0 ? bucketStart_[b0] : bucketStart_[0];
+          const unsigned last = runs == 1 ? bucketStart_[b0 + 3] : (run == 0 ? bucketStart_[tableMask_ + 1] : bucketStart_[(b0 + 3) & tableMask_]);
+          for (unsigned k = first; k < last; ++k)
+            if (L::keyInRun(sortedKey_[k], rowKey, cx)) visit(k);
+        }
+      }
+  }
+
   // Stage: counting sort of spheres into hashed grid buckets (stable, serial:
   // a few ns per sphere, far below the contact stage).
   void buildGrid() {
@@ -502,24 +511,10 @@ class CpuSolver final : public Backend {
         for (unsigned k = listStart_[size_t(s)], e = listStart_[size_t(s) + 1]; k < e; ++k) add(k, Real(1), listPartner_[k]);
         for (unsigned r = revStart_[size_t(s)], e = revStart_[size_t(s) + 1]; r < e; ++r) add(revPair_[r], Real(-1), revOwner_[r]);
       } else {
-        const int cx = cellCoord(xi.x, origin_.x), cy = cellCoord(xi.y, origin_.y), cz = cellCoord(xi.z, origin_.z);
-        for (int dz = -1; dz <= 1; ++dz)
-          for (int dy = -1; dy <= 1; ++dy) {
-            // Cells cx-1..cx+1 of this row are buckets b0..b0+2 (wrapping at
-            // the table end): one run of the sorted arrays, scanned in order.
-            const unsigned rowKey = L::cellKey(0, cy + dy, cz + dz);
-            const unsigned b0 = L::hashCell(cx - 1, cy + dy, cz + dz) & tableMask_;
-            const unsigned runs = b0 + 2 <= tableMask_ ? 1u : 2u;
-            for (unsigned run = 0; run < runs; ++run) {
-              const unsigned first = run == 0 ? bucketStart_[b0] : bucketStart_[0];
-              const unsigned last = runs == 1 ? bucketStart_[b0 + 3] : (run == 0 ? bucketStart_[tableMask_ + 1] : bucketStart_[(b0 + 3) & tableMask_]);
-              for (unsigned k = first; k < last; ++k) {
-                if (!L::keyInRun(sortedKey_[k], rowKey, cx)) continue;
-                const int gj = sortedGrain_[k];
-                if (gj != gi) partner(sortedPos_[k], gj, int(sorted_[k]));
-              }
-            }
-          }
+        forEachGridNeighbour(xi, [&](unsigned k) {
+          const int gj = sortedGrain_[k];
+          if (gj != gi) partner(sortedPos_[k], gj, int(sorted_[k]));
+        });
       }
       contacts += localContacts;
       // Walls (static, so the partner's velocity is zero).

@@ -2,6 +2,8 @@
 // exactness of the exact savings, and bad options refused before any work.
 #include <gtest/gtest.h>
 
+#include "cli_runner.h"
+
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -15,29 +17,13 @@
 
 namespace fs = std::filesystem;
 
+namespace sp {
 namespace {
 
-struct Result {
-  int code;
-  std::string output;
-};
+using test::Result;
+using test::run;
 
-Result run(const std::string& args) {
-  const std::string cmd = std::string(SANDPILE_EXE) + " " + args + " 2>&1";
-  Result r{0, ""};
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf;
-  while (fgets(buf.data(), int(buf.size()), p)) r.output += buf.data();
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-fs::path tempDir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("sandpile-bench-" + name + "-" + std::to_string(getpid()));
-  fs::remove_all(d);
-  return d;
-}
+fs::path tempDir(const std::string& name) { return test::tempDir("sandpile-bench-", name); }
 
 // sweep.csv rows by case name, fields by column name (quoted fields hold commas).
 std::map<std::string, std::map<std::string, std::string>> readSweep(const fs::path& p) {
@@ -173,3 +159,4 @@ TEST(BenchCli, ListNamesEveryCaseAndItsReference) {
 }
 
 }  // namespace
+}  // namespace sp

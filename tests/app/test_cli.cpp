@@ -1,6 +1,8 @@
 // The sandpile CLI end to end: exit codes, messages, what is (not) written.
 #include <gtest/gtest.h>
 
+#include "cli_runner.h"
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -11,29 +13,13 @@
 
 namespace fs = std::filesystem;
 
+namespace sp {
 namespace {
 
-struct Result {
-  int code;
-  std::string output;
-};
+using test::Result;
+using test::run;
 
-Result run(const std::string& args, const std::string& env = "") {
-  const std::string cmd = env + (env.empty() ? "" : " ") + std::string(SANDPILE_EXE) + " " + args + " 2>&1";
-  Result r{0, ""};
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf;
-  while (fgets(buf.data(), int(buf.size()), p)) r.output += buf.data();
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-fs::path tempDir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("sandpile-cli-" + name + "-" + std::to_string(getpid()));
-  fs::remove_all(d);
-  return d;
-}
+fs::path tempDir(const std::string& name) { return test::tempDir("sandpile-cli-", name); }
 
 void writeText(const fs::path& p, const std::string& text) {
   std::ofstream(p) << text;
@@ -270,3 +256,4 @@ TEST(Cli, FreelyPouringRunHasNoEvents) {
 }
 
 }  // namespace
+}  // namespace sp

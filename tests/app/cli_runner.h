@@ -1,0 +1,36 @@
+#pragma once
+// Runs the sandpile executable (SANDPILE_EXE) for the CLI tests: exit code
+// and everything it printed.
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+namespace sp::test {
+
+struct Result {
+  int code;
+  std::string output;
+};
+
+inline Result run(const std::string& args, const std::string& env = "") {
+  const std::string cmd = env + (env.empty() ? "" : " ") + std::string(SANDPILE_EXE) + " " + args + " 2>&1";
+  Result r{0, ""};
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf;
+  while (fgets(buf.data(), int(buf.size()), p)) r.output += buf.data();
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+/// A fresh (removed) folder under the temp directory, unique per process.
+inline std::filesystem::path tempDir(const std::string& prefix, const std::string& name) {
+  std::filesystem::path d = std::filesystem::temp_directory_path() / (prefix + name + "-" + std::to_string(getpid()));
+  std::filesystem::remove_all(d);
+  return d;
+}
+
+}  // namespace sp::test
