@@ -23,6 +23,7 @@
 #endif
 #ifdef SANDPILE_HAVE_PLOT
 #include "plot/chart_builder.h"
+#include "ui/dock_chart.h"
 #include "plot/plot_spec.h"
 #endif
 
@@ -278,19 +279,7 @@ void AvalancheDock::plot(const AvalancheDistribution& d) {
     plot::dropUnplottable(line, true, true);
     spec.series.push_back(line);
   }
-  QChart* old = chart_;
-  chart_ = plot::buildChart(spec);
-  chart_->setMargins(QMargins(4, 4, 4, 4));
-  QFont small;
-  small.setPointSizeF(8);
-  for (QAbstractAxis* a : chart_->axes()) {
-    a->setLabelsFont(small);
-    a->setTitleFont(small);
-    if (auto* la = qobject_cast<QLogValueAxis*>(a)) la->setMinorTickCount(0);
-  }
-  chart_->legend()->setFont(small);
-  view_->setChart(chart_);
-  delete old;
+  showDockChart(view_, chart_, spec);
 #else
   (void)d;
   result_->setText(result_->text() + "\n(The plot module plot/ is not part of this build: no figure.)");

@@ -19,6 +19,7 @@
 #endif
 #ifdef SANDPILE_HAVE_PLOT
 #include "plot/chart_builder.h"
+#include "ui/dock_chart.h"
 #include "plot/plot_spec.h"
 #endif
 
@@ -135,20 +136,7 @@ bool SpectraDock::compute() {
     fitS.x = fitF;
     fitS.y = fitP;
     spec.series.push_back(fitS);
-    QChart* old = chart_;
-    chart_ = plot::buildChart(spec);
-    chart_->setMargins(QMargins(4, 4, 4, 4));
-    // plot/ is sized for report figures; a dock is smaller: smaller fonts, no minor grid.
-    QFont small;
-    small.setPointSizeF(8);
-    for (QAbstractAxis* a : chart_->axes()) {
-      a->setLabelsFont(small);
-      a->setTitleFont(small);
-      if (auto* la = qobject_cast<QLogValueAxis*>(a)) la->setMinorTickCount(0);
-    }
-    chart_->legend()->setFont(small);
-    view_->setChart(chart_);
-    delete old;
+    showDockChart(view_, chart_, spec);
 #else
     chart_->removeAllSeries();
     for (QAbstractAxis* a : chart_->axes()) {
