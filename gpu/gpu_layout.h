@@ -21,9 +21,9 @@ struct GpuParams {
   Law<float>::FunnelShape funnel;
   Law<float>::PairLaw laws[3];
 };
-static_assert(sizeof(Law<float>::PairLaw) == 40, "PairLaw must be ten 4-byte scalars (std430 match)");
+static_assert(sizeof(Law<float>::PairLaw) == 19 * 4, "PairLaw must be nineteen 4-byte scalars (std430 match)");
 static_assert(sizeof(Law<float>::FunnelShape) == 40, "FunnelShape must be ten 4-byte scalars (std430 match)");
-static_assert(sizeof(GpuParams) == 24 * 4 + 40 + 3 * 40, "GpuParams must match ParamsBlock");
+static_assert(sizeof(GpuParams) == 24 * 4 + 40 + 3 * 19 * 4, "GpuParams must match ParamsBlock");
 
 struct GpuWatch {
   std::uint32_t failed, failStep, failGrain, failKind;

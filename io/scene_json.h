@@ -55,6 +55,7 @@ Scene defaultScene();
 std::string_view toString(NormalModel v);
 std::string_view toString(DampingSource v);
 std::string_view toString(TangentialModel v);
+std::string_view toString(RollingModel v);
 std::string_view toString(Integrator v);
 std::string_view toString(TimeStepPolicy v);
 std::string_view toString(GrainShapeKind v);

@@ -42,6 +42,14 @@ void checkPair(Checker& c, const std::string& p, const PairProperties& q) {
             "> 0 and <= 1 (the damping uses ln e_n)", q.restitutionCoefficient);
   c.require(q.tangentialViscosityNsPerM >= 0 && std::isfinite(q.tangentialViscosityNsPerM),
             p + ".tangential_viscosity_ns_per_m", ">= 0 N s/m", q.tangentialViscosityNsPerM);
+  c.require(q.tangentialStiffnessRatio > 0 && q.tangentialStiffnessRatio <= 10, p + ".tangential_stiffness_ratio",
+            "> 0 and <= 10 (k_t / k_n)", q.tangentialStiffnessRatio);
+  c.require(q.tangentialDampingRatio >= 0 && q.tangentialDampingRatio <= 10, p + ".tangential_damping_ratio",
+            ">= 0 and <= 10", q.tangentialDampingRatio);
+  c.require(q.rollingFriction >= 0 && q.rollingFriction <= 1, p + ".rolling_friction", ">= 0 and <= 1 (mu_r)",
+            q.rollingFriction);
+  c.require(q.rollingDampingRatio >= 0 && q.rollingDampingRatio <= 10, p + ".rolling_damping_ratio", ">= 0 and <= 10",
+            q.rollingDampingRatio);
 }
 
 void checkFunnel(Checker& c, const Funnel& f) {

@@ -21,6 +21,7 @@ struct Law {
   static real pow(real x, real e) { return std::pow(x, e); }
   static real sin(real x) { return std::sin(x); }
   static real cos(real x) { return std::cos(x); }
+  static real abs(real x) { return std::abs(x); }  // without it abs() would be C's int abs(int)
   static real min(real a, real b) { return a < b ? a : b; }
   static real max(real a, real b) { return a > b ? a : b; }
   static real clamp(real x, real lo, real hi) { return std::clamp(x, lo, hi); }

@@ -19,6 +19,11 @@ double effectiveModulusPa(const Material& a, const Material& b) {
                 (1.0 - b.poissonRatio * b.poissonRatio) / b.youngsModulusPa);
 }
 
+double effectiveShearModulusPa(const Material& a, const Material& b) {
+  return 1.0 / (2.0 * (2.0 - a.poissonRatio) * (1.0 + a.poissonRatio) / a.youngsModulusPa +
+                2.0 * (2.0 - b.poissonRatio) * (1.0 + b.poissonRatio) / b.youngsModulusPa);
+}
+
 double restitutionForDampingRatio(double zeta, double beta, double alpha, bool clamp) {
   // x'' = -(x^beta + zeta x^alpha x'), x(0) = 0, x'(0) = 1, until x < 0.
   auto accel = [&](double x, double v) {
@@ -91,7 +96,35 @@ PairLawD resolvePairLaw(const ContactModel& model, const PairInputs& in, double 
   law.friction = in.props.frictionCoefficient;
   law.tangentialViscosity = in.props.tangentialViscosityNsPerM;
   law.clampAttraction = model.clampAttraction ? 1 : 0;
-  law.tangentialEnabled = model.tangential == TangentialModel::RegularisedCoulomb ? 1 : 0;
+  switch (model.tangential) {
+    case TangentialModel::None: law.tangentialModel = Law<double>::kTangentialNone; break;
+    case TangentialModel::RegularisedCoulomb: law.tangentialModel = Law<double>::kTangentialRegularisedCoulomb; break;
+    case TangentialModel::Mindlin: law.tangentialModel = Law<double>::kTangentialMindlin; break;
+    case TangentialModel::LinearSpring: law.tangentialModel = Law<double>::kTangentialLinearSpring; break;
+  }
+  if (model.tangential == TangentialModel::Mindlin) {
+    // k_t = 8 G* sqrt(R* overlap), 1/G* = 2(2-nu_i)(1+nu_i)/E_i + 2(2-nu_j)(1+nu_j)/E_j
+    const double gstar = effectiveShearModulusPa(in.a, in.b);
+    law.tangentialStiffness = 8.0 * gstar * std::sqrt(rstar);
+  } else {
+    law.tangentialStiffness = in.props.tangentialStiffnessRatio;
+  }
+  law.tangentialDampingRatio = in.props.tangentialDampingRatio;
+  law.rollingModel = model.rolling == RollingModel::ConstantTorque ? Law<double>::kRollingConstantTorque
+                     : model.rolling == RollingModel::Epsd        ? Law<double>::kRollingEpsd
+                                                                  : Law<double>::kRollingNone;
+  law.rollingFriction = in.props.rollingFriction;
+  law.effectiveRadius = rstar;
+  law.rollingStiffnessFactor = 2.25 * in.props.rollingFriction * in.props.rollingFriction * rstar * rstar;
+  law.rollingDampingRatio = in.props.rollingDampingRatio;
+  law.rollingInertia = in.reducedInertiaKgM2;
+  // constant-torque: below omega_0 the couple is mu_r R* f_n omega_r / omega_0, a
+  // viscous couple; omega_0 = mu_r R* (m |g|) dt / I_r keeps that couple from
+  // reversing the spin of a grain resting under its own weight in one step.
+  law.rollingRegularisation = in.reducedInertiaKgM2 > 0
+                                  ? in.props.rollingFriction * rstar * in.reducedMassKg * in.gravityMps2 * dtS / in.reducedInertiaKgM2
+                                  : 0.0;
+  if (!(law.rollingRegularisation > 0)) law.rollingRegularisation = 1e-9;
   return law;
 }
 
@@ -119,9 +152,32 @@ StabilityEstimate estimateStability(const Scene& scene, const PairLawD laws[kPai
     // The viscous friction k_t |V| is explicit: it must not reverse the slip
     // within one step, k_t dt / m_t <= 1 with m_t = 2/7 m_eff (a sphere
     // rolling about its contact point).
-    if (laws[k].tangentialEnabled && laws[k].tangentialViscosity > 0) {
-      s.tangentialStepS[k] = (2.0 / 7.0) * reducedMass[k] / laws[k].tangentialViscosity;
+    const PairLawD& law = laws[k];
+    const double mt = (2.0 / 7.0) * reducedMass[k];
+    if (law.tangentialModel == Law<double>::kTangentialRegularisedCoulomb && law.tangentialViscosity > 0) {
+      s.tangentialStepS[k] = mt / law.tangentialViscosity;
       if (s.tangentialStepS[k] < s.stableStepS) { s.stableStepS = s.tangentialStepS[k]; s.limitingPair = k; s.limitedBy = "tangential viscosity"; }
+    }
+    // The springs with history are explicit too: their stiffness is largest
+    // at the peak overlap of the fastest impact.
+    const double peak = peakOverlapM(law, reducedMass[k], vmax);
+    const double kn = Law<double>::normalStiffness(law, peak);
+    if (law.tangentialModel == Law<double>::kTangentialMindlin || law.tangentialModel == Law<double>::kTangentialLinearSpring) {
+      const double kt = Law<double>::tangentialStiffnessAt(law, peak);
+      const double dashpot = Law<double>::dampingFor(law, reducedMass[k]) * Law<double>::powerOf(peak, law.dampingExponent);
+      const double gammaT = kn > 0 ? law.tangentialDampingRatio * dashpot * std::sqrt(kt / kn) : 0.0;
+      double springStep = kt > 0 ? std::numbers::pi * std::sqrt(mt / kt) / scene.integration.minStepsPerContact : 1e30;
+      const char* by = "tangential spring";
+      if (gammaT > 0 && mt / gammaT < springStep) { springStep = mt / gammaT; by = "tangential dashpot"; }
+      s.tangentialStepS[k] = springStep;
+      if (springStep < s.stableStepS) { s.stableStepS = springStep; s.limitingPair = k; s.limitedBy = by; }
+    }
+    if (law.rollingModel == Law<double>::kRollingEpsd && law.rollingInertia > 0) {
+      const double kr = law.rollingStiffnessFactor * kn;
+      if (kr > 0) {
+        s.rollingStepS[k] = std::numbers::pi * std::sqrt(law.rollingInertia / kr) / scene.integration.minStepsPerContact;
+        if (s.rollingStepS[k] < s.stableStepS) { s.stableStepS = s.rollingStepS[k]; s.limitingPair = k; s.limitedBy = "rolling spring"; }
+      }
     }
   }
   const Material& g = scene.grainMaterial;

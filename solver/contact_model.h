@@ -17,6 +17,8 @@ const char* pairKindName(int kind);
 
 /// 1/E* = (1 - nu_i^2)/E_i + (1 - nu_j^2)/E_j  [Pa]
 double effectiveModulusPa(const Material& a, const Material& b);
+/// 1/G* = 2(2 - nu_i)(1 + nu_i)/E_i + 2(2 - nu_j)(1 + nu_j)/E_j  [Pa] (Mindlin)
+double effectiveShearModulusPa(const Material& a, const Material& b);
 
 /// Dimensionless damping zeta of x'' = -x^beta - zeta x^alpha x' (impact at
 /// x' = 1) that rebounds with restitution e; clamped force (no attraction)
@@ -30,6 +32,8 @@ struct PairInputs {
   PairProperties props;
   double sphereRadiusA = 0, sphereRadiusB = 0;  // B = 0 means a wall (infinite radius)
   double reducedMassKg = 0;
+  double reducedInertiaKgM2 = 0;  // rolling: reduced moment of inertia of the pair (1/I = 1/I_a + 1/I_b; a wall is infinite)
+  double gravityMps2 = 9.81;      // |g|, for the constant-torque regularisation
 };
 
 /// The coefficients of one pair. dt is the integration step (the paper's
@@ -44,7 +48,11 @@ struct StabilityEstimate {
   double maxImpactSpeedMps = 0;
   double contactDurationS[kPairKinds] = {0, 0, 0};
   double peakOverlapRatio[kPairKinds] = {0, 0, 0};  // peak overlap / sphere radius at the max impact speed
-  double tangentialStepS[kPairKinds] = {0, 0, 0};   // 2/7 m_eff / k_t (0: no viscous friction)
+  // regularised-coulomb: 2/7 m_eff / k_t (the viscous slip must not reverse in a step);
+  // mindlin / linear-spring: the tangential spring's half period at the peak
+  // overlap / minStepsPerContact, or m_t / gamma_t if smaller (0: no limit).
+  double tangentialStepS[kPairKinds] = {0, 0, 0};
+  double rollingStepS[kPairKinds] = {0, 0, 0};      // epsd: pi sqrt(I_r / k_r) / minStepsPerContact (0: no limit)
   double rayleighStepS = 0;                         // informational
   double stableStepS = 0;                           // min contact duration / minStepsPerContact
   int limitingPair = 0;

@@ -14,6 +14,14 @@
 // Forces are gathered per sphere (each sphere sums what acts on it), so no
 // two threads write the same memory and the summation order is fixed: the
 // result does not depend on the thread count.
+//
+// Persistent contacts (contact.tangential mindlin / linear-spring, rolling
+// epsd): each grain-grain contact's history lives beside its Verlet-list
+// entry (LAMMPS fix_neigh_history); before a rebuild or a renumbering the
+// histories still in use are harvested under a stable key (grain ids and
+// child indices of both spheres) and found again by that key in the new
+// lists. Wall contacts keep theirs per sphere and wall part (floor, funnel,
+// gate), moved with the sphere when grains are renumbered.
 #include <omp.h>
 
 #include <algorithm>
@@ -50,12 +58,20 @@ class CpuSolver final : public Backend {
     for (Real r : radius_) maxR = std::max(maxR, double(r));
     // Verlet lists need cells as wide as the largest reach plus the skin.
     skin_ = Real(scene.savings.neighbourSkinRatio * maxR);
-    useLists_ = scene.savings.neighbourSkinRatio > 0;
+    for (int k = 0; k < kPairKinds; ++k) {
+      history_ = history_ || L::lawHasHistory(laws_[k]);
+      rolling_ = rolling_ || laws_[k].rollingModel != L::kRollingNone;
+    }
+    // Springs and couples need each pair once (the list path); without a
+    // skin the lists are rebuilt every step and hold just the contacts.
+    pairPath_ = history_ || rolling_;
+    useLists_ = scene.savings.neighbourSkinRatio > 0 || pairPath_;
     cellSize_ = Real(2.0 * std::max(maxR, 1e-9)) + skin_;
     origin_ = real3(scene.domain.minM);
     sleepSpeed_ = Real(scene.savings.sleepSpeedMps);
     wakeMargin_ = Real(scene.savings.wakeMarginRatio * maxR);
     computeForces();  // velocity-verlet needs the forces of the initial state
+    clearHistory();   // the springs start stretching in the first step
   }
 
   // ---- Backend ----------------------------------------------------------------
@@ -203,6 +219,10 @@ class CpuSolver final : public Backend {
     wallCheckPos_.assign(n, real3(Real(0)));
     wallGap_.assign(n, Real(-1));  // unknown: test at once
     listStart_.clear();             // sphere indices changed: lists are rebuilt
+    if (pairPath_ && wallSpring_.size() != size_t(kWallParts) * n) {
+      wallSpring_.assign(size_t(kWallParts) * n, real3(Real(0)));
+      wallRolling_.assign(size_t(kWallParts) * n, real3(Real(0)));
+    }
     rebuildAwakeList();
   }
 
@@ -267,6 +287,7 @@ class CpuSolver final : public Backend {
   // Stage (when the lists are stale): each sphere's partners within reach +
   // skin from the grid, in grid order, as one CSR array (count, then fill).
   void buildNeighbourLists() {
+    harvestHistory();
     const int n = int(spherePos_.size());
     listStart_.assign(size_t(n) + 1, 0);
     const auto scan = [&](int s, auto&& visit) {
@@ -311,8 +332,84 @@ class CpuSolver final : public Backend {
     pairForce_.resize(listPartner_.size());
     pairPoint_.resize(listPartner_.size());
     pairRatio_.resize(listPartner_.size());
+    if (pairPath_) restoreHistory();
     listPos_ = spherePos_;
     ++listBuilds_;
+  }
+
+  // ---- persistent contacts ----------------------------------------------------------
+  // A sphere's stable identity: grain id and child index.
+  std::uint32_t sphereUid(int s) const {
+    const int g = sphereGrain_[s];
+    return std::uint32_t(id_[g]) * 4u + std::uint32_t(s - firstSphere_[g]);
+  }
+  // The pair key orders the two identities, and the history is stored as
+  // seen from the lower one (sign -1 when the list owner is the higher).
+  static std::uint64_t pairKey(std::uint32_t a, std::uint32_t b) {
+    return a < b ? (std::uint64_t(a) << 32) | b : (std::uint64_t(b) << 32) | a;
+  }
+
+  struct CarriedContact {
+    std::uint64_t key;
+    real3 spring, rollingSpring;
+    bool operator<(const CarriedContact& o) const { return key < o.key; }
+  };
+
+  // The histories of the current lists that are not zero, by stable key.
+  // Called while sphere indices and lists still match (before a rebuild
+  // or a renumbering).
+  void harvestHistory() {
+    if (!history_ || carriedPending_) return;
+    carried_.clear();
+    carriedPending_ = true;
+    if (listStart_.size() != spherePos_.size() + 1 || pairSpring_.size() != listPartner_.size()) return;
+    const int n = int(spherePos_.size());
+    for (int s = 0; s < n; ++s) {
+      const std::uint32_t a = sphereUid(s);
+      for (unsigned k = listStart_[size_t(s)], e = listStart_[size_t(s) + 1]; k < e; ++k) {
+        if (dot(pairSpring_[k], pairSpring_[k]) == Real(0) && dot(pairRolling_[k], pairRolling_[k]) == Real(0)) continue;
+        const std::uint32_t b = sphereUid(listPartner_[k]);
+        const Real sign = a < b ? Real(1) : Real(-1);
+        carried_.push_back({pairKey(a, b), pairSpring_[k] * sign, pairRolling_[k] * sign});
+      }
+    }
+    std::sort(carried_.begin(), carried_.end());
+  }
+
+  // Gives each entry of the new lists the history harvested under its key
+  // (zero for a pair that was not in contact).
+  void restoreHistory() {
+    const size_t m = listPartner_.size();
+    pairSpring_.assign(m, real3(Real(0)));
+    pairRolling_.assign(m, real3(Real(0)));
+    pairCouple_.assign(m, real3(Real(0)));
+    if (!history_ || carried_.empty()) {
+      carriedPending_ = false;
+      return;
+    }
+    const int n = int(spherePos_.size());
+#pragma omp parallel for num_threads(threads_) schedule(dynamic, 256)
+    for (int s = 0; s < n; ++s) {
+      const std::uint32_t a = sphereUid(s);
+      for (unsigned k = listStart_[size_t(s)], e = listStart_[size_t(s) + 1]; k < e; ++k) {
+        const std::uint32_t b = sphereUid(listPartner_[k]);
+        const CarriedContact probe{pairKey(a, b), real3(Real(0)), real3(Real(0))};
+        const auto it = std::lower_bound(carried_.begin(), carried_.end(), probe);
+        if (it == carried_.end() || it->key != probe.key) continue;
+        const Real sign = a < b ? Real(1) : Real(-1);
+        pairSpring_[k] = it->spring * sign;
+        pairRolling_[k] = it->rollingSpring * sign;
+      }
+    }
+    carried_.clear();
+    carriedPending_ = false;
+  }
+
+  void clearHistory() {
+    std::fill(pairSpring_.begin(), pairSpring_.end(), real3(Real(0)));
+    std::fill(pairRolling_.begin(), pairRolling_.end(), real3(Real(0)));
+    std::fill(wallSpring_.begin(), wallSpring_.end(), real3(Real(0)));
+    std::fill(wallRolling_.begin(), wallRolling_.end(), real3(Real(0)));
   }
 
   // Stage (with Verlet lists): the grain-grain law once per listed pair, the
@@ -337,7 +434,7 @@ class CpuSolver final : public Backend {
         const int gj = sphereGrain_[sj];
         pairRatio_[k] = Real(0);
         const bool jAsleep = sleeping && asleep_[gj];
-        if (iAsleep && jAsleep) continue;
+        if (iAsleep && jAsleep) continue;  // a resting pair keeps its history
         const real3 d = spherePos_[sj] - xi;
         const Real rj = radius_[sj];
         const Real reach = ri + rj;
@@ -356,7 +453,13 @@ class CpuSolver final : public Backend {
             }
           }
         }
-        if (dist2 >= reach * reach) continue;
+        if (dist2 >= reach * reach) {
+          if (pairPath_) {  // an open contact forgets its history
+            pairSpring_[k] = real3(Real(0));
+            pairRolling_[k] = real3(Real(0));
+          }
+          continue;
+        }
         const Real dist = std::sqrt(dist2);
         const real3 normal = dist > Real(0) ? d / dist : real3(Real(0), Real(0), Real(1));  // s < sj
         const Real overlap = reach - dist;
@@ -365,7 +468,18 @@ class CpuSolver final : public Backend {
         const real3 vcj = vel_[gj] + cross(omega_[gj], c - pos_[gj]);
         const Real mj = mass_[gj];
         const Real damping = L::dampingFor(lawGG, mi * mj / (mi + mj));
-        pairForce_[k] = L::contactForce(lawGG, damping, normal, overlap, vcj - vci);
+        if (pairPath_) {
+          typename L::ContactHistory h;
+          h.spring = pairSpring_[k];
+          h.rollingSpring = pairRolling_[k];
+          const typename L::ContactResult r = L::contactWithHistory(lawGG, damping, normal, overlap, vcj - vci, Wi - omega_[gj], h, dt_);
+          pairForce_[k] = r.force;
+          pairCouple_[k] = r.couple;
+          pairSpring_[k] = r.history.spring;
+          pairRolling_[k] = r.history.rollingSpring;
+        } else {
+          pairForce_[k] = L::contactForce(lawGG, damping, normal, overlap, vcj - vci);
+        }
         pairPoint_[k] = c;
         pairRatio_[k] = overlap / std::min(ri, rj);
       }
@@ -441,6 +555,8 @@ class CpuSolver final : public Backend {
     const int n = int(awakeSpheres_.size());
     const bool sleeping = scene_.savings.sleep;
     const bool culling = scene_.savings.wallCulling && funnel_.enabled;
+    const bool rolling = rolling_, pairPath = pairPath_;
+    const Real dt = dt_;
     const Real wake2 = sleepSpeed_ * sleepSpeed_;
     long contacts = 0, skipped = 0;
     Real maxRatio = 0;
@@ -504,6 +620,7 @@ class CpuSolver final : public Backend {
           const real3 F = pairForce_[k] * sign;
           f += F;
           t += cross(pairPoint_[k] - Xi, F);
+          if (rolling) t += pairCouple_[k] * sign;
           pile |= region_[sphereGrain_[other]] == kRegionPile ? 1 : 0;
           ratio = std::max(ratio, pairRatio_[k]);
           ++localContacts;
@@ -518,19 +635,38 @@ class CpuSolver final : public Backend {
       }
       contacts += localContacts;
       // Walls (static, so the partner's velocity is zero).
-      const auto wall = [&](const typename L::WallHit& hit, const PairLaw& law) {
-        if (!(hit.overlap > Real(0))) return false;
+      const auto wall = [&](const typename L::WallHit& hit, const PairLaw& law, int part) {
+        const size_t slot = size_t(s) * kWallParts + size_t(part);
+        if (!(hit.overlap > Real(0))) {
+          if (pairPath) {  // an open contact forgets its history
+            wallSpring_[slot] = real3(Real(0));
+            wallRolling_[slot] = real3(Real(0));
+          }
+          return false;
+        }
         const real3 normal = -hit.normal;  // sphere -> wall
         const real3 c = xi + normal * (ri - Real(0.5) * hit.overlap);
         const real3 vci = Vi + cross(Wi, c - Xi);
-        const real3 F = L::contactForce(law, L::dampingFor(law, mi), normal, hit.overlap, -vci);
+        real3 F;
+        if (pairPath) {
+          typename L::ContactHistory h;
+          h.spring = wallSpring_[slot];
+          h.rollingSpring = wallRolling_[slot];
+          const typename L::ContactResult r = L::contactWithHistory(law, L::dampingFor(law, mi), normal, hit.overlap, -vci, Wi, h, dt);
+          F = r.force;
+          t += r.couple;
+          wallSpring_[slot] = r.history.spring;
+          wallRolling_[slot] = r.history.rollingSpring;
+        } else {
+          F = L::contactForce(law, L::dampingFor(law, mi), normal, hit.overlap, -vci);
+        }
         f += F;
         t += cross(c - Xi, F);
         ratio = std::max(ratio, hit.overlap / ri);
         ++contacts;
         return true;
       };
-      if (wall(L::floorContact(xi, ri), lawGF)) pile = 1;
+      if (wall(L::floorContact(xi, ri), lawGF, kWallFloor)) pile = 1;
       if (culling) {
         // The funnel is fixed: a sphere that has moved less than the gap it
         // had when last tested cannot have reached it.
@@ -539,14 +675,19 @@ class CpuSolver final : public Backend {
           ++skipped;
         } else {
           const typename L::WallHit hit = L::funnelContact(funnel_, xi, ri);
-          wall(hit, lawGW);
+          wall(hit, lawGW, kWallFunnel);
           wallCheckPos_[s] = xi;
           wallGap_[s] = -hit.overlap * Real(0.999);  // a hair under the gap: rounding never lets a contact through
         }
       } else if (funnel_.enabled) {
-        wall(L::funnelContact(funnel_, xi, ri), lawGW);
+        wall(L::funnelContact(funnel_, xi, ri), lawGW, kWallFunnel);
       }
-      if (gateClosed) wall(L::gateContact(xi, ri, funnel_.centreX, funnel_.centreY, gateZ, gateR), lawGW);
+      if (gateClosed) {
+        wall(L::gateContact(xi, ri, funnel_.centreX, funnel_.centreY, gateZ, gateR), lawGW, kWallGate);
+      } else if (pairPath) {
+        wallSpring_[size_t(s) * kWallParts + kWallGate] = real3(Real(0));  // the gate has gone
+        wallRolling_[size_t(s) * kWallParts + kWallGate] = real3(Real(0));
+      }
       sphereForce_[s] = f;
       sphereTorque_[s] = t;
       touchesPile_[s] = std::uint8_t(pile);
@@ -744,6 +885,7 @@ class CpuSolver final : public Backend {
 
   // Rebuilds the grain and sphere arrays in the order given (a subset drops grains).
   void permuteGrains(const std::vector<int>& order) {
+    harvestHistory();  // while the lists still match the old numbering
     const auto gather = [&](auto& v) {
       std::remove_reference_t<decltype(v)> out;
       out.reserve(order.size());
@@ -753,16 +895,25 @@ class CpuSolver final : public Backend {
     std::vector<real3> offsets;
     std::vector<Real> radii;
     std::vector<int> owner, first, count;
+    std::vector<real3> wallSpring, wallRolling;
     for (size_t w = 0; w < order.size(); ++w) {
       const int g = order[w];
       first.push_back(int(offsets.size()));
       count.push_back(sphereCountOf_[g]);
       for (int k = 0; k < sphereCountOf_[g]; ++k) {
-        offsets.push_back(bodyOffset_[firstSphere_[g] + k]);
-        radii.push_back(radius_[firstSphere_[g] + k]);
+        const int s = firstSphere_[g] + k;
+        offsets.push_back(bodyOffset_[s]);
+        radii.push_back(radius_[s]);
         owner.push_back(int(w));
+        if (pairPath_)
+          for (int part = 0; part < kWallParts; ++part) {
+            wallSpring.push_back(wallSpring_[size_t(s) * kWallParts + size_t(part)]);
+            wallRolling.push_back(wallRolling_[size_t(s) * kWallParts + size_t(part)]);
+          }
       }
     }
+    wallSpring_.swap(wallSpring);
+    wallRolling_.swap(wallRolling);
     gather(pos_); gather(vel_); gather(quat_); gather(invInertia_); gather(angMom_); gather(omega_);
     gather(mass_); gather(force_); gather(torque_); gather(layer_); gather(region_); gather(id_);
     gather(boundingRadius_); gather(asleep_); gather(stillTime_);
@@ -804,6 +955,12 @@ class CpuSolver final : public Backend {
   std::vector<int> listPartner_, revOwner_;
   std::vector<real3> pairForce_, pairPoint_;
   std::vector<Real> pairRatio_;
+  // persistent contacts (history beside the list entries; wall contacts per
+  // sphere and wall part) and the couples of rolling resistance
+  static constexpr int kWallFloor = 0, kWallFunnel = 1, kWallGate = 2, kWallParts = 3;
+  bool history_ = false, rolling_ = false, pairPath_ = false, carriedPending_ = false;
+  std::vector<real3> pairSpring_, pairRolling_, pairCouple_, wallSpring_, wallRolling_;
+  std::vector<CarriedContact> carried_;
   std::vector<real3> listPos_;
   std::int64_t listBuilds_ = 0, wakeUps_ = 0;
   // wall culling (savings.wall_culling): where each sphere's funnel gap was measured

@@ -27,7 +27,16 @@ typename Law<Real>::PairLaw convertLaw(const PairLawD& d) {
   l.friction = Real(d.friction);
   l.tangentialViscosity = Real(d.tangentialViscosity);
   l.clampAttraction = d.clampAttraction;
-  l.tangentialEnabled = d.tangentialEnabled;
+  l.tangentialModel = d.tangentialModel;
+  l.tangentialStiffness = Real(d.tangentialStiffness);
+  l.tangentialDampingRatio = Real(d.tangentialDampingRatio);
+  l.rollingModel = d.rollingModel;
+  l.rollingFriction = Real(d.rollingFriction);
+  l.effectiveRadius = Real(d.effectiveRadius);
+  l.rollingStiffnessFactor = Real(d.rollingStiffnessFactor);
+  l.rollingDampingRatio = Real(d.rollingDampingRatio);
+  l.rollingInertia = Real(d.rollingInertia);
+  l.rollingRegularisation = Real(d.rollingRegularisation);
   return l;
 }
 

@@ -25,9 +25,17 @@ double maxImpactSpeed(const Scene& scene, const std::vector<GrainInit>& grains, 
 ResolvedModel resolveModel(const Scene& scene, const std::vector<GrainInit>& grains) {
   ResolvedModel m;
   const double radius = 0.5 * scene.shape.sphereDiameterM;
-  double grainMass = 0;
-  for (const GrainInit& g : grains) grainMass = std::max(grainMass, g.clump.massKg);
+  double grainMass = 0, grainInertia = 0;
+  for (const GrainInit& g : grains) {
+    grainMass = std::max(grainMass, g.clump.massKg);
+    // The smallest principal moment: the stiffest rolling the scene can meet.
+    const Vec3d& I = g.clump.principalInertiaKgM2;
+    const double smallest = std::min({I.x, I.y, I.z});
+    if (smallest > 0 && (grainInertia == 0 || smallest < grainInertia)) grainInertia = smallest;
+  }
   if (grainMass == 0) grainMass = scene.grainMaterial.densityKgPerM3 * 4.0 / 3.0 * 3.141592653589793 * radius * radius * radius * 4;
+  if (grainInertia == 0) grainInertia = 0.4 * grainMass * radius * radius;
+  const double gravity = length(scene.gravityMps2);
   m.reducedMassKg[kGrainGrain] = 0.5 * grainMass;
   m.reducedMassKg[kGrainFunnel] = grainMass;
   m.reducedMassKg[kGrainFloor] = grainMass;
@@ -41,9 +49,9 @@ ResolvedModel resolveModel(const Scene& scene, const std::vector<GrainInit>& gra
 
   const auto resolveAll = [&](double dt) {
     const PairInputs inputs[kPairKinds] = {
-        {scene.grainMaterial, scene.grainMaterial, scene.grainGrain, radius, radius, m.reducedMassKg[kGrainGrain]},
-        {scene.grainMaterial, scene.funnelMaterial, scene.grainFunnel, radius, 0.0, m.reducedMassKg[kGrainFunnel]},
-        {scene.grainMaterial, scene.floorMaterial, scene.grainFloor, radius, 0.0, m.reducedMassKg[kGrainFloor]},
+        {scene.grainMaterial, scene.grainMaterial, scene.grainGrain, radius, radius, m.reducedMassKg[kGrainGrain], 0.5 * grainInertia, gravity},
+        {scene.grainMaterial, scene.funnelMaterial, scene.grainFunnel, radius, 0.0, m.reducedMassKg[kGrainFunnel], grainInertia, gravity},
+        {scene.grainMaterial, scene.floorMaterial, scene.grainFloor, radius, 0.0, m.reducedMassKg[kGrainFloor], grainInertia, gravity},
     };
     for (int k = 0; k < kPairKinds; ++k) m.laws[k] = resolvePairLaw(scene.contact, inputs[k], dt, vref[k]);
   };
@@ -57,7 +65,8 @@ ResolvedModel resolveModel(const Scene& scene, const std::vector<GrainInit>& gra
        << " s, limited by the " << pairKindName(m.stability.limitingPair) << " " << m.stability.limitedBy << " (contact lasts "
        << m.stability.contactDurationS[m.stability.limitingPair] << " s at the largest impact speed " << vmax
        << " m/s, integration.min_steps_per_contact = " << scene.integration.minStepsPerContact << "; tangential limit 2/7 m_eff / k_t = "
-       << m.stability.tangentialStepS[m.stability.limitingPair] << " s)";
+       << m.stability.tangentialStepS[m.stability.limitingPair] << " s, rolling limit "
+       << m.stability.rollingStepS[m.stability.limitingPair] << " s)";
     switch (scene.integration.policy) {
       case TimeStepPolicy::Refuse:
         m.refusal = os.str() + "; lower the time step, soften the material, or set integration.time_step_policy to \"warn\" or \"substep\"";

@@ -13,7 +13,8 @@ namespace sp {
 
 enum class NormalModel { Hertz, Linear };
 enum class DampingSource { Paper, Restitution };
-enum class TangentialModel { RegularisedCoulomb, None };
+enum class TangentialModel { RegularisedCoulomb, Mindlin, LinearSpring, None };
+enum class RollingModel { None, ConstantTorque, Epsd };
 enum class Integrator { Euler, SymplecticEuler, VelocityVerlet };
 enum class TimeStepPolicy { Refuse, Warn, Substep };
 enum class GrainShapeKind { Tetrahedron, Sphere };
@@ -31,7 +32,15 @@ struct Material {
 struct PairProperties {
   double frictionCoefficient = 0.5;        // mu [-]
   double restitutionCoefficient = 0.5;     // e_n in (0, 1]
-  double tangentialViscosityNsPerM = 1e-3; // k_t [N s / m]; explicit limit: k_t dt < 2/7 m_eff
+  double tangentialViscosityNsPerM = 1e-3; // k_t [N s / m] of regularised-coulomb; explicit limit: k_t dt < 2/7 m_eff
+  /// linear-spring: k_t / k_n [-]; 2/7 makes the tangential and normal
+  /// periods of a sphere contact equal (the usual Cundall-Strack choice).
+  double tangentialStiffnessRatio = 2.0 / 7.0;
+  /// mindlin, linear-spring: gamma_t = this * gamma_n * sqrt(k_t / k_n) [-]
+  /// (1: the tangential dashpot has the normal one's damping ratio).
+  double tangentialDampingRatio = 1.0;
+  double rollingFriction = 0.1;        // mu_r [-]: rolling torque cap mu_r R* f_n (contact.rolling)
+  double rollingDampingRatio = 0.3;    // epsd: C_r = this * 2 sqrt(I_r k_r) [-] (Ai et al. 2011 use 0.3)
 };
 
 /// Which sub-models make the contact law (LAMMPS GranularModel style).
@@ -45,6 +54,7 @@ struct ContactModel {
   double restitutionReferenceSpeedMps = 0.0;  // impact speed the restitution damping is calibrated at (0: scene's max impact speed)
   bool clampAttraction = true;
   TangentialModel tangential = TangentialModel::RegularisedCoulomb;
+  RollingModel rolling = RollingModel::None;
 };
 
 struct GrainShape {

@@ -10,6 +10,15 @@
 // f_n = k_beta xi^beta - k_alpha xi^alpha normalVelocity, force on i is
 // -f_n N + F_t, with F_t dragging i along with j's motion at the contact.
 
+// Sub-model codes (scene.contact.tangential / .rolling), the same on both sides.
+SP_CONST int kTangentialNone = 0;
+SP_CONST int kTangentialRegularisedCoulomb = 1;  // the paper's min(mu f_n, k_t |V|), no history
+SP_CONST int kTangentialMindlin = 2;             // Hertz-Mindlin no-slip spring with history
+SP_CONST int kTangentialLinearSpring = 3;        // Cundall-Strack spring with history
+SP_CONST int kRollingNone = 0;
+SP_CONST int kRollingConstantTorque = 1;         // mu_r R* f_n against the rolling spin
+SP_CONST int kRollingEpsd = 2;                   // elastic-plastic spring-dashpot with history (Ai et al. 2011)
+
 // Coefficients of one material pair, resolved on the host (ContactModel).
 // All members are 4-byte scalars so the struct has the same layout in a
 // std430 buffer and in a C++ array of PairLaw<float>.
@@ -23,8 +32,38 @@ struct PairLaw {
   real friction;              // mu [-]
   real tangentialViscosity;   // k_t [N s m^-1] of the regularised Coulomb law
   int clampAttraction;        // 1: f_n >= 0 (no cohesion from damping)
-  int tangentialEnabled;      // 0: frictionless
+  int tangentialModel;        // kTangential*
+  real tangentialStiffness;   // mindlin: 8 G* sqrt(R*) [N m^-1.5] (k_t = this sqrt(overlap)); linear-spring: k_t / k_n [-]
+  real tangentialDampingRatio;  // eta_t: gamma_t = eta_t gamma_n sqrt(k_t / k_n) [-]
+  int rollingModel;           // kRolling*
+  real rollingFriction;       // mu_r [-]: the rolling torque is capped at mu_r R* f_n
+  real effectiveRadius;       // R* [m] (1/R* = 1/R_i + 1/R_j; a wall has infinite radius)
+  real rollingStiffnessFactor;  // epsd: k_r = this k_n [m^2] (2.25 mu_r^2 R*^2, Ai et al.)
+  real rollingDampingRatio;   // epsd: C_r = this 2 sqrt(I_r k_r) [-]
+  real rollingInertia;        // I_r [kg m^2]: reduced moment of inertia of the pair for the epsd dashpot
+  real rollingRegularisation;  // constant-torque: below this rolling spin [rad/s] the torque is proportional to it
 };
+
+// What a contact keeps from one step to the next (design.md: the tangential
+// spring zeta [m] and the epsd rolling spring torque [N m], both as seen from
+// sphere i; the pair seen from j has both negated).
+struct ContactHistory {
+  real3 spring;
+  real3 rollingSpring;
+};
+
+// The force and couple on i of one contact, and the history to keep.
+struct ContactResult {
+  real3 force;        // on i, at the contact point
+  real3 couple;       // pure torque on i (rolling resistance); j gets -couple
+  ContactHistory history;
+  real normalForce;   // f_n >= 0 [N] (for statistics)
+};
+
+SP_FN bool lawHasHistory(PairLaw law) {
+  return law.tangentialModel == kTangentialMindlin || law.tangentialModel == kTangentialLinearSpring ||
+         law.rollingModel == kRollingEpsd;
+}
 
 // x^e for the exponents that matter, without pow() in the common cases.
 SP_FN real powerOf(real x, real e) {
@@ -58,18 +97,131 @@ SP_FN real normalForceMagnitude(PairLaw law, real dampingCoefficient, real overl
 // the tangential velocity of j relative to i at the contact point.
 SP_FN real3 tangentialForce(PairLaw law, real normalForce, real3 slipVelocity) {
   real slip = length(slipVelocity);
-  if (law.tangentialEnabled == 0 || !(slip > real(0.0))) return real3(real(0.0));
+  if (law.tangentialModel != kTangentialRegularisedCoulomb || !(slip > real(0.0))) return real3(real(0.0));
   real magnitude = min(law.friction * normalForce, law.tangentialViscosity * slip);
   return slipVelocity * (magnitude / slip);
 }
 
 // Total contact force on i, given the unit normal N (i -> partner), the
-// overlap and the partner's velocity relative to i at the contact point.
+// overlap and the partner's velocity relative to i at the contact point
+// (the history-free laws: regularised Coulomb or frictionless).
 SP_FN real3 contactForce(PairLaw law, real dampingCoefficient, real3 normal, real overlap, real3 relativeVelocity) {
   real normalVelocity = dot(relativeVelocity, normal);
   real fn = normalForceMagnitude(law, dampingCoefficient, overlap, normalVelocity);
   real3 slip = relativeVelocity - normal * normalVelocity;
   return tangentialForce(law, fn, slip) - normal * fn;
+}
+
+// Normal contact stiffness dF_n/d(overlap) [N/m]: beta k_beta overlap^(beta-1).
+SP_FN real normalStiffness(PairLaw law, real overlap) {
+  return law.elasticExponent * law.elasticStiffness * powerOf(overlap, law.elasticExponent - real(1.0));
+}
+
+// Tangential spring stiffness k_t [N/m] of the history models.
+SP_FN real tangentialStiffnessAt(PairLaw law, real overlap) {
+  if (law.tangentialModel == kTangentialMindlin) return law.tangentialStiffness * sqrt(overlap);
+  return law.tangentialStiffness * normalStiffness(law, overlap);
+}
+
+// A history vector carried into the current tangent plane: its component
+// along N is removed and its length kept (the contact frame has turned).
+SP_FN real3 rotateIntoTangentPlane(real3 v, real3 normal) {
+  real len2 = dot(v, v);
+  if (!(len2 > real(0.0))) return v;
+  real3 t = v - normal * dot(v, normal);
+  real tlen2 = dot(t, t);
+  if (!(tlen2 > real(0.0))) return real3(real(0.0));
+  return t * sqrt(len2 / tlen2);
+}
+
+// Tangential spring with history (mindlin, linear-spring): zeta is carried
+// into the tangent plane, advanced by V dt, F = k_t zeta + gamma_t V drags i
+// along with j; beyond mu f_n the force is capped and the spring set to
+// what that force implies (it slips; LAMMPS's convention).
+// gamma_t = eta_t gamma_n sqrt(k_t / k_n): the same damping ratio as the
+// normal direction (gamma_n = k_alpha overlap^alpha is the normal dashpot).
+SP_FN ContactResult tangentialSpringStep(PairLaw law, real fn, real normalDashpot, real overlap, real3 normal, real3 slip,
+                                         real3 spring, real dt) {
+  ContactResult r;
+  r.couple = real3(real(0.0));
+  r.history.rollingSpring = real3(real(0.0));
+  r.normalForce = fn;
+  real kt = tangentialStiffnessAt(law, overlap);
+  real kn = normalStiffness(law, overlap);
+  real gammaT = kn > real(0.0) ? law.tangentialDampingRatio * normalDashpot * sqrt(kt / kn) : real(0.0);
+  real3 zeta = rotateIntoTangentPlane(spring, normal) + slip * dt;
+  real3 F = zeta * kt + slip * gammaT;
+  real limit = law.friction * fn;
+  real F2 = dot(F, F);
+  if (F2 > limit * limit) {
+    real Fmag = sqrt(F2);
+    F = F * (limit / Fmag);
+    zeta = kt > real(0.0) ? (F - slip * gammaT) * (real(1.0) / kt) : real3(real(0.0));
+  }
+  r.force = F;
+  r.history.spring = zeta;
+  return r;
+}
+
+// Rolling resistance: a couple on i against the relative rolling spin
+// omega_r = (omega_i - omega_j) minus its N part. constant-torque: mu_r R* f_n
+// (proportional below rollingRegularisation, so a resting grain does not
+// flip the torque every step); epsd: a rolling spring k_r = 2.25 mu_r^2 R*^2 k_n
+// with history, capped at mu_r R* f_n, and a dashpot while it is elastic.
+struct RollingResult {
+  real3 couple;  // on i
+  real3 spring;  // epsd spring torque to keep [N m]
+};
+SP_FN RollingResult rollingCouple(PairLaw law, real fn, real overlap, real3 normal, real3 relativeSpin, real3 spring, real dt) {
+  RollingResult r;
+  r.couple = real3(real(0.0));
+  r.spring = real3(real(0.0));
+  real3 wr = relativeSpin - normal * dot(relativeSpin, normal);
+  real limit = law.rollingFriction * law.effectiveRadius * fn;
+  if (law.rollingModel == kRollingConstantTorque) {
+    real w = length(wr);
+    if (w > real(0.0)) r.couple = wr * (-limit / max(w, law.rollingRegularisation));
+    return r;
+  }
+  if (law.rollingModel == kRollingEpsd) {
+    real kr = law.rollingStiffnessFactor * normalStiffness(law, overlap);
+    real3 M = rotateIntoTangentPlane(spring, normal) - wr * (kr * dt);
+    real M2 = dot(M, M);
+    if (M2 > limit * limit) {
+      M = M * (limit / sqrt(M2));
+      r.spring = M;
+      r.couple = M;  // fully mobilised: no dashpot (Ai et al. 2011, model C)
+      return r;
+    }
+    r.spring = M;
+    real damper = law.rollingDampingRatio * real(2.0) * sqrt(law.rollingInertia * kr);
+    r.couple = M - wr * damper;
+  }
+  return r;
+}
+
+// One contact of any sub-model combination: normal force, tangential force
+// and rolling couple on i, and the history to keep. relativeVelocity is j's
+// velocity relative to i at the contact point, relativeSpin omega_i - omega_j.
+SP_FN ContactResult contactWithHistory(PairLaw law, real dampingCoefficient, real3 normal, real overlap, real3 relativeVelocity,
+                                       real3 relativeSpin, ContactHistory history, real dt) {
+  real normalVelocity = dot(relativeVelocity, normal);
+  real fn = normalForceMagnitude(law, dampingCoefficient, overlap, normalVelocity);
+  real3 slip = relativeVelocity - normal * normalVelocity;
+  ContactResult r;
+  if (law.tangentialModel == kTangentialMindlin || law.tangentialModel == kTangentialLinearSpring) {
+    real normalDashpot = dampingCoefficient * powerOf(overlap, law.dampingExponent);
+    r = tangentialSpringStep(law, fn, normalDashpot, overlap, normal, slip, history.spring, dt);
+  } else {
+    r.force = tangentialForce(law, fn, slip);
+    r.history.spring = real3(real(0.0));
+  }
+  r.force = r.force - normal * fn;
+  r.normalForce = fn;
+  RollingResult rolling = rollingCouple(law, fn, overlap, normal, relativeSpin, history.rollingSpring, dt);
+  r.couple = rolling.couple;
+  r.history.rollingSpring = rolling.spring;
+  return r;
 }
 
 // ---- Rigid-body kinematics --------------------------------------------------
