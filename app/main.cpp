@@ -4,6 +4,8 @@
 #include <CLI/CLI.hpp>
 #include <cstdlib>
 #include <iostream>
+#include <new>
+#include <nlohmann/json.hpp>
 
 #include "app/run_command.h"
 #ifdef SANDPILE_HAVE_ANALYSIS
@@ -88,14 +90,27 @@ int main(int argc, char** argv) {
     // CLI11 returns 0 for --help/--version, non-zero for bad flags: those are bad input (exit 2).
     return code == 0 ? 0 : 2;
   }
-  if (*runCmd) return sp::runRunCommand(run);
-  if (*validateCmd) return sp::runValidateCommand(validatePath);
+  // The commands report bad input themselves (exit 2); an exception that gets
+  // this far still ends with a message and an exit code, never an abort.
+  try {
+    if (*runCmd) return sp::runRunCommand(run);
+    if (*validateCmd) return sp::runValidateCommand(validatePath);
 #ifdef SANDPILE_HAVE_ANALYSIS
-  if (*analyzeCmd) {
-    analyze.periodTimes = periodTimes;
-    return sp::runAnalyzeCommand(analyze);
-  }
+    if (*analyzeCmd) {
+      analyze.periodTimes = periodTimes;
+      return sp::runAnalyzeCommand(analyze);
+    }
 #endif
+  } catch (const nlohmann::json::exception& e) {  // a file's JSON that a reader did not check
+    std::cerr << "sandpile: bad input: " << e.what() << "\n";
+    return 2;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "sandpile: out of memory (is the scene much larger than intended?)\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "sandpile: error: " << e.what() << "\n";
+    return 1;
+  }
   if (*benchCmd) {
 #ifdef SANDPILE_HAVE_BENCH
     if (bench.quick) {  // smaller defaults, unless given

@@ -1,6 +1,6 @@
 # io: scene files (parse, validate, resolve defaults) and run folders (VTU/PVD
 # frames, energy.csv, run.json, funnel.vtp). The only module that writes files.
-find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOCore IOXML)
+find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOCore IOXML IOXMLParser)
 
 # The built-in default scene: resources/scenes/default.json compiled in as a
 # raw string, regenerated whenever the JSON file changes.
@@ -15,7 +15,7 @@ add_custom_command(
   VERBATIM)
 
 sandpile_add_library(sandpile_io
-  SOURCES scene_json.cpp scene_reader.cpp scene_validate.cpp atomic_file.cpp funnel_mesh.cpp run_writer.cpp vtk_output.cpp pvtu_writer.cpp
+  SOURCES scene_json.cpp json_text.cpp scene_reader.cpp scene_validate.cpp atomic_file.cpp funnel_mesh.cpp run_writer.cpp run_reader.cpp vtk_output.cpp pvtu_writer.cpp
           ${SANDPILE_DEFAULT_SCENE_CPP}
   DEPS sandpile_solver nlohmann_json::nlohmann_json ${VTK_LIBRARIES})
 # VTK headers are third-party: SYSTEM, so our warning flags stay quiet for them.

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "io/json_text.h"
 #include "io/scene_reader.h"
 
 namespace sp::io {
@@ -269,26 +270,20 @@ SceneParse parseScene(const json& j) {
 }
 
 SceneParse parseSceneText(const std::string& text, const std::string& sourceName) {
+  // Syntax errors, overflowing numbers and deep nesting are one issue each (io/json_text.h).
   json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    // e.byte is 1-based, just past the offending character.
-    size_t line = 1, column = 1;
-    const size_t end = std::min<size_t>(e.byte > 0 ? e.byte - 1 : 0, text.size());
-    for (size_t i = 0; i < end; ++i) {
-      if (text[i] == '\n') { ++line; column = 1; } else { ++column; }
-    }
-    std::string what = e.what();
-    const auto pos = what.find("parse error");
-    if (pos != std::string::npos) what = what.substr(pos);
+  if (std::optional<SceneIssue> bad = parseJsonText(text, sourceName, j)) {
     SceneParse out;
-    out.issues.push_back({sourceName + ":" + std::to_string(line) + ":" + std::to_string(column),
-                          "JSON syntax error at line " + std::to_string(line) + ", column " + std::to_string(column) +
-                              ": " + what});
+    out.issues.push_back(std::move(*bad));
     return out;
   }
-  return parseScene(j);
+  try {
+    return parseScene(j);
+  } catch (const std::exception& e) {  // a bug, not the user's: still an issue, never an abort
+    SceneParse out;
+    out.issues.push_back({sourceName, std::string("cannot read the scene: ") + e.what()});
+    return out;
+  }
 }
 
 SceneParse parseSceneFile(const std::string& path) {

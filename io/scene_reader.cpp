@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <charconv>
+#include <cctype>
 #include <cmath>
 #include <limits>
 
@@ -21,15 +22,24 @@ std::string formatNumber(double v) {
 std::string describe(const json& v) {
   std::string text;
   if (v.is_number_float()) text = formatNumber(v.get<double>());
-  else text = v.dump();
-  if (text.size() > 60) text = text.substr(0, 57) + "...";
+  else text = v.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);  // never throws on bad UTF-8
+  if (text.size() > 60) {
+    size_t cut = 57;
+    while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;  // not inside a UTF-8 sequence
+    text = text.substr(0, cut) + "...";
+  }
   if (v.is_number() || v.is_boolean() || v.is_null()) return text;
   return std::string(v.type_name()) + " " + text;
 }
 
 std::string joinPath(const std::string& parent, std::string_view key) {
-  if (parent.empty()) return std::string(key);
-  return parent + "." + std::string(key);
+  // A key that is empty or not a plain name is shown as a JSON string, so that the path stays readable.
+  const bool plain = !key.empty() && std::all_of(key.begin(), key.end(), [](char ch) {
+    return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-';
+  });
+  const std::string k = plain ? std::string(key) : json(std::string(key)).dump(-1, ' ', true, json::error_handler_t::replace);
+  if (parent.empty()) return k;
+  return parent + "." + k;
 }
 
 static size_t editDistance(std::string_view a, std::string_view b) {

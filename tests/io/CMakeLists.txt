@@ -1,5 +1,5 @@
 sandpile_add_test(io_scene_tests
-  SOURCES test_scene_json.cpp test_scene_invalid.cpp
+  SOURCES test_scene_json.cpp test_scene_invalid.cpp test_scene_bad_text.cpp
   DEPS sandpile_io
   LABELS io TIMEOUT 60)
 target_compile_definitions(io_scene_tests PRIVATE SANDPILE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
