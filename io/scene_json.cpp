@@ -25,7 +25,12 @@ namespace {
 const EnumTable<NormalModel> kNormal = {{"hertz", NormalModel::Hertz}, {"linear", NormalModel::Linear}};
 const EnumTable<DampingSource> kDamping = {{"paper", DampingSource::Paper}, {"restitution", DampingSource::Restitution}};
 const EnumTable<TangentialModel> kTangential = {{"regularised-coulomb", TangentialModel::RegularisedCoulomb},
+                                                {"mindlin", TangentialModel::Mindlin},
+                                                {"linear-spring", TangentialModel::LinearSpring},
                                                 {"none", TangentialModel::None}};
+const EnumTable<RollingModel> kRolling = {{"none", RollingModel::None},
+                                          {"constant-torque", RollingModel::ConstantTorque},
+                                          {"epsd", RollingModel::Epsd}};
 const EnumTable<Integrator> kIntegrator = {{"euler", Integrator::Euler},
                                            {"symplectic-euler", Integrator::SymplecticEuler},
                                            {"velocity-verlet", Integrator::VelocityVerlet}};
@@ -55,6 +60,10 @@ void readPair(ObjectReader&& r, PairProperties& p) {
   r.number("friction", p.frictionCoefficient);
   r.number("restitution", p.restitutionCoefficient);
   r.number("tangential_viscosity_ns_per_m", p.tangentialViscosityNsPerM);
+  r.number("tangential_stiffness_ratio", p.tangentialStiffnessRatio);
+  r.number("tangential_damping_ratio", p.tangentialDampingRatio);
+  r.number("rolling_friction", p.rollingFriction);
+  r.number("rolling_damping_ratio", p.rollingDampingRatio);
   r.finish();
 }
 
@@ -68,6 +77,7 @@ void readContact(ObjectReader&& r, ContactModel& c) {
   r.number("restitution_reference_speed_mps", c.restitutionReferenceSpeedMps);
   r.boolean("clamp_attraction", c.clampAttraction);
   r.enumeration("tangential", c.tangential, kTangential);
+  r.enumeration("rolling", c.rolling, kRolling);
   r.finish();
 }
 
@@ -220,7 +230,11 @@ json materialJson(const Material& m) {
 
 json pairJson(const PairProperties& p) {
   return {{"friction", p.frictionCoefficient}, {"restitution", p.restitutionCoefficient},
-          {"tangential_viscosity_ns_per_m", p.tangentialViscosityNsPerM}};
+          {"tangential_viscosity_ns_per_m", p.tangentialViscosityNsPerM},
+          {"tangential_stiffness_ratio", p.tangentialStiffnessRatio},
+          {"tangential_damping_ratio", p.tangentialDampingRatio},
+          {"rolling_friction", p.rollingFriction},
+          {"rolling_damping_ratio", p.rollingDampingRatio}};
 }
 
 }  // namespace
@@ -318,7 +332,8 @@ json sceneToJson(const Scene& s) {
                   {"paper_damping_factor", c.paperDampingFactor},
                   {"restitution_reference_speed_mps", c.restitutionReferenceSpeedMps},
                   {"clamp_attraction", c.clampAttraction},
-                  {"tangential", toString(c.tangential)}};
+                  {"tangential", toString(c.tangential)},
+                  {"rolling", toString(c.rolling)}};
   j["grain_shape"] = {{"kind", toString(s.shape.kind)},
                       {"sphere_diameter_m", s.shape.sphereDiameterM},
                       {"child_distance_ratio", s.shape.childDistanceRatio},
@@ -394,6 +409,7 @@ Scene defaultScene() {
 std::string_view toString(NormalModel v) { return nameOf(kNormal, v); }
 std::string_view toString(DampingSource v) { return nameOf(kDamping, v); }
 std::string_view toString(TangentialModel v) { return nameOf(kTangential, v); }
+std::string_view toString(RollingModel v) { return nameOf(kRolling, v); }
 std::string_view toString(Integrator v) { return nameOf(kIntegrator, v); }
 std::string_view toString(TimeStepPolicy v) { return nameOf(kPolicy, v); }
 std::string_view toString(GrainShapeKind v) { return nameOf(kShape, v); }

@@ -47,6 +47,13 @@ class CpuSolver final : public Backend {
   CpuSolver(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model, int threads)
       : scene_(scene), threads_(std::max(1, threads)) {
     for (int k = 0; k < kPairKinds; ++k) laws_[k] = convertLaw<Real>(model.laws[k]);
+    for (int k = 0; k < kPairKinds; ++k) {
+      history_ = history_ || L::lawHasHistory(laws_[k]);
+      rolling_ = rolling_ || laws_[k].rollingModel != L::kRollingNone;
+    }
+    // Springs and couples need each pair once (the list path); without a
+    // skin the lists are rebuilt every step and hold just the contacts.
+    pairPath_ = history_ || rolling_;
     dt_ = Real(model.stepS);
     substeps_ = model.substeps;
     gravity_ = real3(scene.gravityMps2);
@@ -58,13 +65,6 @@ class CpuSolver final : public Backend {
     for (Real r : radius_) maxR = std::max(maxR, double(r));
     // Verlet lists need cells as wide as the largest reach plus the skin.
     skin_ = Real(scene.savings.neighbourSkinRatio * maxR);
-    for (int k = 0; k < kPairKinds; ++k) {
-      history_ = history_ || L::lawHasHistory(laws_[k]);
-      rolling_ = rolling_ || laws_[k].rollingModel != L::kRollingNone;
-    }
-    // Springs and couples need each pair once (the list path); without a
-    // skin the lists are rebuilt every step and hold just the contacts.
-    pairPath_ = history_ || rolling_;
     useLists_ = scene.savings.neighbourSkinRatio > 0 || pairPath_;
     cellSize_ = Real(2.0 * std::max(maxR, 1e-9)) + skin_;
     origin_ = real3(scene.domain.minM);
