@@ -4,7 +4,6 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -24,6 +23,7 @@
 #include "plot/render_png.h"
 #include "solver/backend.h"
 #include "solver/fill.h"
+#include "solver/run_loop.h"
 #ifdef SANDPILE_HAVE_GPU
 #include "gpu/gpu_solver.h"
 #endif
@@ -228,22 +228,18 @@ CaseResult runCase(const Case& c, int threads) {
     return r;
   }
   r.device = backend->name() + " (" + backend->device() + ")";
-  const Integration& in = c.scene.integration;
-  const auto stepsPerSample = std::max<std::int64_t>(1, std::llround(in.sampleIntervalS / in.timeStepS));
-  const auto total = std::llround(in.durationS / in.timeStepS);
+  // The run loop of `sandpile run`: the same steps and samples; the timing
+  // counts only Backend::step (one call per sample interval), not sampling.
   analysis::PileOutcome& o = r.outcome;
-  double wall = 0;
-  for (std::int64_t done = 0; done < total && !backend->diagnostic().failed;) {
-    const std::int64_t n = std::min<std::int64_t>(stepsPerSample, total - done);
-    const auto t0 = std::chrono::steady_clock::now();
-    backend->step(n);
-    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    done += n;
-    const EnergySample e = backend->sample();
+  RunLoopHooks hooks;
+  hooks.sampleReady = [&o](const EnergySample& e) {
     o.timeS.push_back(e.timeS);
     o.kineticPileJ.push_back(e.kineticPileJ[0] + e.kineticPileJ[1] + e.kineticPileJ[2]);
     o.funnelGrains.push_back(e.grainsPerRegion[0]);
-  }
+  };
+  RunLoop loop(*backend, runSchedule(c.scene.integration), hooks);
+  loop.run();
+  const double wall = loop.steppingWallS();
   const RunStats st = backend->stats();
   if (backend->diagnostic().failed) {
     const Diagnostic& d = backend->diagnostic();

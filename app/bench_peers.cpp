@@ -1,6 +1,5 @@
 #include "app/bench_peers.h"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -16,6 +15,7 @@
 #include "io/scene_json.h"
 #include "solver/backend.h"
 #include "solver/fill.h"
+#include "solver/run_loop.h"
 
 namespace sp {
 namespace {
@@ -105,17 +105,15 @@ Outcome runOurs(const Scene& base, int divisor, int threads, int multiplier = 1)
   }
   auto backend = makeCpuBackend(s, fill.grains, model, Precision::Double, threads);
   out.pile = pileBase(s);
-  const auto perSample = std::max<long>(1, std::lround(s.integration.sampleIntervalS / s.integration.timeStepS));
-  const long total = std::lround(s.integration.durationS / s.integration.timeStepS);
-  double wall = 0;
-  for (long done = 0; done < total && !backend->diagnostic().failed; done += perSample) {
-    const auto t0 = std::chrono::steady_clock::now();
-    backend->step(std::min(perSample, total - done));
-    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const EnergySample e = backend->sample();
+  RunLoopHooks hooks;
+  hooks.sampleReady = [&out](const EnergySample& e) {
     out.pile.timeS.push_back(e.timeS);
     out.pile.kineticPileJ.push_back(e.kineticJ);
-  }
+  };
+  const RunSchedule schedule = runSchedule(s.integration);
+  RunLoop loop(*backend, schedule, hooks);
+  loop.run();
+  const double wall = loop.steppingWallS();  // Backend::step only, as for the sweep's cases
   if (backend->diagnostic().failed) out.failure = "watchdog: " + backend->diagnostic().quantity;
   const Snapshot snap = backend->snapshot();
   for (const Vec3d& p : snap.grainPositionM) {
@@ -123,7 +121,7 @@ Outcome runOurs(const Scene& base, int divisor, int threads, int multiplier = 1)
     out.pile.y.push_back(p.y);
     out.pile.z.push_back(p.z);
   }
-  out.steps = total;
+  out.steps = schedule.totalSteps;
   out.spheres = backend->sphereCount();
   out.wallS = wall;
   out.sphereStepsPerS = double(backend->stats().sphereSteps) / wall;

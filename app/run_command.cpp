@@ -14,6 +14,7 @@
 #include "io/scene_json.h"
 #include "solver/backend.h"
 #include "solver/flow_monitor.h"
+#include "solver/run_loop.h"
 #ifdef SANDPILE_HAVE_GPU
 #include "gpu/gpu_solver.h"
 #endif
@@ -186,9 +187,7 @@ int runRunCommand(const RunOptions& o) {
   frameOptions.perGrain = o.perGrain;
 
   const Integration& in = l.scene.integration;
-  const auto stepsPerSample = std::max<std::int64_t>(1, std::llround(in.sampleIntervalS / in.timeStepS));
-  const auto samplesPerFrame = std::max<std::int64_t>(1, std::llround(in.frameIntervalS / (stepsPerSample * in.timeStepS)));
-  const auto totalSteps = std::llround(in.durationS / in.timeStepS);
+  const RunSchedule schedule = runSchedule(in);
 
   nlohmann::json info;
   info["program"] = "sandpile";
@@ -201,8 +200,8 @@ int runRunCommand(const RunOptions& o) {
   info["time_step_s"] = in.timeStepS;
   info["integration_step_s"] = l.model.stepS;
   info["substeps"] = l.model.substeps;
-  info["sample_interval_s"] = stepsPerSample * in.timeStepS;
-  info["frame_interval_s"] = samplesPerFrame * stepsPerSample * in.timeStepS;
+  info["sample_interval_s"] = schedule.sampleIntervalS();
+  info["frame_interval_s"] = schedule.frameIntervalS();
   info["stability"] = stabilityJson(l.model);
   info["warnings"] = l.model.warnings;
 
@@ -232,40 +231,37 @@ int runRunCommand(const RunOptions& o) {
     info["warnings"].push_back(ev->message);
   };
 
+  // The run loop shared with bench and the GUI; here its hooks write the folder.
   const auto start = std::chrono::steady_clock::now();
   auto lastPrint = start;
-  std::int64_t sampleIndex = 0;
+  RunLoopHooks hooks;
+  hooks.sampleReady = [&](const EnergySample& sample) {
+    folder->appendEnergy(sample);
+    watchFlow(sample, tty);
+  };
+  hooks.frameDue = [&] {
+    folder->writeFrame(backend->snapshot(), colors, frameOptions);
+    folder->flushEnergy();
+  };
+  hooks.progress = [&] {
+    const auto now = std::chrono::steady_clock::now();
+    const bool last = backend->stepCount() >= schedule.totalSteps;
+    if (!tty || (now - lastPrint <= std::chrono::milliseconds(500) && !last)) return;
+    lastPrint = now;
+    const double wall = std::chrono::duration<double>(now - start).count();
+    const double done = double(backend->stepCount()) / double(schedule.totalSteps);
+    const double rate = double(backend->stats().sphereSteps) / std::max(wall, 1e-9);
+    std::fprintf(stderr, "\r  t = %.4f / %.4f s  %5.1f%%  ETA %s  %.3g sphere-steps/s  grains %d   ", backend->time(), in.durationS,
+                 100 * done, formatDuration(wall * (1 - done) / std::max(done, 1e-9)).c_str(), rate, backend->grainCount());
+  };
+  RunLoop loop(*backend, schedule, hooks);
   int exitCode = kExitOk;
   try {
-    while (backend->stepCount() < totalSteps) {
-      const std::int64_t n = std::min<std::int64_t>(stepsPerSample, totalSteps - backend->stepCount());
-      backend->step(n);
-      const EnergySample sample = backend->sample();
-      folder->appendEnergy(sample);
-      watchFlow(sample, tty);
-      ++sampleIndex;
-      const Diagnostic& d = backend->diagnostic();
-      const bool last = backend->stepCount() >= totalSteps;
-      if (d.failed || last || sampleIndex % samplesPerFrame == 0) {
-        folder->writeFrame(backend->snapshot(), colors, frameOptions);
-        folder->flushEnergy();
-      }
-      if (d.failed) {
-        std::cerr << "\nsandpile: " << d.message() << "; stopped, frames so far kept in " << dir << "\n";
-        info["diagnostic"] = {{"step", d.step}, {"grain_id", d.grainId}, {"quantity", d.quantity}, {"value", std::isfinite(d.value) ? nlohmann::json(d.value) : nlohmann::json("nan")}, {"message", d.message()}};
-        exitCode = kExitNumerical;
-        break;
-      }
-      const auto now = std::chrono::steady_clock::now();
-      if (tty && (now - lastPrint > std::chrono::milliseconds(500) || last)) {
-        lastPrint = now;
-        const double wall = std::chrono::duration<double>(now - start).count();
-        const double done = double(backend->stepCount()) / double(totalSteps);
-        const double rate = double(backend->stats().sphereSteps) / std::max(wall, 1e-9);
-        std::fprintf(stderr, "\r  t = %.4f / %.4f s  %5.1f%%  ETA %s  %.3g sphere-steps/s  grains %d   ", backend->time(),
-                     in.durationS, 100 * done, formatDuration(wall * (1 - done) / std::max(done, 1e-9)).c_str(), rate,
-                     backend->grainCount());
-      }
+    if (loop.run() == RunEnd::Watchdog) {
+      const Diagnostic& d = loop.diagnostic();
+      std::cerr << "\nsandpile: " << d.message() << "; stopped, frames so far kept in " << dir << "\n";
+      info["diagnostic"] = {{"step", d.step}, {"grain_id", d.grainId}, {"quantity", d.quantity}, {"value", std::isfinite(d.value) ? nlohmann::json(d.value) : nlohmann::json("nan")}, {"message", d.message()}};
+      exitCode = kExitNumerical;
     }
     if (tty) std::fprintf(stderr, "\n");
     const Snapshot last = backend->snapshot();

@@ -168,11 +168,15 @@ void RunDock::stepOnce() {
 void RunDock::refresh() {
   const RunStatus& st = sim_->status();
   const bool ready = sim_->ready() && (!stale_ || st.steps > 0);
-  time_->setText(ready ? QString("%1 s of %2 s (step %3, Δt %4 µs)")
+  // Steps count the scene's time step; a sub-stepped scene says how it is split.
+  const QString substeps =
+      st.substeps > 1 ? QString(" = %1 × %2 µs").arg(st.substeps).arg(st.stepS * 1e6, 0, 'g', 4) : QString();
+  time_->setText(ready ? QString("%1 s of %2 s (step %3, Δt %4 µs%5)")
                              .arg(st.timeS, 0, 'f', 5)
                              .arg(st.durationS, 0, 'g', 4)
                              .arg(st.steps)
-                             .arg(st.stepS * 1e6, 0, 'g', 4)
+                             .arg(st.timeStepS * 1e6, 0, 'g', 4)
+                             .arg(substeps)
                        : QString("0 s (not started)"));
   rate_->setText(st.sphereStepsPerS > 0 ? QString("%1 sphere-steps/s").arg(st.sphereStepsPerS, 0, 'g', 3) : "–");
   if (ready)

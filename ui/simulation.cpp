@@ -14,6 +14,7 @@
 
 #include "io/run_writer.h"
 #include "io/scene_json.h"
+#include "solver/run_loop.h"
 #ifdef SANDPILE_HAVE_GPU
 #include "gpu/gpu_solver.h"
 #endif
@@ -27,11 +28,15 @@ class SimWorker : public QObject {
 
   std::atomic<bool> running{false};
   std::atomic<bool> snapshotWanted{true};
+  /// Set from the GUI thread when the run is dropped (reset, close): a long
+  /// Step ends at the next sample instead of finishing first.
+  std::atomic<bool> abandon{false};
 
   ~SimWorker() override { release(); }
 
   /// Drops the backend while its GL context is still current, then the context.
   void release() {
+    loop_.reset();  // holds a reference to the backend
     backend_.reset();
     if (glContext_) {
       glContext_->doneCurrent();
@@ -44,6 +49,7 @@ class SimWorker : public QObject {
   QString setup(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model, BackendKind kind,
                 int threads, const QString& scratchDir, int generation, QOpenGLContext* share, QOffscreenSurface* surface) {
     running = false;
+    abandon = false;
     generation_ = generation;
     release();
     folder_.reset();
@@ -78,11 +84,7 @@ class SimWorker : public QObject {
     int maxLayer = 0;
     for (const GrainInit& g : grains) maxLayer = std::max(maxLayer, g.layer);
     while (int(colours_.size()) <= maxLayer) colours_.push_back(colours_.back());
-    const Integration& in = scene.integration;
-    stepsPerSample_ = std::max<std::int64_t>(1, std::llround(in.sampleIntervalS / model.stepS));
-    samplesPerFrame_ = std::max<std::int64_t>(1, std::llround(in.frameIntervalS / (double(stepsPerSample_) * model.stepS)));
-    totalSteps_ = std::llround(in.durationS / model.stepS);
-    sampleIndex_ = 0;
+    makeLoop();
     std::string error;
     folder_ = io::RunFolder::create(scratchDir.toStdString(), true, error);
     if (!folder_) return QString::fromStdString("scratch run folder: " + error);
@@ -118,13 +120,12 @@ class SimWorker : public QObject {
       post({}, takeSnapshot());
       return;
     }
-    const std::int64_t n = std::max<std::int64_t>(1, std::min(stepsPerSample_, totalSteps_ - backend_->stepCount()));
-    std::vector<EnergySample> samples;
-    advance(n, samples);
-    QString reason;
-    if (backend_->diagnostic().failed) reason = QString::fromStdString(backend_->diagnostic().message());
-    else if (backend_->stepCount() >= totalSteps_) reason = "reached the scene's duration";
-    if (!reason.isEmpty()) {
+    // One sample interval per chunk: pause, step and export get their turn between chunks.
+    const RunEnd end = loop_->advance(loop_->stepsToNextSample());
+    std::vector<EnergySample> samples = std::move(pending_);
+    pending_.clear();
+    const QString reason = stopReason(end);
+    if (!reason.isEmpty() || end == RunEnd::StopRequested) {
       running = false;
       chainActive_ = false;
       post(samples, takeSnapshot(), reason);
@@ -142,17 +143,12 @@ class SimWorker : public QObject {
 
   void stepN(std::int64_t n) {
     if (!backend_ || chainActive_) return;
-    std::vector<EnergySample> samples;
     rateSteps0_ = backend_->stats().sphereSteps;
     rateStart_ = std::chrono::steady_clock::now();
-    while (n > 0 && !backend_->diagnostic().failed) {
-      const std::int64_t k = std::min(n, stepsPerSample_);
-      advance(k, samples);
-      n -= k;
-    }
-    QString reason;
-    if (backend_->diagnostic().failed) reason = QString::fromStdString(backend_->diagnostic().message());
-    post(samples, takeSnapshot(), reason);
+    const RunEnd end = loop_->advance(n);
+    std::vector<EnergySample> samples = std::move(pending_);
+    pending_.clear();
+    post(samples, takeSnapshot(), stopReason(end));
   }
 
   QString exportTo(const QString& dir, bool force) {
@@ -242,19 +238,31 @@ class SimWorker : public QObject {
   }
 #endif
 
-  void advance(std::int64_t n, std::vector<EnergySample>& samples) {
-    backend_->step(n);
-    const EnergySample s = backend_->sample();
-    samples.push_back(s);
-    folder_->appendEnergy(s);
-    ++sampleIndex_;
-    if (sampleIndex_ % samplesPerFrame_ == 0) {
+  /// The run loop of `sandpile run` on this backend: it counts scene time
+  /// steps, so a sub-stepped scene runs its duration; its hooks write the
+  /// scratch folder and collect the samples for the next post.
+  void makeLoop() {
+    RunLoopHooks hooks;
+    hooks.sampleReady = [this](const EnergySample& s) {
+      pending_.push_back(s);
+      folder_->appendEnergy(s);
+    };
+    hooks.frameDue = [this] {
       try {
         folder_->writeFrame(backend_->snapshot(), colours_);
       } catch (const std::exception&) {
         // a full scratch disk must not stop the live run; export reports it
       }
-    }
+    };
+    hooks.stopRequested = [this] { return abandon.load(); };
+    loop_ = std::make_unique<RunLoop>(*backend_, runSchedule(scene_.integration), std::move(hooks));
+  }
+
+  /// What the GUI says when a stretch of the run ended it (empty: it goes on).
+  QString stopReason(RunEnd end) const {
+    if (end == RunEnd::Watchdog) return QString::fromStdString(loop_->diagnostic().message());
+    if (end == RunEnd::Finished) return "reached the scene's duration";
+    return {};
   }
 
   std::shared_ptr<const Snapshot> takeSnapshot() {
@@ -271,11 +279,13 @@ class SimWorker : public QObject {
     st.steps = backend_->stepCount();
     st.durationS = scene_.integration.durationS;
     st.stepS = model_.stepS;
+    st.timeStepS = scene_.integration.timeStepS;
+    st.substeps = model_.substeps;
     st.grains = backend_->grainCount();
     st.spheres = backend_->sphereCount();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - rateStart_).count();
     st.sphereStepsPerS = wall > 0 ? double(backend_->stats().sphereSteps - rateSteps0_) / wall : 0;
-    st.finished = backend_->stepCount() >= totalSteps_;
+    st.finished = loop_ && loop_->finished();
     st.backend = QString::fromStdString(backend_->name());
     st.device = QString::fromStdString(backend_->device());
     st.glContext = glNote_;
@@ -305,9 +315,10 @@ class SimWorker : public QObject {
   Scene scene_;
   ResolvedModel model_;
   std::unique_ptr<Backend> backend_;
+  std::unique_ptr<RunLoop> loop_;
+  std::vector<EnergySample> pending_;  // samples of the current stretch, not yet posted
   std::optional<io::RunFolder> folder_;
   std::vector<std::array<double, 3>> colours_;
-  std::int64_t stepsPerSample_ = 1, samplesPerFrame_ = 1, totalSteps_ = 0, sampleIndex_ = 0;
   bool chainActive_ = false;
   std::int64_t rateSteps0_ = 0;
   std::chrono::steady_clock::time_point rateStart_ = std::chrono::steady_clock::now();
@@ -329,6 +340,7 @@ Simulation::Simulation(QObject* parent) : QObject(parent) {
 
 Simulation::~Simulation() {
   worker_->running = false;
+  worker_->abandon = true;
   // The backend and its GL context go in the thread that made them.
   QMetaObject::invokeMethod(worker_, [w = worker_] { w->release(); }, Qt::BlockingQueuedConnection);
   thread_.quit();
@@ -338,6 +350,7 @@ Simulation::~Simulation() {
 QString Simulation::reset(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model,
                           BackendKind kind, int threads) {
   worker_->running = false;
+  worker_->abandon = true;  // setup clears it
   scratch_ = std::make_unique<QTemporaryDir>();
   if (!scratch_->isValid()) return "cannot make a temporary folder for the run: " + scratch_->errorString();
   const QString dir = scratch_->filePath("run");

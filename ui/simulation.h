@@ -1,7 +1,8 @@
 #pragma once
 // A live run: the backend lives in a worker QThread so that the UI never
-// blocks. The run advances one sample interval per chunk; pause, step and
-// export are handled between chunks. Energy samples and snapshots come back
+// blocks. The worker drives the run loop of `sandpile run` (solver/run_loop.h:
+// the same steps, samples and frames as the CLI for the same scene), one
+// sample interval per chunk; pause, step and export are handled between chunks. Energy samples and snapshots come back
 // to the GUI thread through queued calls (snapshots at most ~25 per second).
 // While it runs, frames are written to a scratch run folder (io::RunFolder,
 // the CLI's writer) at the scene's frame interval; exportRun copies it.
@@ -27,8 +28,10 @@ enum class BackendKind { Cpu, Gpu };
 struct RunStatus {
   double timeS = 0;
   double durationS = 0;
-  double stepS = 0;              // integration step
-  std::int64_t steps = 0;
+  double stepS = 0;              // integration step (timeStepS / substeps)
+  double timeStepS = 0;          // the scene's time step: one of `steps`
+  int substeps = 1;              // integration steps per scene time step (policy `substep`)
+  std::int64_t steps = 0;        // scene time steps done
   double sphereStepsPerS = 0;    // over the current start..pause stretch
   int grains = 0, spheres = 0;
   int grainsPerRegion[3] = {0, 0, 0};
@@ -59,7 +62,8 @@ class Simulation : public QObject {
 
   void start();
   void pause();
-  /// n integration steps (asynchronous; ignored while running).
+  /// n scene time steps, each of model.substeps integration steps, never
+  /// past the duration (asynchronous; ignored while running).
   void step(std::int64_t n);
   /// n steps, waiting for them (screenshot mode and tests).
   void stepBlocking(std::int64_t n);

@@ -22,3 +22,9 @@ sandpile_add_test(test_savings
   SOURCES test_savings.cpp
   DEPS sandpile_solver
   LABELS solver TIMEOUT 300)
+
+# The run loop of `sandpile run`, `sandpile bench` and the GUI: steps, samples, frames, stops.
+sandpile_add_test(test_run_loop
+  SOURCES test_run_loop.cpp
+  DEPS sandpile_solver
+  LABELS solver)

@@ -10,7 +10,7 @@ set(CMAKE_AUTOMOC ON)
 # discovery start the binary through the Xvfb wrapper.
 set(CMAKE_CROSSCOMPILING_EMULATOR ${CMAKE_CURRENT_SOURCE_DIR}/run_under_xvfb.sh)
 sandpile_add_test(ui_gui_tests
-  SOURCES gui_test_main.cpp test_panels.cpp test_run.cpp test_screenshots.cpp test_avalanches.cpp test_gpu_run.cpp
+  SOURCES gui_test_main.cpp test_panels.cpp test_run.cpp test_screenshots.cpp test_avalanches.cpp test_gpu_run.cpp test_substep_run.cpp
   DEPS sandpile_ui Qt6::Test
   LABELS gui TIMEOUT 170)
 unset(CMAKE_CROSSCOMPILING_EMULATOR)
@@ -19,3 +19,8 @@ target_compile_definitions(ui_gui_tests PRIVATE
   SANDPILE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SANDPILE_GUI_EXE="$<TARGET_FILE:sandpile-gui>"
   SANDPILE_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output")
+# The substep test compares the GUI's run with the CLI's on the same scene.
+if(TARGET sandpile)
+  add_dependencies(ui_gui_tests sandpile)
+  target_compile_definitions(ui_gui_tests PRIVATE SANDPILE_EXE="$<TARGET_FILE:sandpile>")
+endif()
