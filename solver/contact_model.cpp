@@ -159,14 +159,20 @@ StabilityEstimate estimateStability(const Scene& scene, const PairLawD laws[kPai
       if (s.tangentialStepS[k] < s.stableStepS) { s.stableStepS = s.tangentialStepS[k]; s.limitingPair = k; s.limitedBy = "tangential viscosity"; }
     }
     // The springs with history are explicit too: their stiffness is largest
-    // at the peak overlap of the fastest impact.
+    // at the peak overlap of the fastest impact. Symplectic Euler keeps a
+    // spring stable up to half-period / dt = pi/2; we ask for
+    // min_steps_per_contact / 2 steps per half-period (5 by default, a
+    // margin of 3 over that limit): the normal impact is what must be
+    // resolved to give its restitution, the springs must stay stable and
+    // smooth.
+    const double springSteps = 0.5 * scene.integration.minStepsPerContact;
     const double peak = peakOverlapM(law, reducedMass[k], vmax);
     const double kn = Law<double>::normalStiffness(law, peak);
     if (law.tangentialModel == Law<double>::kTangentialMindlin || law.tangentialModel == Law<double>::kTangentialLinearSpring) {
       const double kt = Law<double>::tangentialStiffnessAt(law, peak);
       const double dashpot = Law<double>::dampingFor(law, reducedMass[k]) * Law<double>::powerOf(peak, law.dampingExponent);
       const double gammaT = kn > 0 ? law.tangentialDampingRatio * dashpot * std::sqrt(kt / kn) : 0.0;
-      double springStep = kt > 0 ? std::numbers::pi * std::sqrt(mt / kt) / scene.integration.minStepsPerContact : 1e30;
+      double springStep = kt > 0 ? std::numbers::pi * std::sqrt(mt / kt) / springSteps : 1e30;
       const char* by = "tangential spring";
       if (gammaT > 0 && mt / gammaT < springStep) { springStep = mt / gammaT; by = "tangential dashpot"; }
       s.tangentialStepS[k] = springStep;
@@ -175,7 +181,7 @@ StabilityEstimate estimateStability(const Scene& scene, const PairLawD laws[kPai
     if (law.rollingModel == Law<double>::kRollingEpsd && law.rollingInertia > 0) {
       const double kr = law.rollingStiffnessFactor * kn;
       if (kr > 0) {
-        s.rollingStepS[k] = std::numbers::pi * std::sqrt(law.rollingInertia / kr) / scene.integration.minStepsPerContact;
+        s.rollingStepS[k] = std::numbers::pi * std::sqrt(law.rollingInertia / kr) / springSteps;
         if (s.rollingStepS[k] < s.stableStepS) { s.stableStepS = s.rollingStepS[k]; s.limitingPair = k; s.limitedBy = "rolling spring"; }
       }
     }

@@ -50,9 +50,9 @@ struct StabilityEstimate {
   double peakOverlapRatio[kPairKinds] = {0, 0, 0};  // peak overlap / sphere radius at the max impact speed
   // regularised-coulomb: 2/7 m_eff / k_t (the viscous slip must not reverse in a step);
   // mindlin / linear-spring: the tangential spring's half period at the peak
-  // overlap / minStepsPerContact, or m_t / gamma_t if smaller (0: no limit).
+  // overlap / (minStepsPerContact / 2), or m_t / gamma_t if smaller (0: no limit).
   double tangentialStepS[kPairKinds] = {0, 0, 0};
-  double rollingStepS[kPairKinds] = {0, 0, 0};      // epsd: pi sqrt(I_r / k_r) / minStepsPerContact (0: no limit)
+  double rollingStepS[kPairKinds] = {0, 0, 0};      // epsd: pi sqrt(I_r / k_r) / (minStepsPerContact / 2) (0: no limit)
   double rayleighStepS = 0;                         // informational
   double stableStepS = 0;                           // min contact duration / minStepsPerContact
   int limitingPair = 0;

@@ -64,7 +64,7 @@ ResolvedModel resolveModel(const Scene& scene, const std::vector<GrainInit>& gra
     os << "integration.time_step_s = " << dt << " s exceeds the stable step " << m.stability.stableStepS
        << " s, limited by the " << pairKindName(m.stability.limitingPair) << " " << m.stability.limitedBy << " (contact lasts "
        << m.stability.contactDurationS[m.stability.limitingPair] << " s at the largest impact speed " << vmax
-       << " m/s, integration.min_steps_per_contact = " << scene.integration.minStepsPerContact << "; tangential limit 2/7 m_eff / k_t = "
+       << " m/s, integration.min_steps_per_contact = " << scene.integration.minStepsPerContact << "; tangential limit "
        << m.stability.tangentialStepS[m.stability.limitingPair] << " s, rolling limit "
        << m.stability.rollingStepS[m.stability.limitingPair] << " s)";
     switch (scene.integration.policy) {
