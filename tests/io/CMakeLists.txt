@@ -9,3 +9,9 @@ sandpile_add_test(io_output_tests
   DEPS sandpile_io
   LABELS io TIMEOUT 60)
 target_compile_definitions(io_output_tests PRIVATE SANDPILE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# checkpoint.bin (sandpile run --resume): round trip and refusal of bad files.
+sandpile_add_test(io_checkpoint_tests
+  SOURCES test_checkpoint_file.cpp
+  DEPS sandpile_io
+  LABELS io TIMEOUT 60)
