@@ -29,7 +29,7 @@ struct GpuWatch {
   std::uint32_t failed, failStep, failGrain, failKind;
   std::uint32_t failValueBits, stepMaxBits, sampleMaxBits, runMaxBits;
   std::uint32_t pendingNan, pendingOverlap, removedGrains, removedSpheres;
-  std::uint32_t pad1, contactsLo, contactsHi, substepsLo;
+  std::uint32_t slotOverflows, contactsLo, contactsHi, substepsLo;
   std::uint32_t substepsHi, sphereStepsLo, sphereStepsHi, pad0;
 };
 static_assert(sizeof(GpuWatch) == 20 * 4, "GpuWatch must match WatchBlock");
@@ -38,13 +38,21 @@ static_assert(sizeof(GpuWatch) == 20 * 4, "GpuWatch must match WatchBlock");
 enum Binding : unsigned {
   kParams = 0, kWatch = 1,
   kGrainPos = 2, kGrainVel, kGrainAngMom, kGrainOmega, kGrainQuat, kGrainInvInertia, kGrainForce, kGrainTorque, kGrainInfo,
-  kSphereBody = 11, kSphereGrain, kSpherePos, kSphereLever, kSphereForce, kSphereTorque, kSphereRatio, kSphereCell,
+  kSphereBody = 11, kSphereGrain, kSpherePos, kSphereLever, kSphereForce, kSphereTorque,
+  kContactSlots = 17,  // persistent contacts, two halves (common.glsl); the overlap ratios it once held ride in sForce.w
+  kSphereCell = 18,
   kBucketStart = 19, kBucketCursor, kSorted, kSortedPos, kSortedMeta,
   kScanData = 24, kScanSums = 25, kEnergyPartials = 26, kEnergyResult = 27,
-  kReorderKeys = 28, kGrainMeta = 29,  // grain id, layer (ivec4; host reads only)
+  kReorderKeys = 28, kGrainMeta = 29,  // grain id, layer (ivec4; the contact kernels make stable uids of it)
   kBindingCount = 30
 };
 
 constexpr int kEnergyTerms = 16;  // energy_partial.comp's SP_TERMS
+
+// Persistent contacts (common.glsl's SP_PAIR_SLOTS, SP_WALL_SLOTS): per sphere,
+// grain-grain slots and one slot per wall part (floor, funnel, gate).
+constexpr unsigned kPairSlots = 16;  // a sphere of a clump meets at most 12 equal spheres: room to spare
+constexpr unsigned kWallSlots = 3;
+constexpr unsigned kSlotRows = kPairSlots + kWallSlots;  // 16-byte entries per sphere (twice that with epsd)
 
 }  // namespace sp::gpu

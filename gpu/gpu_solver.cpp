@@ -10,6 +10,12 @@
 //
 // sample() runs energy_partial/energy_final (fixed-order sums in double)
 // and reads back 16 doubles and the 80-byte watch block.
+//
+// Persistent contacts (contact.tangential mindlin / linear-spring, rolling
+// epsd) keep their springs in one buffer of two halves on the GPU: the
+// contact kernel reads the previous step's half and writes the other, the
+// host swaps which is which (two uniforms), the reorder moves the slots with
+// their spheres; nothing of it is read back (docs/gpu.md).
 #include "gpu/gpu_solver.h"
 
 #include <epoxy/gl.h>
@@ -102,6 +108,14 @@ class GpuSolver final : public Backend {
       programs_.push_back(std::move(p));
     }
     load(grains, model);
+    GLint64 maxBlock = 0;
+    glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &maxBlock);
+    if (const std::uint64_t slotBytes = std::uint64_t(slotHalfEntries_) * 2 * 16; maxBlock > 0 && slotBytes > std::uint64_t(maxBlock)) {
+      error = "the scene's contact history needs " + std::to_string(slotBytes) + " bytes in one buffer (" +
+              std::to_string(slotRows_) + " slot rows of 16 bytes per sphere, twice), more than the device's "
+              "GL_MAX_SHADER_STORAGE_BLOCK_SIZE = " + std::to_string(maxBlock);
+      return false;
+    }
     GLint maxGroups = 0;
     glGetIntegeri_v(GL_MAX_COMPUTE_WORK_GROUP_COUNT, 0, &maxGroups);
     if ((tableSize_ + 1 + 255) / 256 > unsigned(maxGroups) || (sphereCount_ + 255) / 256 > unsigned(maxGroups)) {
@@ -113,6 +127,9 @@ class GpuSolver final : public Backend {
     // computes them for every scheme; so does this one).
     computeForces(0);
     latch(0);
+    // As the CPU backend: the initial forces are computed, then the history
+    // is cleared, so the springs start stretching in the first step.
+    if (contactPath_ == 2) clearContactSlots();
     if (const GLenum e = glGetError(); e != GL_NO_ERROR) {
       error = "OpenGL error " + std::to_string(e) + " while setting up the GPU backend";
       return false;
@@ -278,6 +295,18 @@ class GpuSolver final : public Backend {
     tableSize_ = unsigned(table);
     dt_ = float(model.stepS);
     substeps_ = model.substeps;
+    // Which way sphere_contacts.comp evaluates a contact: the history-free
+    // laws keep the original per-side evaluation (0); springs and rolling
+    // couples take the CPU's pair orientation (1), with history slots (2).
+    bool history = false, rolling = false, rollingSpring = false;
+    for (int k = 0; k < kPairKinds; ++k) {
+      history = history || Law<double>::lawHasHistory(model.laws[k]);
+      rolling = rolling || model.laws[k].rollingModel != Law<double>::kRollingNone;
+      rollingSpring = rollingSpring || model.laws[k].rollingModel == Law<double>::kRollingEpsd;
+    }
+    contactPath_ = history ? 2 : rolling ? 1 : 0;
+    slotRows_ = history ? kSlotRows * (rollingSpring ? 2u : 1u) : 0u;
+    slotHalfEntries_ = slotRows_ * sphereCount_;
     gateOpen_ = !(scene_.funnel.enabled && !scene_.hasExplicitGrains && scene_.fill.mode == FillMode::Gate &&
                   scene_.fill.gateOpenTimeS > 0);
 
@@ -340,11 +369,11 @@ class GpuSolver final : public Backend {
     make(kSphereLever, ns * 16, nullptr);
     make(kSphereForce, ns * 16, nullptr);
     make(kSphereTorque, ns * 16, nullptr);
-    make(kSphereRatio, ns * 4, nullptr);
+    make(kContactSlots, size_t(slotHalfEntries_) * 2 * 16, nullptr);
     make(kSphereCell, ns * 8, nullptr);
     make(kBucketStart, (size_t(tableSize_) + 1) * 4, nullptr);
     make(kBucketCursor, size_t(tableSize_) * 4, nullptr);
-    make(kSorted, ns * 4, nullptr);
+    make(kSorted, ns * 8, nullptr);
     make(kSortedPos, ns * 16, nullptr);
     make(kSortedMeta, ns * 8, nullptr);
     make(kEnergyPartials, ((ng + 255) / 256) * kEnergyTerms * 8, nullptr);
@@ -377,7 +406,14 @@ class GpuSolver final : public Backend {
       uCount_[k] = programs_[size_t(k)].uniform("uCount");
     }
     uGateClosed_ = programs_[kSphereContacts].uniform("uGateClosed");
+    const GLuint contacts = programs_[kSphereContacts].id();
+    glProgramUniform1i(contacts, programs_[kSphereContacts].uniform("uContactPath"), contactPath_);
+    glProgramUniform1i(contacts, programs_[kSphereContacts].uniform("uRolling"), rolling ? 1 : 0);
+    glProgramUniform1i(contacts, programs_[kSphereContacts].uniform("uRollingRows"), rollingSpring ? 1 : 0);
+    uSlotRead_ = programs_[kSphereContacts].uniform("uSlotRead");
+    uSlotWrite_ = programs_[kSphereContacts].uniform("uSlotWrite");
     bindAll();
+    if (contactPath_ == 2) clearContactSlots();  // nothing remembered yet
   }
 
   static void makeScanLevels(size_t entries, std::vector<unsigned>& counts, std::vector<GLuint>& levels) {
@@ -455,7 +491,12 @@ class GpuSolver final : public Backend {
     dispatch(tableSize_, 256);
     use(kSphereContacts);
     glUniform1i(uGateClosed_, gateOpen_ ? 0 : 1);
+    if (contactPath_ == 2) {
+      glUniform1ui(uSlotRead_, slotRead_ * slotHalfEntries_);
+      glUniform1ui(uSlotWrite_, (1u - slotRead_) * slotHalfEntries_);
+    }
     dispatch(sphereCount_, 256);
+    slotRead_ = contactPath_ == 2 ? 1u - slotRead_ : slotRead_;  // what was written is read next
     use(kGrainUpdate);
     glUniform1i(uMode_[kGrainUpdate], mode);
     dispatch(grainCount_, 256);
@@ -516,7 +557,22 @@ class GpuSolver final : public Backend {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kScanData, buffers_[kScanData]);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kScanSums, spare_[kSphereBody]);  // the old sphere bodies
     use(kReorderSpheres);
+    const ShaderProgram& spheres = programs_[kReorderSpheres];
+    glUniform1ui(spheres.uniform("uSlotRows"), slotRows_);
+    glUniform1ui(spheres.uniform("uSlotFrom"), slotRead_ * slotHalfEntries_);
+    glUniform1ui(spheres.uniform("uSlotTo"), (1u - slotRead_) * slotHalfEntries_);
     dispatch(grainCount_, 256);
+    if (slotRows_ > 0) slotRead_ = 1u - slotRead_;  // the renumbered copy is the current history
+  }
+
+  // Every contact slot empty (key SP_NONE in every word: the spring words
+  // of an empty slot are never read).
+  void clearContactSlots() {
+    const std::uint32_t none = 0xFFFFFFFFu;
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, buffers_[kContactSlots]);
+    glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &none);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    slotRead_ = 0;
   }
 
   void latch(int mode) {
@@ -533,6 +589,13 @@ class GpuSolver final : public Backend {
     if (!context_->makeCurrent()) return;
     read(kWatch, 0, sizeof watch_, &watch_);
     synced_ = true;
+    if (watch_.slotOverflows > overflowsReported_) {
+      std::fprintf(stderr,
+                   "warning: GPU backend: %u grain-grain contact-steps found no free history slot (%u per sphere) and "
+                   "lost their tangential/rolling spring so far; the springs of those contacts restart from zero\n",
+                   watch_.slotOverflows, kPairSlots);
+      overflowsReported_ = watch_.slotOverflows;
+    }
     if (watch_.failed && !diag_.failed) {
       diag_.failed = true;
       diag_.step = std::int64_t(watch_.failStep);
@@ -559,6 +622,12 @@ class GpuSolver final : public Backend {
   std::vector<GLuint> buffers_, scanLevels_;
   std::vector<unsigned> scanCounts_;
   GLint uMode_[kKernelCount] = {}, uStep_[kKernelCount] = {}, uCount_[kKernelCount] = {}, uGateClosed_ = -1;
+  // persistent contacts: 0 history-free, 1 pair orientation, 2 with history slots
+  int contactPath_ = 0;
+  unsigned slotRows_ = 0, slotHalfEntries_ = 0;  // rows per sphere; entries per half
+  unsigned slotRead_ = 0;                        // the half holding the current history
+  GLint uSlotRead_ = -1, uSlotWrite_ = -1;
+  mutable std::uint32_t overflowsReported_ = 0;
   std::vector<GLuint> spare_, reorderScanLevels_;
   std::vector<unsigned> reorderScanCounts_;
   unsigned padded_ = 1;

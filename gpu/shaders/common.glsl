@@ -44,7 +44,7 @@ layout(std430, binding = 1) coherent buffer WatchBlock {
   uint pendingOverlap; // min sphere index with the step's max ratio, when over the limit
   uint removedGrains;
   uint removedSpheres;
-  uint pad1;
+  uint slotOverflows;  // grain-grain contacts with history that found no free slot (their history is dropped)
   uint contactsLo, contactsHi;
   uint substepsLo, substepsHi;
   uint sphereStepsLo, sphereStepsHi;
@@ -69,16 +69,42 @@ layout(std430, binding = 1) coherent buffer WatchBlock {
 #define SP_SPHERE_GRAIN layout(std430, binding = 12) buffer SphereGrain { int sGrain[]; };
 #define SP_SPHERE_POS layout(std430, binding = 13) buffer SpherePos { vec4 sPos[]; };        // world centre, w = radius
 #define SP_SPHERE_LEVER layout(std430, binding = 14) buffer SphereLever { vec4 sLever[]; };
-#define SP_SPHERE_FORCE layout(std430, binding = 15) buffer SphereForce { vec4 sForce[]; };
+#define SP_SPHERE_FORCE layout(std430, binding = 15) buffer SphereForce { vec4 sForce[]; };        // w = max overlap / radius
 #define SP_SPHERE_TORQUE layout(std430, binding = 16) buffer SphereTorque { vec4 sTorque[]; };  // w = 1 when touching floor / pile
-#define SP_SPHERE_RATIO layout(std430, binding = 17) buffer SphereRatio { float sRatio[]; };
+// Persistent contacts (binding 17, once the overlap ratios; they now ride in
+// sForce.w): see contactSlot() below.
+#define SP_CONTACT_SLOTS layout(std430, binding = 17) buffer ContactSlots { uvec4 slots[]; };
 #define SP_SPHERE_CELL layout(std430, binding = 18) buffer SphereCell { uvec2 sCell[]; };     // cell key, bucket (SP_NONE: not in the grid)
 // Grid.
 #define SP_BUCKET_START layout(std430, binding = 19) buffer BucketStart { uint bucketStart[]; };  // table + 1 entries
 #define SP_BUCKET_CURSOR layout(std430, binding = 20) buffer BucketCursor { uint bucketCursor[]; };
-#define SP_SORTED layout(std430, binding = 21) buffer Sorted { uint sorted[]; };            // sphere index per slot
+#define SP_SORTED layout(std430, binding = 21) buffer Sorted { uvec2 sorted[]; };           // sphere index, stable uid per slot
 #define SP_SORTED_POS layout(std430, binding = 22) buffer SortedPos { vec4 sortedPos[]; };
 #define SP_SORTED_META layout(std430, binding = 23) buffer SortedMeta { uvec2 sortedMeta[]; };   // grain, cell key
+#define SP_GRAIN_META layout(std430, binding = 29) buffer GrainMeta { ivec4 gMeta[]; };       // grain id, layer
+
+// A sphere's stable identity, the CPU's sphereUid: grain id * 4 + child
+// index. It survives the renumbering (the grain id and the child order move
+// with the grain). Needs SP_GRAIN_META and SP_GRAIN_INFO.
+#define sphereUid(s, g) (uint(gMeta[g].x) * 4u + uint((s) - gInfo[g].x))
+
+// ---- Persistent contacts (contact.tangential mindlin / linear-spring,
+// contact.rolling epsd) ----------------------------------------------------
+// Every sphere owns SP_PAIR_SLOTS grain-grain slots and SP_WALL_SLOTS wall
+// slots (floor, funnel, gate: CpuSolver's kWallFloor..kWallGate). A slot is
+// one uvec4 "row" entry A = (tangential spring xyz as float bits, key) and,
+// when the rolling model keeps a spring (epsd), a second entry B = (rolling
+// spring xyz, unused). Key: the partner's stable uid for grain-grain slots,
+// 0 for a wall slot in use; SP_NONE marks an empty slot (and ends the
+// grain-grain slots of a sphere). Entries are slot-major (row r of all
+// spheres is contiguous: neighbouring threads read neighbouring memory);
+// the buffer holds two halves, the history read this step and the one
+// written (swapped by the host every step, no copy, no readback).
+#define SP_PAIR_SLOTS 16
+#define SP_WALL_SLOTS 3
+#define SP_SLOT_ROWS (SP_PAIR_SLOTS + SP_WALL_SLOTS)  // A rows; the B rows follow them
+// Index of row `row` of sphere s in the half that starts at entry `base`.
+uint contactSlot(uint base, uint row, int s) { return base + row * P.sphereCount + uint(s); }
 
 // Needs SP_GRAIN_INFO.
 #define grainActive(g) (gInfo[g].w != 0)

@@ -13,7 +13,6 @@ SP_GRAIN_TORQUE
 SP_GRAIN_INFO
 SP_SPHERE_FORCE
 SP_SPHERE_TORQUE
-SP_SPHERE_RATIO
 layout(local_size_x = 256) in;
 uniform int uMode;
 
@@ -80,7 +79,7 @@ void main() {
   float stepMax = uintBitsToFloat(W.stepMaxBits);
   if (stepMax > P.maxOverlapRatio)
     for (int s = info.x, e = info.x + info.y; s < e; ++s)
-      if (floatBitsToUint(sRatio[s]) == W.stepMaxBits) atomicMin(W.pendingOverlap, uint(s));
+      if (floatBitsToUint(sForce[s].w) == W.stepMaxBits) atomicMin(W.pendingOverlap, uint(s));
 
   gInfo[g] = info;
 }

@@ -3,7 +3,7 @@
 // sample and run maxima and advances the run counters. uMode 0 (after the
 // initial force evaluation) only folds the maxima.
 SP_SPHERE_GRAIN
-SP_SPHERE_RATIO
+SP_SPHERE_FORCE  // w: the sphere's max overlap ratio of the step
 layout(local_size_x = 1) in;
 uniform int uMode;
 uniform uint uStep;
@@ -35,7 +35,7 @@ void main() {
     W.failStep = uStep;
     W.failGrain = uint(sGrain[W.pendingOverlap]);
     W.failKind = 3u;
-    W.failValueBits = floatBitsToUint(sRatio[W.pendingOverlap]);
+    W.failValueBits = floatBitsToUint(sForce[W.pendingOverlap].w);
   }
   W.pendingNan = SP_NONE;
   W.pendingOverlap = SP_NONE;

@@ -13,5 +13,5 @@ void main() {
   uint bucket = sCell[s].y;
   if (bucket == SP_NONE) return;
   uint slot = bucketStart[bucket] + atomicAdd(bucketCursor[bucket], 1u);
-  sorted[slot] = uint(s);
+  sorted[slot] = uvec2(uint(s), 0u);  // the uid is filled in by sort_buckets
 }

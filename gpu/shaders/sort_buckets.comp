@@ -1,5 +1,8 @@
 // Stage: one invocation per bucket sorts its (few) entries by sphere index
-// and writes the sorted copies the contact stage reads.
+// and writes the sorted copies the contact stage reads, with each sphere's
+// stable uid beside its index (the key of its persistent contacts).
+SP_GRAIN_INFO
+SP_GRAIN_META
 SP_SPHERE_GRAIN
 SP_SPHERE_POS
 SP_SPHERE_CELL
@@ -14,17 +17,19 @@ void main() {
   if (W.failed != 0u || b > P.tableMask) return;
   uint begin = bucketStart[b], end = bucketStart[b + 1u];
   for (uint k = begin + 1u; k < end; ++k) {
-    uint v = sorted[k];
+    uint v = sorted[k].x;
     uint j = k;
-    while (j > begin && sorted[j - 1u] > v) {
-      sorted[j] = sorted[j - 1u];
+    while (j > begin && sorted[j - 1u].x > v) {
+      sorted[j].x = sorted[j - 1u].x;
       --j;
     }
-    sorted[j] = v;
+    sorted[j].x = v;
   }
   for (uint k = begin; k < end; ++k) {
-    uint s = sorted[k];
+    uint s = sorted[k].x;
+    int g = sGrain[s];
+    sorted[k].y = sphereUid(int(s), g);
     sortedPos[k] = sPos[s];
-    sortedMeta[k] = uvec2(uint(sGrain[s]), sCell[s].x);
+    sortedMeta[k] = uvec2(uint(g), sCell[s].x);
   }
 }
