@@ -32,6 +32,9 @@ struct Loaded {
 };
 
 // Parse, validate, fill and resolve: every problem is collected before anything is written.
+// fill.mode "continuous" with a funnel fill (explicit grains ignore the mode).
+bool continuousFill(const Scene& s) { return s.fill.mode == FillMode::Continuous && !s.hasExplicitGrains; }
+
 Loaded load(const std::string& scenePath, const std::optional<double>& duration) {
   Loaded l;
   io::SceneParse parse = scenePath.empty() ? io::parseSceneText(io::defaultSceneText(), "built-in default scene")
@@ -44,12 +47,13 @@ Loaded load(const std::string& scenePath, const std::optional<double>& duration)
     else
       l.scene.integration.durationS = *duration;
   }
-  if (l.issues.empty() && l.scene.fill.mode == FillMode::Continuous && !l.scene.hasExplicitGrains)
-    l.issues.push_back({"fill.mode", "\"continuous\" insertion is not implemented yet (README: not done); use \"gate\""});
   if (!l.issues.empty()) return l;
   FillResult fill = buildInitialGrains(l.scene);
   if (!fill.error.empty()) {
-    l.issues.push_back({"fill.layers", fill.error});
+    // The continuous fill's own refusals name their key first.
+    const auto startsWith = [&](const char* key) { return fill.error.rfind(key, 0) == 0; };
+    const char* key = startsWith("fill.mode") ? "fill.mode" : startsWith("fill.insertion_rate_grains_per_s") ? "fill.insertion_rate_grains_per_s" : "fill.layers";
+    l.issues.push_back({key, fill.error});
     return l;
   }
   l.grains = std::move(fill.grains);
@@ -106,6 +110,18 @@ std::unique_ptr<Backend> makeBackend(const RunOptions& o, const Loaded& l, std::
       if (l.scene.savings.sleep && !o.quiet)
         std::cerr << "sandpile: warning: savings.sleep is CPU-only; the GPU backend runs every grain\n";
       return gpu;
+  // The GPU backend does not insert grains yet (README: not done): it would
+  // start every queued grain at once, on top of each other.
+  if (continuousFill(l.scene)) {
+    if (o.backend == "gpu") {
+      error = "--backend gpu: fill.mode \"continuous\" is CPU-only for now: the GPU backend does not insert grains yet; "
+              "use --backend cpu (or a \"gate\" fill on the GPU)";
+      return nullptr;
+    }
+    if (o.backend == "auto" && !o.quiet)
+      std::cerr << "sandpile: --backend auto picked the CPU (fill.mode \"continuous\": the GPU does not insert grains yet)\n";
+    return makeCpuBackend(l.scene, l.grains, l.model, precision, threads);
+  }
     }
     if (o.backend == "gpu") {
       error = "--backend gpu: " + gpuError;
@@ -131,8 +147,8 @@ int runValidateCommand(const std::string& scenePath) {
     printIssues(l.issues, scenePath);
     return kExitBadInput;
   }
-  std::cout << scenePath << ": ok (" << l.grains.size() << " grains, time step " << l.model.stepS << " s, estimated stable step "
-            << l.model.stability.stableStepS << " s)\n";
+  std::cout << scenePath << ": ok (" << l.grains.size() << " grains" << (continuousFill(l.scene) ? " to insert" : "")
+            << ", time step " << l.model.stepS << " s, estimated stable step " << l.model.stability.stableStepS << " s)\n";
   for (const auto& w : l.model.warnings) std::cout << "warning: " << w << "\n";
   return kExitOk;
 }
@@ -286,6 +302,15 @@ int runRunCommand(const RunOptions& o) {
                   wall, double(st.sphereSteps) / std::max(wall, 1e-9), st.removedGrains);
       std::printf("  open in ParaView:  paraview %s/sandpile.pvd   (funnel: %s/funnel.vtp)\n", dir.c_str(), dir.c_str());
       std::printf("  analyse:           sandpile analyze %s\n", dir.c_str());
+    }
+    if (continuousFill(l.scene)) {
+      // The pour: how much of it went in, and when the last grain did.
+      info["insertion"] = {{"rate_grains_per_s", l.scene.fill.insertionRateGrainsPerS},
+                           {"planned_grains", st.plannedInsertions},
+                           {"inserted_grains", st.insertedGrains},
+                           {"last_insertion_time_s", st.insertedGrains > 0 ? nlohmann::json(st.lastInsertionTimeS) : nlohmann::json()},
+                           {"waiting_steps", st.insertionWaitSteps},
+                           {"grains_in_domain", backend->grainCount()}};
     }
   } catch (const std::exception& e) {
     std::cerr << "sandpile: writing " << dir << " failed: " << e.what() << "\n";

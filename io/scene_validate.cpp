@@ -99,13 +99,15 @@ void checkFill(Checker& c, const Scene& s) {
   const Fill& f = s.fill;
   c.require(f.gateOpenTimeS >= 0 && std::isfinite(f.gateOpenTimeS), "fill.gate_open_time_s", ">= 0 s", f.gateOpenTimeS);
   if (f.mode == FillMode::Continuous)
-    c.require(f.insertionRateGrainsPerS > 0 && std::isfinite(f.insertionRateGrainsPerS),
-              "fill.insertion_rate_grains_per_s", "> 0 grains/s in \"continuous\" mode", f.insertionRateGrainsPerS);
+    c.require(f.insertionRateGrainsPerS > 0 && f.insertionRateGrainsPerS <= 1e7 && std::isfinite(f.insertionRateGrainsPerS),
+              "fill.insertion_rate_grains_per_s", "> 0 and <= 1e7 grains/s in \"continuous\" mode", f.insertionRateGrainsPerS);
   else
     c.require(f.insertionRateGrainsPerS >= 0 && std::isfinite(f.insertionRateGrainsPerS),
               "fill.insertion_rate_grains_per_s", ">= 0 grains/s", f.insertionRateGrainsPerS);
   c.require(f.latticeGapRatio >= 0 && f.latticeGapRatio <= 1, "fill.lattice_gap_ratio", ">= 0 and <= 1",
             f.latticeGapRatio);
+  // Above 1e7 grains/s a 10 us step would have to place 100 grains in a
+  // band a few grains high: a typo, not a pour.
   if (!s.hasExplicitGrains && f.layers.empty())
     c.fail("fill.layers", "must list at least one layer (with grain_count >= 1 or height_m > 0) unless the scene lists "
                           "explicit grains");

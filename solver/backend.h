@@ -60,6 +60,11 @@ struct RunStats {
   int sleepingGrains = 0;       // now
   std::int64_t wakeUps = 0;     // sleeping grains woken so far (savings.sleep)
   std::int64_t neighbourListBuilds = 0;  // Verlet-list rebuilds (savings.neighbour_skin_ratio)
+  // fill.mode "continuous"
+  int plannedInsertions = 0;    // grains the pour inserts in all (the layers' counts)
+  int insertedGrains = 0;       // inserted so far
+  std::int64_t insertionWaitSteps = 0;  // steps in which a due grain found no room and waited
+  double lastInsertionTimeS = -1;       // when the last grain so far went in (-1: none yet)
 };
 
 class Backend {

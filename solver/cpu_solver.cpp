@@ -2,7 +2,7 @@
 // plain arrays (Box2D v3 style), run with OpenMP over spheres or grains:
 //
 //   removeEscaped (and every 200 steps: reorder grains along the grid)
-//   -> [velocity-verlet: kick half, drift]
+//   -> insertDue (fill.mode continuous) -> [velocity-verlet: kick half, drift]
 //   -> updateSpheres -> buildGrid -> sphereContacts (+ walls) -> reduceToGrains
 //   -> integrate -> updateRegions -> updateSleep -> watchdog
 //
@@ -22,11 +22,17 @@
 // child indices of both spheres) and found again by that key in the new
 // lists. Wall contacts keep theirs per sphere and wall part (floor, funnel,
 // gate), moved with the sphere when grains are renumbered.
+//
+// Continuous fill: queued grains are appended, one serial stage at the start
+// of a step, at positions drawn from a seeded generator where their bounding
+// sphere touches nothing; new grains take fresh ids (ids key the history).
 #include <omp.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
+#include <random>
 
 #include "solver/backend.h"
 #include "solver/contact_law.h"
@@ -60,9 +66,15 @@ class CpuSolver final : public Backend {
     funnel_ = funnelShapeFor<Real>(scene.funnel);
     gateOpen_ = !(scene.funnel.enabled && !scene.hasExplicitGrains && scene.fill.mode == FillMode::Gate &&
                   scene.fill.gateOpenTimeS > 0);
-    load(grains);
+    std::vector<GrainInit> present;
+    for (const GrainInit& g : grains) (g.queued ? queue_ : present).push_back(g);
+    if (!queue_.empty()) insertion_ = insertionRegion(scene);
+    // A fixed stream of its own: the draws do not depend on anything else.
+    insertionRng_.seed(scene.seed ^ 0x9e3779b97f4a7c15ull);
+    load(present);
+    // The grid is sized for every grain the run will hold, queued ones too.
     double maxR = 0;
-    for (Real r : radius_) maxR = std::max(maxR, double(r));
+    for (const GrainInit& g : grains) maxR = std::max(maxR, g.clump.sphereRadiusM);
     // Verlet lists need cells as wide as the largest reach plus the skin.
     skin_ = Real(scene.savings.neighbourSkinRatio * maxR);
     useLists_ = scene.savings.neighbourSkinRatio > 0 || pairPath_;
@@ -100,6 +112,10 @@ class CpuSolver final : public Backend {
     s.sleepingGrains = int(pos_.size()) - awakeGrainCount_;
     s.neighbourListBuilds = listBuilds_;
     s.wakeUps = wakeUps_;
+    s.plannedInsertions = int(queue_.size());
+    s.insertedGrains = int(nextQueued_);
+    s.insertionWaitSteps = insertionWaits_;
+    s.lastInsertionTimeS = lastInsertionS_;
     return s;
   }
 
@@ -161,8 +177,15 @@ class CpuSolver final : public Backend {
 
  private:
   void load(const std::vector<GrainInit>& grains) {
-    for (size_t gi = 0; gi < grains.size(); ++gi) {
-      const GrainInit& g = grains[gi];
+    for (const GrainInit& g : grains) appendGrain(g);
+    resizeSphereArrays();
+  }
+
+  // Appends one grain (and its spheres) at the end of the arrays, under a
+  // fresh id; the caller re-sizes the per-sphere arrays afterwards.
+  void appendGrain(const GrainInit& g) {
+    const int gi = int(pos_.size());
+    {
       pos_.push_back(real3(g.positionM));
       vel_.push_back(real3(g.velocityMps));
       quat_.push_back(real4(normalize(g.orientation)));
@@ -175,11 +198,13 @@ class CpuSolver final : public Backend {
       angMom_.push_back(real3(Law<double>::rotateVector(q, Vec3d(wb.x * I.x, wb.y * I.y, wb.z * I.z))));
       omega_.push_back(real3(g.angularVelocityRadps));
       mass_.push_back(Real(g.clump.massKg));
-      force_.push_back(real3(Real(0)));
+      // Gravity is the whole force on a grain that touches nothing (what
+      // velocity-verlet's first half-kick uses before its first force pass).
+      force_.push_back(gravity_ * Real(g.clump.massKg));
       torque_.push_back(real3(Real(0)));
       layer_.push_back(g.layer);
       region_.push_back(g.region);
-      id_.push_back(int(gi));
+      id_.push_back(nextId_++);
       firstSphere_.push_back(int(bodyOffset_.size()));
       sphereCountOf_.push_back(int(g.clump.childOffsetsM.size()));
       double reach = 0;
@@ -190,10 +215,9 @@ class CpuSolver final : public Backend {
       for (const Vec3d& o : g.clump.childOffsetsM) {
         bodyOffset_.push_back(real3(o));
         radius_.push_back(Real(g.clump.sphereRadiusM));
-        sphereGrain_.push_back(int(gi));
+        sphereGrain_.push_back(gi);
       }
     }
-    resizeSphereArrays();
   }
 
   void resizeSphereArrays() {
@@ -246,6 +270,7 @@ class CpuSolver final : public Backend {
     // Removal and reordering come first, so that the sphere arrays a
     // snapshot reads after the step belong to the grain order they show.
     removeEscaped();
+    if (!queue_.empty()) insertDue();
     if (verlet) kickAndDrift();
     computeForces();
     integrate(verlet);
@@ -883,6 +908,77 @@ class CpuSolver final : public Backend {
     }
   }
 
+  // Stage (fill.mode continuous): every queued grain that is due goes in,
+  // in pour order, at a centre drawn uniformly in the insertion region whose
+  // bounding sphere overlaps no sphere (the funnel wall is kept away by the
+  // region itself). A grain that finds no room in kInsertionTries draws
+  // waits to the next step with the grains behind it (counted); none is ever
+  // placed overlapping. Serial and drawn from its own seeded stream: the
+  // same for every thread count.
+  void insertDue() {
+    const double now = double(substepCount_) * double(dt_);
+    const double dueBy = now + 0.5 * double(dt_);
+    if (nextQueued_ >= queue_.size() || queue_[nextQueued_].dueTimeS > dueBy) return;
+    // Spheres that can reach the band: those of grains whose bounding
+    // sphere comes within a new grain's bound of its bottom, at their
+    // current poses (spherePos_ is a step old: the integrator has moved them).
+    const double bandBottom = insertion_.zLowM - insertion_.grainBoundM;
+    std::vector<real4> near;
+    for (int g = 0; g < int(pos_.size()); ++g) {
+      if (double(pos_[g].z) + double(boundingRadius_[g]) < bandBottom) continue;
+      for (int sI = firstSphere_[g], e = firstSphere_[g] + sphereCountOf_[g]; sI < e; ++sI)
+        near.push_back(real4(pos_[g] + L::rotateVector(quat_[g], bodyOffset_[sI]), radius_[sI]));
+    }
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    const size_t before = nextQueued_;
+    while (nextQueued_ < queue_.size() && queue_[nextQueued_].dueTimeS <= dueBy) {
+      GrainInit g = queue_[nextQueued_];
+      const double bound = boundingRadius(g.clump);
+      bool placed = false;
+      for (int attempt = 0; attempt < kInsertionTries && !placed; ++attempt) {
+        const double rho = insertion_.radiusM * std::sqrt(unit(insertionRng_));
+        const double phi = 2 * std::numbers::pi * unit(insertionRng_);
+        const double z = insertion_.zLowM + (insertion_.zHighM - insertion_.zLowM) * unit(insertionRng_);
+        const Vec3d c{insertion_.centreXM + rho * std::cos(phi), insertion_.centreYM + rho * std::sin(phi), z};
+        placed = true;
+        for (const real4& p : near) {
+          const double dx = double(p.x) - c.x, dy = double(p.y) - c.y, dz = double(p.z) - c.z;
+          // A hair of clearance so that rounding to Real never makes contact.
+          const double clear = (bound + double(p.w)) * (1 + 1e-6);
+          if (dx * dx + dy * dy + dz * dz < clear * clear) {
+            placed = false;
+            break;
+          }
+        }
+        if (placed) g.positionM = c;
+      }
+      if (!placed) {
+        insertionWaits_ += std::int64_t(1);
+        break;
+      }
+      if (nextQueued_ == before) {
+        // The first change of the sphere arrays this step: take the contact
+        // histories while the lists still match the numbering.
+        harvestHistory();
+      }
+      appendGrain(g);
+      const int gi = int(pos_.size()) - 1;
+      for (int sI = firstSphere_[gi], e = firstSphere_[gi] + sphereCountOf_[gi]; sI < e; ++sI)
+        near.push_back(real4(pos_[gi] + L::rotateVector(quat_[gi], bodyOffset_[sI]), radius_[sI]));
+      lastInsertionS_ = now;
+      ++nextQueued_;
+    }
+    if (nextQueued_ == before) return;
+    // New spheres start with no wall history; the existing spheres keep
+    // their indices (the new ones are appended), so theirs stays in place.
+    if (pairPath_) {
+      const size_t n = size_t(kWallParts) * bodyOffset_.size();
+      wallSpring_.resize(n, real3(Real(0)));
+      wallRolling_.resize(n, real3(Real(0)));
+    }
+    resizeSphereArrays();  // clears the lists: the next force pass rebuilds them and restores the histories
+  }
+
   // Rebuilds the grain and sphere arrays in the order given (a subset drops grains).
   void permuteGrains(const std::vector<int>& order) {
     harvestHistory();  // while the lists still match the old numbering
@@ -977,6 +1073,14 @@ class CpuSolver final : public Backend {
   std::vector<int> sortedGrain_;
   unsigned tableMask_ = 0;
   int stepsSinceReorder_ = 0;
+  // continuous fill: the grains still to pour (in order) and where they go
+  std::vector<GrainInit> queue_;
+  size_t nextQueued_ = 0;
+  InsertionRegion insertion_;
+  std::mt19937_64 insertionRng_;
+  int nextId_ = 0;                    // ids are history keys: never reused
+  std::int64_t insertionWaits_ = 0;
+  double lastInsertionS_ = -1;
 
   std::int64_t steps_ = 0, substepCount_ = 0, sphereSteps_ = 0, contactSum_ = 0, awakeSphereSteps_ = 0, funnelSkipped_ = 0;
   int removed_ = 0;

@@ -58,25 +58,79 @@ static FillResult fromExplicit(const Scene& scene) {
   return r;
 }
 
+// Bounding radius of a fill grain: the largest child distance plus the
+// sphere radius (the spread can only push a child out to a (1 + spread)).
+static double fillGrainBound(const GrainShape& shape) {
+  const double radius = 0.5 * shape.sphereDiameterM;
+  const double childMax = shape.kind == GrainShapeKind::Tetrahedron
+                              ? shape.childDistanceRatio * shape.sphereDiameterM * (1 + shape.childDistanceSpread)
+                              : 0.0;
+  return childMax + radius;
+}
+
+InsertionRegion insertionRegion(const Scene& scene) {
+  InsertionRegion r;
+  const Funnel& f = scene.funnel;
+  r.centreXM = f.centreXM;
+  r.centreYM = f.centreYM;
+  r.grainBoundM = fillGrainBound(scene.shape);
+  const double b = r.grainBoundM;
+  if (!f.enabled) {
+    r.error = "fill.mode \"continuous\" inserts grains at the top of the funnel: funnel.enabled must be true";
+    return r;
+  }
+  const double z0 = f.outletHeightM;
+  const double zTop = z0 + f.coneHeightM + f.cylinderHeightM;
+  // The band's top keeps the bounding sphere below the funnel top; its
+  // bottom is kInsertionBandDiameters grain sizes lower, but never below
+  // one bounding radius above the outlet.
+  r.zHighM = zTop - b;
+  r.zLowM = std::max(r.zHighM - kInsertionBandDiameters * 2 * b, z0 + b);
+  // A centre at radius rho and height z is (R(z) - rho) cos(theta) from the
+  // cone's inner surface (and topRadius - rho from a cylinder above it);
+  // R grows with z, so the radius at the band's bottom holds for all of it.
+  const double cosTheta = std::cos(f.halfAngleDeg() * std::numbers::pi / 180.0);
+  r.radiusM = funnelInnerRadiusAt(f, r.zLowM) - b / cosTheta;
+  if (!(r.zHighM >= r.zLowM) || !(r.radiusM >= 0)) {
+    r.error = "fill.mode \"continuous\": the top of the funnel cannot hold one grain (bounding radius " + std::to_string(b) +
+              " m; inner radius " + std::to_string(funnelInnerRadiusAt(f, r.zHighM)) + " m at z = " + std::to_string(r.zHighM) +
+              " m, funnel.cone_height_m + cylinder_height_m = " + std::to_string(f.coneHeightM + f.cylinderHeightM) +
+              " m); make funnel.top_radius_m or the funnel taller, or the grains smaller";
+    r.radiusM = 0;
+  }
+  r.radiusM = std::max(r.radiusM, 0.0);
+  return r;
+}
+
 FillResult buildInitialGrains(const Scene& scene) {
   if (scene.hasExplicitGrains) return fromExplicit(scene);
   FillResult r;
   const Funnel& f = scene.funnel;
   const GrainShape& shape = scene.shape;
+  const bool continuous = scene.fill.mode == FillMode::Continuous;
   std::mt19937_64 rng(scene.seed);
-  const double radius = 0.5 * shape.sphereDiameterM;
-  const double childMax = shape.kind == GrainShapeKind::Tetrahedron
-                              ? shape.childDistanceRatio * shape.sphereDiameterM * (1 + shape.childDistanceSpread)
-                              : 0.0;
-  const double bound = childMax + radius;
+  const double bound = fillGrainBound(shape);
   const double spacing = 2 * bound * (1 + scene.fill.latticeGapRatio);
   const double clearance = bound * (1 + scene.fill.latticeGapRatio);
   const double cosTheta = std::cos(f.halfAngleDeg() * std::numbers::pi / 180.0);
   const double z0 = f.outletHeightM;
   const double zTop = z0 + f.coneHeightM + f.cylinderHeightM;
+  InsertionRegion region;
+  if (continuous) {
+    region = insertionRegion(scene);
+    if (!region.error.empty()) {
+      r.error = region.error;
+      return r;
+    }
+    if (!(scene.fill.insertionRateGrainsPerS > 0)) {
+      r.error = "fill.insertion_rate_grains_per_s must be > 0 in \"continuous\" mode";
+      return r;
+    }
+  }
 
   // Hexagonal layers (ABC stacking offsets) of sites whose bounding sphere is
-  // inside the inner surface and above the gate.
+  // inside the inner surface and above the gate. The continuous fill uses
+  // them only to turn a layer's height_m into a grain count.
   std::vector<Vec3d> sites;
   const double layerDz = spacing * std::sqrt(2.0 / 3.0);
   int level = 0;
@@ -99,7 +153,7 @@ FillResult buildInitialGrains(const Scene& scene) {
   // Bottom-up, and within a level in a fixed order: layer 0 is poured first.
   std::stable_sort(sites.begin(), sites.end(), [](const Vec3d& a, const Vec3d& b) { return a.z < b.z; });
 
-  size_t next = 0;
+  size_t next = 0;  // lattice sites used so far (gate; continuous: by height_m layers)
   for (size_t li = 0; li < scene.fill.layers.size(); ++li) {
     const Layer& layer = scene.fill.layers[li];
     size_t count = static_cast<size_t>(std::max(0, layer.grainCount));
@@ -108,17 +162,40 @@ FillResult buildInitialGrains(const Scene& scene) {
       count = 0;
       while (next + count < sites.size() && sites[next + count].z < zStart + layer.heightM) ++count;
     }
-    if (next + count > sites.size()) {
+    // A continuous pour may hold more grains than the funnel: only the
+    // height_m layers, measured on the lattice, are bounded by it.
+    const bool onLattice = !continuous || (layer.grainCount <= 0 && layer.heightM > 0);
+    if (onLattice && next + count > sites.size()) {
       r.error = "fill.layers[" + std::to_string(li) + "]: the funnel holds at most " + std::to_string(sites.size()) +
                 " grains on the fill lattice, the layers ask for " + std::to_string(next + count) +
                 " (make the funnel larger or the layers smaller)";
       r.grains.clear();
       return r;
     }
-    for (size_t k = 0; k < count; ++k, ++next) {
+    if (continuous && !onLattice) {
+      // The pour has no lattice, but a height_m layer above this one is
+      // measured as the gate fill measures it: from where this one ends.
+      next = std::min(next + count, sites.size());
+    } else if (continuous && count == 0) {
+      r.error = "fill.layers[" + std::to_string(li) + "].height_m: the funnel's fill lattice has no room left for it above the "
+                "layers below (" + std::to_string(sites.size()) + " sites); give the layer a grain_count instead";
+      r.grains.clear();
+      return r;
+    }
+    for (size_t k = 0; k < count; ++k) {
       GrainInit g;
       g.clump = makeClump(shape, shape.kind, scene.grainMaterial.densityKgPerM3, rng);
-      g.positionM = sites[next];
+      if (continuous) {
+        // Grain k of the pour is due at k / rate; its position is drawn when
+        // it goes in (the backend), its orientation now (seeded, uniform).
+        g.queued = true;
+        g.dueTimeS = double(r.grains.size()) / scene.fill.insertionRateGrainsPerS;
+        g.positionM = {region.centreXM, region.centreYM, region.zHighM};
+        g.velocityMps = {0, 0, -kInsertionSpeedMps};
+        if (onLattice) ++next;
+      } else {
+        g.positionM = sites[next++];
+      }
       g.orientation = randomRotation(rng);
       g.layer = static_cast<int>(li);
       g.region = kRegionFunnel;

@@ -17,7 +17,39 @@ struct GrainInit {
   Vec4d orientation{0, 0, 0, 1};  // principal body frame -> world
   int layer = 0;
   int region = kRegionStream;
+  /// fill.mode "continuous": the grain is not there at t = 0 but waits in the
+  /// insertion queue, due at dueTimeS = k / insertion_rate_grains_per_s (k:
+  /// its place in the pour). positionM is then only the top of the insertion
+  /// region (what the stable-step estimate needs: the highest a grain starts);
+  /// the backend draws the real position when it inserts the grain.
+  bool queued = false;
+  double dueTimeS = 0;
 };
+
+/// Where fill.mode "continuous" inserts grains: centres drawn uniformly in a
+/// disc of radius radiusM around the funnel axis, at heights zLowM..zHighM
+/// just below the funnel top. Every centre there keeps the grain's bounding
+/// sphere (radius grainBoundM) clear of the funnel's inner surface, so only
+/// other grains can be in the way.
+struct InsertionRegion {
+  double centreXM = 0, centreYM = 0;
+  double zLowM = 0, zHighM = 0;
+  double radiusM = 0;
+  double grainBoundM = 0;  // largest bounding radius a fill grain can have
+  std::string error;       // non-empty: the funnel top cannot hold a grain (names the key)
+};
+InsertionRegion insertionRegion(const Scene& scene);
+
+/// Grains enter moving straight down at this speed [m/s]: about the speed of
+/// a free fall over 0.5 mm, small against the stream below the outlet
+/// (~0.6 m/s) so the inflow does not hammer the fill, but enough that a new
+/// grain leaves the insertion band within a few ms.
+constexpr double kInsertionSpeedMps = 0.1;
+/// Candidate positions tried for a due grain in one step before it waits for
+/// the next step (and the wait is counted).
+constexpr int kInsertionTries = 32;
+/// Height of the insertion band, in grain bounding diameters.
+constexpr double kInsertionBandDiameters = 2.0;
 
 struct FillResult {
   std::vector<GrainInit> grains;
@@ -25,7 +57,9 @@ struct FillResult {
   int siteCapacity = 0;     // lattice sites available in the funnel
 };
 
-/// Builds the initial grains, reproducibly from scene.seed.
+/// Builds the initial grains, reproducibly from scene.seed. fill.mode
+/// "continuous": every grain of the pour, in insertion order (layer after
+/// layer), each `queued` with its due time, clump and random orientation.
 FillResult buildInitialGrains(const Scene& scene);
 
 /// Inner radius of the funnel at height z (cone, then cylinder) [m].

@@ -28,3 +28,9 @@ sandpile_add_test(test_run_loop
   SOURCES test_run_loop.cpp
   DEPS sandpile_solver
   LABELS solver)
+
+# Issue 12: fill.mode "continuous" on the CPU: rate, layers, no overlap at insertion, seeds, threads, history.
+sandpile_add_test(test_continuous_fill
+  SOURCES test_continuous_fill.cpp
+  DEPS sandpile_solver
+  LABELS solver TIMEOUT 600)
