@@ -97,6 +97,7 @@ class GpuSolver final : public Backend {
       error = "cannot make the OpenGL context current";
       return false;
     }
+    chooseContactPath(model);
     for (int k = 0; k < kKernelCount; ++k) {
       const char* body = embeddedShader(kKernelFiles[k]);
       if (!body) {
@@ -104,7 +105,11 @@ class GpuSolver final : public Backend {
         return false;
       }
       ShaderProgram p;
-      if (!buildKernel(kKernelFiles[k], body, p, error)) return false;
+      // The contact kernel is compiled for the scene's path only: with the
+      // history code present but branched around, llvmpipe ran the
+      // history-free path at half speed (register pressure of one big loop).
+      const std::string defines = k == kSphereContacts ? "#define SP_CONTACT_PATH " + std::to_string(contactPath_) + "\n" : "";
+      if (!buildKernel(kKernelFiles[k], body, p, error, defines)) return false;
       programs_.push_back(std::move(p));
     }
     load(grains, model);
@@ -295,17 +300,6 @@ class GpuSolver final : public Backend {
     tableSize_ = unsigned(table);
     dt_ = float(model.stepS);
     substeps_ = model.substeps;
-    // Which way sphere_contacts.comp evaluates a contact: the history-free
-    // laws keep the original per-side evaluation (0); springs and rolling
-    // couples take the CPU's pair orientation (1), with history slots (2).
-    bool history = false, rolling = false, rollingSpring = false;
-    for (int k = 0; k < kPairKinds; ++k) {
-      history = history || Law<double>::lawHasHistory(model.laws[k]);
-      rolling = rolling || model.laws[k].rollingModel != Law<double>::kRollingNone;
-      rollingSpring = rollingSpring || model.laws[k].rollingModel == Law<double>::kRollingEpsd;
-    }
-    contactPath_ = history ? 2 : rolling ? 1 : 0;
-    slotRows_ = history ? kSlotRows * (rollingSpring ? 2u : 1u) : 0u;
     slotHalfEntries_ = slotRows_ * sphereCount_;
     gateOpen_ = !(scene_.funnel.enabled && !scene_.hasExplicitGrains && scene_.fill.mode == FillMode::Gate &&
                   scene_.fill.gateOpenTimeS > 0);
@@ -407,13 +401,27 @@ class GpuSolver final : public Backend {
     }
     uGateClosed_ = programs_[kSphereContacts].uniform("uGateClosed");
     const GLuint contacts = programs_[kSphereContacts].id();
-    glProgramUniform1i(contacts, programs_[kSphereContacts].uniform("uContactPath"), contactPath_);
-    glProgramUniform1i(contacts, programs_[kSphereContacts].uniform("uRolling"), rolling ? 1 : 0);
-    glProgramUniform1i(contacts, programs_[kSphereContacts].uniform("uRollingRows"), rollingSpring ? 1 : 0);
+    glProgramUniform1i(contacts, programs_[kSphereContacts].uniform("uRolling"), rolling_ ? 1 : 0);
+    glProgramUniform1i(contacts, programs_[kSphereContacts].uniform("uRollingRows"), rollingSpring_ ? 1 : 0);
     uSlotRead_ = programs_[kSphereContacts].uniform("uSlotRead");
     uSlotWrite_ = programs_[kSphereContacts].uniform("uSlotWrite");
     bindAll();
     if (contactPath_ == 2) clearContactSlots();  // nothing remembered yet
+  }
+
+  // Which way sphere_contacts.comp evaluates a contact: the history-free
+  // laws keep the original per-side evaluation (0); springs and rolling
+  // couples take the CPU's pair orientation (1), with history slots (2).
+  void chooseContactPath(const ResolvedModel& model) {
+    bool history = false;
+    rolling_ = rollingSpring_ = false;
+    for (int k = 0; k < kPairKinds; ++k) {
+      history = history || Law<double>::lawHasHistory(model.laws[k]);
+      rolling_ = rolling_ || model.laws[k].rollingModel != Law<double>::kRollingNone;
+      rollingSpring_ = rollingSpring_ || model.laws[k].rollingModel == Law<double>::kRollingEpsd;
+    }
+    contactPath_ = history ? 2 : rolling_ ? 1 : 0;
+    slotRows_ = history ? kSlotRows * (rollingSpring_ ? 2u : 1u) : 0u;
   }
 
   static void makeScanLevels(size_t entries, std::vector<unsigned>& counts, std::vector<GLuint>& levels) {
@@ -624,6 +632,7 @@ class GpuSolver final : public Backend {
   GLint uMode_[kKernelCount] = {}, uStep_[kKernelCount] = {}, uCount_[kKernelCount] = {}, uGateClosed_ = -1;
   // persistent contacts: 0 history-free, 1 pair orientation, 2 with history slots
   int contactPath_ = 0;
+  bool rolling_ = false, rollingSpring_ = false;  // a rolling couple; epsd springs (B rows)
   unsigned slotRows_ = 0, slotHalfEntries_ = 0;  // rows per sphere; entries per half
   unsigned slotRead_ = 0;                        // the half holding the current history
   GLint uSlotRead_ = -1, uSlotWrite_ = -1;
@@ -649,7 +658,8 @@ class GpuSolver final : public Backend {
 
 }  // namespace
 
-bool buildKernel(const std::string& kernelName, const std::string& body, ShaderProgram& program, std::string& error) {
+bool buildKernel(const std::string& kernelName, const std::string& body, ShaderProgram& program, std::string& error,
+                 const std::string& defines) {
   static const char* const kShared[] = {"gpu/shaders/prelude.glsl", "solver/shared/contact_law.glsl", "gpu/shaders/common.glsl"};
   std::vector<ShaderPart> parts;
   for (const char* name : kShared) {
@@ -661,7 +671,7 @@ bool buildKernel(const std::string& kernelName, const std::string& body, ShaderP
     parts.push_back({name, text});
   }
   parts.push_back({kernelName, body});
-  return program.build(kernelName, kPreamble, parts, error);
+  return program.build(kernelName, kPreamble + defines, parts, error);
 }
 
 std::unique_ptr<Backend> makeGpuBackend(std::shared_ptr<GlContext> context, const Scene& scene,

@@ -29,8 +29,10 @@ std::unique_ptr<Backend> makeGpuBackend(std::shared_ptr<GlContext> context, cons
 /// Builds a compute kernel the way the backend does: #version 430, the real /
 /// SP_FN defines, gpu/shaders/prelude.glsl, solver/shared/contact_law.glsl,
 /// gpu/shaders/common.glsl, then `body` under the name `kernelName`. Errors
-/// name the kernel and map lines back to the part they are in.
-bool buildKernel(const std::string& kernelName, const std::string& body, ShaderProgram& program, std::string& error);
+/// name the kernel and map lines back to the part they are in. `defines`
+/// (whole "#define ..." lines) go into the preamble.
+bool buildKernel(const std::string& kernelName, const std::string& body, ShaderProgram& program, std::string& error,
+                 const std::string& defines = "");
 
 }  // namespace gpu
 }  // namespace sp

@@ -5,7 +5,8 @@
 // own slots; the step's contact count and max overlap ratio are gathered per
 // work group with shared-memory atomics, then added with one global atomic each.
 //
-// Two ways to evaluate a grain-grain contact (uContactPath):
+// Two ways to evaluate a grain-grain contact (SP_CONTACT_PATH, defined by the
+// host when it compiles this kernel for a scene):
 //  0  history-free laws (regularised Coulomb, frictionless, no rolling): each
 //     sphere evaluates the pair from its own side with contactForce (the
 //     original path, unchanged);
@@ -31,7 +32,9 @@ SP_SORTED_META
 SP_CONTACT_SLOTS
 layout(local_size_x = 256) in;
 uniform int uGateClosed;
-uniform int uContactPath;  // 0, 1, 2 as above
+#ifndef SP_CONTACT_PATH
+#define SP_CONTACT_PATH 0
+#endif
 uniform int uRolling;      // 1: the law has a rolling couple (added to the torque as the CPU does)
 uniform int uRollingRows;  // 1: slots carry B rows (epsd rolling springs)
 uniform uint uSlotRead;    // first entry of the half holding the previous step's history
@@ -93,19 +96,19 @@ void wallContact(WallHit hit, PairLaw law, int part, int s, vec3 xi, float ri, v
   vec3 c = xi + normal * (ri - 0.5 * hit.overlap);
   vec3 vci = Vi + cross(Wi, c - Xi);
   vec3 F;
-  if (uContactPath == 0) {
+  if (SP_CONTACT_PATH == 0) {
     F = contactForce(law, dampingFor(law, mi), normal, hit.overlap, -vci);
   } else {
     uint row = uint(SP_PAIR_SLOTS + part);
     ContactHistory h = noHistory();
-    if (uContactPath == 2) {
+    if (SP_CONTACT_PATH == 2) {
       uvec4 a = slots[contactSlot(uSlotRead, row, s)];
       if (a.w != SP_NONE) h = readSlot(row, s, a);
     }
     ContactResult r = contactWithHistory(law, dampingFor(law, mi), normal, hit.overlap, -vci, Wi, h, P.dt);
     F = r.force;
     sumT += r.couple;
-    if (uContactPath == 2) writeSlot(row, s, 0u, r.history);
+    if (SP_CONTACT_PATH == 2) writeSlot(row, s, 0u, r.history);
   }
   sumF += F;
   sumT += cross(c - Xi, F);
@@ -115,7 +118,7 @@ void wallContact(WallHit hit, PairLaw law, int part, int s, vec3 xi, float ri, v
 
 // A wall part the sphere does not touch this step: its contact forgets.
 void wallOpen(int part, int s) {
-  if (uContactPath == 2) clearSlot(uint(SP_PAIR_SLOTS + part), s);
+  if (SP_CONTACT_PATH == 2) clearSlot(uint(SP_PAIR_SLOTS + part), s);
 }
 
 void main() {
@@ -137,7 +140,7 @@ void main() {
     vec3 Xi = gPos[gi].xyz, Vi = gVel[gi].xyz, Wi = gOmega[gi].xyz;
     float mi = gPos[gi].w;
     PairLaw lawGG = P.laws[0];
-    uint ownUid = uContactPath == 2 ? sphereUid(s, gi) : 0u;
+    uint ownUid = SP_CONTACT_PATH == 2 ? sphereUid(s, gi) : 0u;
     uint hint = 0u, written = 0u, overflows = 0u;
     sumF = vec3(0.0);
     sumT = vec3(0.0);
@@ -165,12 +168,10 @@ void main() {
             float dist2 = dot(d, d);
             if (dist2 >= reach * reach) continue;
             float dist = sqrt(dist2);
-            uvec2 other = sorted[k];  // partner's sphere index and uid
-            bool ownLower = uint(s) < other.x;
-            vec3 normal = dist > 0.0 ? d * (1.0 / dist) : vec3(0.0, 0.0, ownLower ? 1.0 : -1.0);
             float overlap = reach - dist;
             float mj = gPos[gj].w;
-            if (uContactPath == 0) {
+            if (SP_CONTACT_PATH == 0) {
+              vec3 normal = dist > 0.0 ? d * (1.0 / dist) : vec3(0.0, 0.0, uint(s) < sorted[k].x ? 1.0 : -1.0);
               vec3 c = xi + normal * (ri - 0.5 * overlap);
               vec3 vci = Vi + cross(Wi, c - Xi);
               vec3 vcj = gVel[gj].xyz + cross(gOmega[gj].xyz, c - gPos[gj].xyz);
@@ -179,6 +180,9 @@ void main() {
               sumF += F;
               sumT += cross(c - Xi, F);
             } else {
+              uvec2 other = sorted[k];  // partner's sphere index and uid
+              bool ownLower = uint(s) < other.x;
+              vec3 normal = dist > 0.0 ? d * (1.0 / dist) : vec3(0.0, 0.0, ownLower ? 1.0 : -1.0);
               // The pair as CpuSolver::pairForces sees it: a = the lower
               // sphere index, b = the higher; normal a -> b.
               int ga = ownLower ? gi : gj, gb = ownLower ? gj : gi;
@@ -194,7 +198,7 @@ void main() {
               // History is stored as seen from the lower uid, used as seen from a.
               ContactHistory h = noHistory();
               float toA = 1.0;
-              if (uContactPath == 2) {
+              if (SP_CONTACT_PATH == 2) {
                 uint uidA = ownLower ? ownUid : other.y, uidB = ownLower ? other.y : ownUid;
                 toA = uidA < uidB ? 1.0 : -1.0;
                 int found = findPairSlot(s, other.y, hint);
@@ -206,7 +210,7 @@ void main() {
                 }
               }
               ContactResult r = contactWithHistory(lawGG, damping, na, overlap, vcb - vca, Wa - Wb, h, P.dt);
-              if (uContactPath == 2) {
+              if (SP_CONTACT_PATH == 2) {
                 if (written < uint(SP_PAIR_SLOTS)) {
                   r.history.spring = r.history.spring * toA;
                   r.history.rollingSpring = r.history.rollingSpring * toA;
@@ -228,7 +232,7 @@ void main() {
           }
         }
       }
-    if (uContactPath == 2) {
+    if (SP_CONTACT_PATH == 2) {
       if (written < uint(SP_PAIR_SLOTS)) clearSlot(written, s);  // ends this sphere's used slots
       if (overflows > 0u) atomicAdd(W.slotOverflows, overflows);
     }
