@@ -51,6 +51,12 @@ TEST(GuiRun, SubstepSceneRunsItsDurationWithTheCliSamplesAndFrames) {
   EXPECT_TRUE(sim->status().finished);
   EXPECT_NEAR(sim->status().timeS, in.durationS, 1e-9 * in.durationS) << "the run's simulated time is its duration";
   EXPECT_EQ(sim->status().steps, std::llround(in.durationS / in.timeStepS)) << "steps count scene time steps";
+  // Step after the end goes no further and says why.
+  stopped.clear();
+  sim->stepBlocking(10);
+  EXPECT_EQ(sim->status().steps, std::llround(in.durationS / in.timeStepS)) << "Step never goes past the duration";
+  ASSERT_EQ(stopped.count(), 1);
+  EXPECT_TRUE(stopped.first().at(0).toString().contains("duration"));
 
 #ifdef SANDPILE_EXE
   // The CLI on the same scene, and the GUI's run exported: the same energy
