@@ -29,6 +29,12 @@ sandpile_add_test(test_run_loop
   DEPS sandpile_solver
   LABELS solver)
 
+# Issue 11: tangential springs, rolling resistance and per-contact history against exact answers.
+sandpile_add_test(test_contact_history
+  SOURCES test_contact_history.cpp
+  DEPS sandpile_solver
+  LABELS solver TIMEOUT 600)
+
 # Issue 12: fill.mode "continuous" on the CPU: rate, layers, no overlap at insertion, seeds, threads, history.
 sandpile_add_test(test_continuous_fill
   SOURCES test_continuous_fill.cpp
