@@ -168,8 +168,8 @@ TEST(SceneRoundTrip, EveryKeyPresent) {
                           "fill", "domain", "integration"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["materials"]["grain"].size(), 4u);
-  EXPECT_EQ(j["pairs"]["grain_floor"].size(), 3u);
-  EXPECT_EQ(j["contact"].size(), 9u);
+  EXPECT_EQ(j["pairs"]["grain_floor"].size(), 7u);  // friction, restitution, tangential viscosity, stiffness and damping ratios, rolling friction and damping
+  EXPECT_EQ(j["contact"].size(), 10u);  // ... tangential, rolling
   EXPECT_EQ(j["grain_shape"].size(), 4u);
   EXPECT_EQ(j["funnel"].size(), 9u);
   EXPECT_EQ(j["fill"].size(), 5u);
