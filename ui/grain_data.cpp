@@ -87,11 +87,14 @@ vtkSmartPointer<vtkPolyData> grainsFromSnapshot(const Snapshot& s, const LayerCo
 }
 
 vtkSmartPointer<vtkPolyData> grainsFromInit(const std::vector<GrainInit>& grains, const LayerColours& colours) {
+  // Queued grains (fill.mode continuous) are not there at t = 0.
   vtkIdType n = 0;
-  for (const GrainInit& g : grains) n += vtkIdType(g.clump.childOffsetsM.size());
+  for (const GrainInit& g : grains)
+    if (!g.queued) n += vtkIdType(g.clump.childOffsetsM.size());
   Arrays a(n);
   vtkIdType i = 0;
   for (const GrainInit& g : grains) {
+    if (g.queued) continue;
     const auto c = colourOf(colours, g.layer);
     for (const Vec3d& o : g.clump.childOffsetsM) {
       const Vec3d p = g.positionM + rotate(g.orientation, o);

@@ -80,6 +80,9 @@ RunDock::RunDock(SceneDocument* doc, Simulation* sim, QWidget* parent) : QDockWi
   rate_->setObjectName("rate");
   regions_ = new QLabel;
   regions_->setObjectName("regions");
+  insertion_ = new QLabel;
+  insertion_->setObjectName("insertion");
+  insertion_->setWordWrap(true);
   progress_ = new QProgressBar;
   progress_->setObjectName("progress");
   progress_->setRange(0, 1000);
@@ -87,6 +90,7 @@ RunDock::RunDock(SceneDocument* doc, Simulation* sim, QWidget* parent) : QDockWi
   stats->addRow("Simulated time", time_);
   stats->addRow("Speed", rate_);
   stats->addRow("Grains", regions_);
+  stats->addRow("Poured", insertion_);
   stats->addRow("Progress", progress_);
   layout->addLayout(stats);
   message_ = new QLabel;
@@ -185,8 +189,22 @@ void RunDock::refresh() {
                           .arg(st.grainsPerRegion[0])
                           .arg(st.grainsPerRegion[1])
                           .arg(st.grainsPerRegion[2]));
+  else if (doc_->scene().fill.mode == FillMode::Continuous && !doc_->scene().hasExplicitGrains)
+    regions_->setText(QString("none at t = 0: %1 to pour").arg(doc_->grains().size()));
   else
     regions_->setText(QString("%1 in the preview").arg(doc_->grains().size()));
+  // The continuous fill: how much of the pour went in, when the last grain
+  // did, and how often a due grain had to wait for room.
+  if (ready && st.plannedInsertions > 0)
+    insertion_->setText(QString("%1 of %2 inserted%3%4")
+                            .arg(st.insertedGrains)
+                            .arg(st.plannedInsertions)
+                            .arg(st.insertedGrains > 0 ? QString(", last at %1 s").arg(st.lastInsertionTimeS, 0, 'f', 5) : QString())
+                            .arg(st.insertionWaitSteps > 0 ? QString(", %1 steps waited for room").arg(st.insertionWaitSteps) : QString()));
+  else if (doc_->scene().fill.mode == FillMode::Continuous && !doc_->scene().hasExplicitGrains)
+    insertion_->setText(QString("%1 grains/s from the funnel top (CPU only)").arg(doc_->scene().fill.insertionRateGrainsPerS, 0, 'g', 6));
+  else
+    insertion_->setText("– (gate fill)");
   progress_->setValue(ready && st.durationS > 0 ? int(std::lround(1000 * std::min(1.0, st.timeS / st.durationS))) : 0);
   device_->setText(st.device.isEmpty() ? QString("–") : st.device);
   glContext_->setText(st.glContext.isEmpty() ? QString("–") : st.glContext);

@@ -52,7 +52,7 @@ class RunDock : public QDockWidget {
   QSpinBox* threads_;
   QSpinBox* stepCount_;
   QPushButton *start_, *pause_, *step_, *reset_;
-  QLabel *time_, *rate_, *regions_, *renderer_, *message_, *device_, *glContext_;
+  QLabel *time_, *rate_, *regions_, *insertion_, *renderer_, *message_, *device_, *glContext_;
   QProgressBar* progress_;
   bool stale_ = true;
 };

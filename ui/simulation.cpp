@@ -56,6 +56,10 @@ class SimWorker : public QObject {
     scene_ = scene;
     model_ = model;
     if (!model.refusal.empty()) return QString::fromStdString("integration.time_step_s: " + model.refusal);
+    // The GPU backend would start every queued grain at once, on top of
+    // each other (README: not done).
+    if (kind == BackendKind::Gpu && scene.fill.mode == FillMode::Continuous && !scene.hasExplicitGrains)
+      return "fill.mode \"continuous\" is CPU-only for now: the GPU backend does not insert grains yet; choose the CPU backend";
     if (kind == BackendKind::Gpu) {
 #ifdef SANDPILE_HAVE_GPU
       QString why;
@@ -284,7 +288,12 @@ class SimWorker : public QObject {
     st.grains = backend_->grainCount();
     st.spheres = backend_->sphereCount();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - rateStart_).count();
-    st.sphereStepsPerS = wall > 0 ? double(backend_->stats().sphereSteps - rateSteps0_) / wall : 0;
+    const RunStats stats = backend_->stats();
+    st.sphereStepsPerS = wall > 0 ? double(stats.sphereSteps - rateSteps0_) / wall : 0;
+    st.plannedInsertions = stats.plannedInsertions;
+    st.insertedGrains = stats.insertedGrains;
+    st.insertionWaitSteps = stats.insertionWaitSteps;
+    st.lastInsertionTimeS = stats.lastInsertionTimeS;
     st.finished = loop_ && loop_->finished();
     st.backend = QString::fromStdString(backend_->name());
     st.device = QString::fromStdString(backend_->device());

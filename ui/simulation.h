@@ -35,6 +35,10 @@ struct RunStatus {
   double sphereStepsPerS = 0;    // over the current start..pause stretch
   int grains = 0, spheres = 0;
   int grainsPerRegion[3] = {0, 0, 0};
+  // fill.mode "continuous" (plannedInsertions 0 otherwise): the pour so far
+  int plannedInsertions = 0, insertedGrains = 0;
+  std::int64_t insertionWaitSteps = 0;  // steps in which a due grain found no room
+  double lastInsertionTimeS = -1;       // -1: none yet
   bool running = false;
   bool finished = false;         // reached the scene's duration
   QString backend, device;

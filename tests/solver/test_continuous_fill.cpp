@@ -268,5 +268,90 @@ TEST(ContinuousFill, ContactHistoriesSurviveInsertions) {
   EXPECT_LT(length(p1 - p0), 1e-5 * kR);
 }
 
+// A small pile of clumps (grain-grain and floor springs loaded by a tilted
+// gravity) upslope of the funnel, with and without the pour going in: the
+// pile's trajectory must not know about the insertions (each one grows the
+// sphere arrays and rebuilds the lists; a history lost there would change it).
+struct PileWatch {
+  double maxMoveM = 0;  // largest displacement of a pile grain over the watch
+  int inserted = 0;
+  int pairContacts = 0;     // sphere-sphere contacts between pile grains at the end
+  std::vector<Vec3d> endM;  // pile grains' positions at the end, by id
+};
+PileWatch watchPile(bool pour) {
+  const double a = 15.0 * M_PI / 180.0;
+  Scene s = pourScene(4000);
+  s.fill.layers = {{"a", {1, 0, 0}, pour ? 200 : 1, 0}};
+  s.contact.tangential = TangentialModel::Mindlin;
+  s.gravityMps2 = {9.81 * std::sin(a), 0, -9.81 * std::cos(a)};
+  s.grainMaterial = {"sand", 1e7, 0.3, 2650};
+  s.floorMaterial = {"floor", 1e7, 0.3, 2650};
+  s.funnelMaterial = s.floorMaterial;
+  s.grainFloor = {0.6, 0.3, 0.0};
+  s.grainGrain = {0.6, 0.3, 0.0};
+  s.grainFunnel = {0.6, 0.3, 0.0};
+  s.integration.timeStepS = 1e-6;
+  Scene e = explicitScene(0.3);
+  e.shape = s.shape;
+  e.seed = 3;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 2; ++k) {
+        ExplicitGrain g = sphereAt({-0.03 + 0.6e-3 * i + 0.3e-3 * k, 0.6e-3 * j + 0.3e-3 * k, 0.3e-3 + 0.6e-3 * k});
+        g.shape = GrainShapeKind::Tetrahedron;
+        const double h = 0.3 * (i + 3 * j + 9 * k);
+        g.orientation = {std::sin(h), 0, 0, std::cos(h)};
+        e.grains.push_back(g);
+      }
+  std::vector<GrainInit> grains = buildInitialGrains(e).grains;
+  const int pile = int(grains.size());
+  std::vector<GrainInit> queued = buildInitialGrains(s).grains;
+  if (pour) grains.insert(grains.end(), queued.begin(), queued.end());
+  const ResolvedModel m = resolveModel(s, grains);
+  auto backend = makeCpuBackend(s, grains, m, Precision::Double, 1);
+  backend->step(40000);  // settle 40 ms (the pour: 160 grains in)
+  const Snapshot before = backend->snapshot();
+  const int insertedBefore = backend->stats().insertedGrains;
+  backend->step(10000);  // watch 10 ms (the pour: 40 more)
+  const Snapshot after = backend->snapshot();
+  PileWatch w;
+  w.inserted = backend->stats().insertedGrains - insertedBefore;
+  const auto at = [](const Snapshot& snap, int id) {
+    for (size_t i = 0; i < snap.grainId.size(); ++i)
+      if (snap.grainId[i] == id) return snap.grainPositionM[i];
+    return Vec3d{1e9, 0, 0};
+  };
+  for (int id = 0; id < pile; ++id) {
+    w.maxMoveM = std::max(w.maxMoveM, length(at(after, id) - at(before, id)));
+    w.endM.push_back(at(after, id));
+  }
+  // Grain-grain contacts in the pile (the springs this test is about).
+  for (size_t i = 0; i < after.spherePositionM.size(); ++i)
+    for (size_t j = i + 1; j < after.spherePositionM.size(); ++j) {
+      const int gi = after.sphereGrain[i], gj = after.sphereGrain[j];
+      if (gi == gj || after.grainId[size_t(gi)] >= pile || after.grainId[size_t(gj)] >= pile) continue;
+      if (length(after.spherePositionM[i] - after.spherePositionM[j]) < after.sphereRadiusM[i] + after.sphereRadiusM[j]) ++w.pairContacts;
+    }
+  EXPECT_FALSE(backend->diagnostic().failed) << backend->diagnostic().message();
+  return w;
+}
+
+TEST(ContinuousFill, GrainGrainHistoriesSurviveInsertions) {
+  constexpr double kR = 125e-6;
+  const PileWatch quiet = watchPile(false), pouring = watchPile(true);
+  std::printf("[ pile ] 18 clumps over 10 ms: %.3g m alone, %.3g m while %d grains are inserted\n", quiet.maxMoveM,
+              pouring.maxMoveM, pouring.inserted);
+  double apart = 0;
+  for (size_t id = 0; id < quiet.endM.size(); ++id) apart = std::max(apart, length(quiet.endM[id] - pouring.endM[id]));
+  std::printf("[ pile ] %d grain-grain contacts in the pile; largest difference between the two runs at the end: %.3g m\n",
+              quiet.pairContacts, apart);
+  EXPECT_GE(pouring.inserted, 30);
+  EXPECT_GE(quiet.pairContacts, 5) << "the pile must lean on itself";
+  // The pour never reaches the pile, so the pile's forces are summed in the
+  // same order with or without it: the same trajectory to rounding. A
+  // history dropped at an insertion changes a spring by a finite amount.
+  EXPECT_LT(apart, 1e-6 * kR);
+}
+
 }  // namespace
 }  // namespace sp::test

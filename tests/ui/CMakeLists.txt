@@ -24,3 +24,15 @@ if(TARGET sandpile)
   add_dependencies(ui_gui_tests sandpile)
   target_compile_definitions(ui_gui_tests PRIVATE SANDPILE_EXE="$<TARGET_FILE:sandpile>")
 endif()
+
+# Issue 12: the Run dock with a fill.mode "continuous" scene (its own binary
+# under Xvfb, like ui_gui_tests).
+set(CMAKE_CROSSCOMPILING_EMULATOR ${CMAKE_CURRENT_SOURCE_DIR}/run_under_xvfb.sh)
+sandpile_add_test(ui_continuous_tests
+  SOURCES gui_test_main.cpp test_continuous_run.cpp
+  DEPS sandpile_ui Qt6::Test
+  LABELS gui TIMEOUT 170)
+unset(CMAKE_CROSSCOMPILING_EMULATOR)
+target_compile_definitions(ui_continuous_tests PRIVATE
+  SANDPILE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SANDPILE_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output")
