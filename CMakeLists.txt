@@ -14,6 +14,7 @@ option(SANDPILE_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(SANDPILE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SANDPILE_BUILD_BENCH "Build the Google Benchmark binaries" ON)
 option(SANDPILE_BUILD_GUI "Build the Qt6 desktop app" ON)
+option(SANDPILE_BUILD_FUZZERS "Build the libFuzzer targets of fuzz/ with clang and run them under ctest (label fuzz)" ON)
 
 # Our own code compiles warning-free with these; third-party headers are SYSTEM.
 set(SANDPILE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wno-unknown-pragmas)

@@ -1,12 +1,12 @@
 #include "io/json_text.h"
 
-#include "io/scene_reader.h"
-
 #include <algorithm>
 #include <exception>
 #include <new>
 #include <utility>
 #include <vector>
+
+#include "io/scene_reader.h"
 
 namespace sp::io {
 
@@ -104,6 +104,13 @@ class PathTrackingSax {
   std::vector<Frame> frames_;
 };
 
+// At most n bytes of s (cut on a UTF-8 character boundary), "..." when cut.
+std::string shortened(const std::string& s, std::size_t n) {
+  if (s.size() <= n) return s;
+  while (n > 0 && (static_cast<unsigned char>(s[n]) & 0xC0) == 0x80) --n;
+  return s.substr(0, n) + "...";
+}
+
 }  // namespace
 
 std::string textPosition(const std::string& text, std::size_t byte, const std::string& sourceName) {
@@ -139,12 +146,13 @@ std::optional<SceneIssue> parseJsonText(const std::string& text, const std::stri
     if (sax.errorId == 406) {  // out_of_range: number overflow; name where the number starts
       const std::string start = textPosition(text, sax.errorByte + 1 - std::min(sax.errorByte, sax.errorToken.size()), sourceName);
       return SceneIssue{sax.errorPath.empty() ? start : sax.errorPath,
-                        "the number " + sax.errorToken + " is out of the range of a double (magnitude at most 1.8e308), at " +
-                            start};
+                        "the number " + shortened(sax.errorToken, 40) +
+                            " is out of the range of a double (magnitude at most 1.8e308), at " + start};
     }
     std::string what = sax.errorWhat;
     const auto pos = what.find("parse error");
     if (pos != std::string::npos) what = what.substr(pos);
+    what = shortened(what, 300);  // the library quotes the whole token read, e.g. an unterminated string
     const std::string in = sax.errorPath.empty() ? "" : " (in " + sax.errorPath + ")";
     return SceneIssue{where, "JSON syntax error at line " + line + ", column " + column + in + ": " + what};
   } catch (const std::bad_alloc&) {

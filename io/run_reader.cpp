@@ -123,11 +123,8 @@ vtkSmartPointer<vtkUnstructuredGrid> readVtuFrame(const std::string& path, std::
     error = path + ": unreadable, truncated or corrupt (" + (errors->message.empty() ? "VTK read error" : errors->message) + ")";
     return nullptr;
   }
-  if (grid->GetNumberOfPoints() == 0) {
-    error = path + ": has no points";
-    return nullptr;
-  }
-  if (!nonFinite(grid->GetPoints()->GetData()).empty()) {
+  // No points is a valid frame: every grain has left the domain.
+  if (grid->GetPoints() && !nonFinite(grid->GetPoints()->GetData()).empty()) {
     error = path + ": a point coordinate is not finite";
     return nullptr;
   }

@@ -24,8 +24,8 @@ bool readPvd(const std::string& path, std::vector<PvdFrame>& frames, std::string
 
 /// A frame written by io/vtk_output (one .vtu). Returns null and sets `error`
 /// ("PATH: problem") when VTK reports any error reading it (a truncated or
-/// corrupt file), when it has no points, or when a point coordinate or a
-/// point-data value is not finite.
+/// corrupt file) or when a point coordinate or a point-data value is not
+/// finite. A frame without points (every grain left the domain) is valid.
 vtkSmartPointer<vtkUnstructuredGrid> readVtuFrame(const std::string& path, std::string& error);
 
 }  // namespace sp::io

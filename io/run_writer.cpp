@@ -1,5 +1,6 @@
 #include "io/run_writer.h"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
@@ -56,6 +57,30 @@ bool removePreviousRun(const fs::path& dir, std::string& error) {
 
 }  // namespace
 
+bool finiteSample(const EnergySample& s) {
+  bool ok = std::isfinite(s.timeS) && std::isfinite(s.potentialJ) && std::isfinite(s.kineticJ) && std::isfinite(s.maxOverlapRatio);
+  for (int k = 0; k < 3; ++k)
+    ok = ok && std::isfinite(s.kineticPileJ[k]) && std::isfinite(s.kineticStreamJ[k]) && std::isfinite(s.rotationalJ[k]);
+  return ok;
+}
+
+namespace {
+bool finite(const Vec3d& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool finite(const Vec4d& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z) && std::isfinite(v.w); }
+}  // namespace
+
+bool finiteSnapshot(const Snapshot& s) {
+  const auto all = [](const auto& values) {
+    for (const auto& v : values)
+      if (!finite(v)) return false;
+    return true;
+  };
+  for (double r : s.sphereRadiusM)
+    if (!std::isfinite(r)) return false;
+  return std::isfinite(s.timeS) && all(s.spherePositionM) && all(s.sphereVelocityMps) && all(s.sphereForceN) &&
+         all(s.grainPositionM) && all(s.grainVelocityMps) && all(s.grainAngularVelocityRadps) && all(s.grainOrientation);
+}
+
 const char* energyCsvHeader() {
   return "time,potential,kinetic,kinetic_pile_x,kinetic_pile_y,kinetic_pile_z,kinetic_stream_x,kinetic_stream_y,"
          "kinetic_stream_z,rotational_x,rotational_y,rotational_z,grains_funnel,grains_stream,grains_pile,"
@@ -110,7 +135,13 @@ void RunFolder::writeScene(const nlohmann::json& scene) { writeText("scene.json"
 
 void RunFolder::writeRunInfo(const nlohmann::json& info) { writeText("run.json", info.dump(2) + "\n"); }
 
-void RunFolder::appendEnergy(const EnergySample& sample) { energy_.push_back(energyCsvRow(sample)); }
+void RunFolder::appendEnergy(const EnergySample& sample) {
+  if (!finiteSample(sample)) {
+    ++skippedNonFinite_;
+    return;
+  }
+  energy_.push_back(energyCsvRow(sample));
+}
 
 void RunFolder::flushEnergy() {
   std::string text = energyCsvHeader();
@@ -127,6 +158,10 @@ std::string RunFolder::writeFrame(const Snapshot& snapshot, const std::vector<st
   const bool partitioned = options.partitions > 1;
   std::snprintf(name, sizeof name, partitioned ? "frames/frame_%06zu.pvtu" : "frames/frame_%06zu.vtu", frames_.size());
   const std::string full = path(name);
+  if (!finiteSnapshot(snapshot)) {
+    ++skippedNonFinite_;
+    return {};
+  }
   std::string error;
   const bool ok = partitioned        ? writePartitionedFrame(full, snapshot, colors, options, error)
                   : options.perGrain ? writeGrainVtu(full, snapshot, colors, options, error)
@@ -152,6 +187,10 @@ void RunFolder::writeFinalGrains(const Snapshot& s) {
   const size_t n = s.grainId.size();
   if (s.grainPositionM.size() != n || s.grainLayer.size() != n || s.grainRegion.size() != n)
     throw std::runtime_error("cannot write " + path("final_grains.csv") + ": the snapshot's grain arrays differ in size");
+  if (!finiteSnapshot(s)) {
+    ++skippedNonFinite_;
+    return;
+  }
   std::string text = "grain_id,x,y,z,layer,region\n";
   text.reserve(text.size() + n * 80);
   for (size_t i = 0; i < n; ++i) {

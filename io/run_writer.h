@@ -25,6 +25,10 @@ struct FrameOptions {
   bool perGrain = false;     // one Float32 point per grain (orientation + child offsets) instead of per sphere
 };
 
+/// Every value finite (a run folder holds no NaN or inf: docs/bad-input.md).
+bool finiteSample(const EnergySample& sample);
+bool finiteSnapshot(const Snapshot& snapshot);
+
 /// The energy.csv header (design.md section 3), without a newline.
 const char* energyCsvHeader();
 /// One energy.csv row, full precision, without a newline.
@@ -46,7 +50,12 @@ class RunFolder {
   void writeRunInfo(const nlohmann::json& info);  // run.json
 
   /// Keeps the row in memory; flushEnergy() rewrites energy.csv with all rows.
+  /// A sample with a NaN or inf (the state a numerical failure stopped at) is
+  /// left out, and so is such a snapshot by writeFrame() (which then returns
+  /// "") and writeFinalGrains(): run.json's diagnostic describes that state.
   void appendEnergy(const EnergySample& sample);
+  /// Samples and snapshots left out because they were not finite.
+  int skippedNonFinite() const { return skippedNonFinite_; }
   void flushEnergy();
   size_t energyRows() const { return energy_.size(); }
 
@@ -72,6 +81,7 @@ class RunFolder {
   std::string dir_;
   std::vector<std::string> energy_;  // formatted rows
   std::vector<std::pair<double, std::string>> frames_;
+  int skippedNonFinite_ = 0;
 };
 
 /// The layer colours of a scene, indexed by layer.

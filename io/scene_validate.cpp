@@ -27,11 +27,19 @@ class Checker {
 
 bool finite(const Vec3d& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
+// Bounds far beyond any sand pile that keep every derived quantity (masses,
+// energies, impact speeds, stable steps) finite in double: a grain faster than
+// kMaxSpeed or a gravity beyond kMaxGravity overflowed the energies (issue 14).
+constexpr double kMaxDensity = 1e5;        // kg/m^3 (osmium: 2.3e4)
+constexpr double kMaxSpeed = 1e3;          // m/s
+constexpr double kMaxAngularSpeed = 1e6;   // rad/s (a 250 um sphere's rim at 125 m/s)
+constexpr double kMaxGravity = 1e4;        // m/s^2 (about 1000 g)
+
 void checkMaterial(Checker& c, const std::string& p, const Material& m) {
   c.require(m.youngsModulusPa > 1e3 && m.youngsModulusPa <= 1e12, p + ".youngs_modulus_pa", "> 1e3 and <= 1e12 Pa",
             m.youngsModulusPa);
   c.require(m.poissonRatio >= 0 && m.poissonRatio < 0.5, p + ".poisson_ratio", ">= 0 and < 0.5", m.poissonRatio);
-  c.require(m.densityKgPerM3 > 0 && std::isfinite(m.densityKgPerM3), p + ".density_kg_per_m3", "> 0 kg/m^3",
+  c.require(m.densityKgPerM3 > 0 && m.densityKgPerM3 <= kMaxDensity, p + ".density_kg_per_m3", "> 0 and <= 1e5 kg/m^3",
             m.densityKgPerM3);
 }
 
@@ -98,6 +106,8 @@ void checkDomain(Checker& c, const Scene& s) {
 void checkFill(Checker& c, const Scene& s) {
   const Fill& f = s.fill;
   c.require(f.gateOpenTimeS >= 0 && std::isfinite(f.gateOpenTimeS), "fill.gate_open_time_s", ">= 0 s", f.gateOpenTimeS);
+  // Above 1e7 grains/s a 10 us step would have to place 100 grains in a
+  // band a few grains high: a typo, not a pour.
   if (f.mode == FillMode::Continuous)
     c.require(f.insertionRateGrainsPerS > 0 && f.insertionRateGrainsPerS <= 1e7 && std::isfinite(f.insertionRateGrainsPerS),
               "fill.insertion_rate_grains_per_s", "> 0 and <= 1e7 grains/s in \"continuous\" mode", f.insertionRateGrainsPerS);
@@ -106,8 +116,6 @@ void checkFill(Checker& c, const Scene& s) {
               "fill.insertion_rate_grains_per_s", ">= 0 grains/s", f.insertionRateGrainsPerS);
   c.require(f.latticeGapRatio >= 0 && f.latticeGapRatio <= 1, "fill.lattice_gap_ratio", ">= 0 and <= 1",
             f.latticeGapRatio);
-  // Above 1e7 grains/s a 10 us step would have to place 100 grains in a
-  // band a few grains high: a typo, not a pour.
   if (!s.hasExplicitGrains && f.layers.empty())
     c.fail("fill.layers", "must list at least one layer (with grain_count >= 1 or height_m > 0) unless the scene lists "
                           "explicit grains");
@@ -150,8 +158,12 @@ void checkGrains(Checker& c, const Scene& s) {
     const ExplicitGrain& g = s.grains[i];
     const std::string p = "grains[" + std::to_string(i) + "]";
     if (!finite(g.positionM)) c.fail(p + ".position_m", "must be 3 finite numbers");
-    if (!finite(g.velocityMps)) c.fail(p + ".velocity_mps", "must be 3 finite numbers");
-    if (!finite(g.angularVelocityRadps)) c.fail(p + ".angular_velocity_radps", "must be 3 finite numbers");
+    if (!finite(g.velocityMps) || !(length(g.velocityMps) <= kMaxSpeed))
+      c.fail(p + ".velocity_mps", "must be 3 finite numbers with a magnitude <= 1e3 m/s, got magnitude " +
+                                      formatNumber(length(g.velocityMps)));
+    if (!finite(g.angularVelocityRadps) || !(length(g.angularVelocityRadps) <= kMaxAngularSpeed))
+      c.fail(p + ".angular_velocity_radps", "must be 3 finite numbers with a magnitude <= 1e6 rad/s, got magnitude " +
+                                                formatNumber(length(g.angularVelocityRadps)));
     const double q = length(g.orientation);
     if (!(std::isfinite(q) && q > 1e-12))
       c.fail(p + ".orientation", "must be a normalisable quaternion [x, y, z, w] (length > 0), got length " +
@@ -181,7 +193,9 @@ std::vector<SceneIssue> validateScene(const Scene& s) {
   std::vector<SceneIssue> issues;
   Checker c(issues);
   if (s.name.empty()) c.fail("name", "must not be empty");
-  if (!finite(s.gravityMps2)) c.fail("gravity_mps2", "must be 3 finite numbers (m/s^2)");
+  if (!finite(s.gravityMps2) || !(length(s.gravityMps2) <= kMaxGravity))
+    c.fail("gravity_mps2", "must be 3 finite numbers (m/s^2) with a magnitude <= 1e4 m/s^2, got magnitude " +
+                               formatNumber(length(s.gravityMps2)));
   checkMaterial(c, "materials.grain", s.grainMaterial);
   checkMaterial(c, "materials.funnel", s.funnelMaterial);
   checkMaterial(c, "materials.floor", s.floorMaterial);
@@ -202,8 +216,8 @@ std::vector<SceneIssue> validateScene(const Scene& s) {
             m.dampingExponent);
   c.require(m.paperDampingFactor > 0 && std::isfinite(m.paperDampingFactor), "contact.paper_damping_factor", "> 0",
             m.paperDampingFactor);
-  c.require(m.restitutionReferenceSpeedMps >= 0 && std::isfinite(m.restitutionReferenceSpeedMps),
-            "contact.restitution_reference_speed_mps", ">= 0 m/s (0: the scene's largest impact speed)",
+  c.require(m.restitutionReferenceSpeedMps >= 0 && m.restitutionReferenceSpeedMps <= kMaxSpeed,
+            "contact.restitution_reference_speed_mps", ">= 0 and <= 1e3 m/s (0: the scene's largest impact speed)",
             m.restitutionReferenceSpeedMps);
 
   const GrainShape& g = s.shape;

@@ -15,6 +15,7 @@ packages=(
   nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   libomp-dev
+  clang libclang-rt-14-dev
   xvfb xauth
   paraview mpi-default-bin
 )

@@ -9,13 +9,14 @@
 #include <QSlider>
 #include <QTimer>
 #include <QVBoxLayout>
-#include <QXmlStreamReader>
 #include <algorithm>
+#include <cmath>
+#include <optional>
 
 #include <vtkPolyData.h>
 #include <vtkUnstructuredGrid.h>
-#include <vtkXMLUnstructuredGridReader.h>
 
+#include "io/run_reader.h"
 #include "io/scene_json.h"
 #include "ui/grain_data.h"
 
@@ -70,31 +71,30 @@ ReplayDock::ReplayDock(QWidget* parent) : QDockWidget("Replay", parent) {
 }
 
 QString ReplayDock::openRun(const QString& dir) {
+  // Everything is read and checked before anything changes: on an error the
+  // previous replay (or the live run) stays as it was.
   const QDir d(dir);
+  if (!QFileInfo(dir).isDir()) return QString("%1: not a folder").arg(dir);
   const QString pvd = d.filePath("sandpile.pvd");
-  QFile f(pvd);
-  if (!f.open(QIODevice::ReadOnly)) return QString("%1: cannot open (%2); is this a run folder?").arg(pvd, f.errorString());
+  if (!QFileInfo::exists(pvd))
+    return QString("%1 is not a run folder: it has no sandpile.pvd (a run folder, written by sandpile run or File ▸ "
+                   "Export run, holds sandpile.pvd, frames/, scene.json and energy.csv)")
+        .arg(dir);
+  std::vector<io::PvdFrame> listed;
+  std::string error;
+  if (!io::readPvd(pvd.toStdString(), listed, error)) return QString::fromStdString(error);
+  if (listed.empty()) return QString("%1 lists no frames").arg(pvd);
   std::vector<Frame> frames;
-  QXmlStreamReader xml(&f);
-  while (!xml.atEnd()) {
-    xml.readNext();
-    if (xml.isStartElement() && xml.name() == QLatin1String("DataSet")) {
-      bool ok = false;
-      const double t = xml.attributes().value("timestep").toDouble(&ok);
-      const QString file = xml.attributes().value("file").toString();
-      if (!ok || file.isEmpty()) return QString("%1: a DataSet without timestep or file (line %2)").arg(pvd).arg(xml.lineNumber());
-      frames.push_back({t, d.filePath(file)});
-    }
-  }
-  if (xml.hasError()) return QString("%1: %2 at line %3").arg(pvd, xml.errorString()).arg(xml.lineNumber());
-  if (frames.empty()) return QString("%1 lists no frames").arg(pvd);
+  for (const io::PvdFrame& f : listed) frames.push_back({f.timeS, d.filePath(QString::fromStdString(f.file))});
   for (const Frame& fr : frames)
     if (!QFileInfo::exists(fr.path)) return QString("%1 lists %2, which does not exist").arg(pvd, fr.path);
+  if (!io::readVtuFrame(frames.front().path.toStdString(), error)) return QString::fromStdString(error);
   const QString scenePath = d.filePath("scene.json");
+  std::optional<io::TriangleMesh> geometry;
   if (QFileInfo::exists(scenePath)) {
     io::SceneParse parse = io::parseSceneFile(scenePath.toStdString());
     if (!parse.ok()) return QString("%1: %2").arg(scenePath, QString::fromStdString(io::formatIssues(parse.issues)));
-    emit geometryReady(io::sceneGeometryMesh(parse.scene));
+    geometry = io::sceneGeometryMesh(parse.scene);
   }
   std::vector<EnergySample> energy;
   const QString energyPath = d.filePath("energy.csv");
@@ -102,6 +102,7 @@ QString ReplayDock::openRun(const QString& dir) {
     const QString err = readEnergyCsv(energyPath, energy);
     if (!err.isEmpty()) return err;
   }
+  if (geometry) emit geometryReady(*geometry);
   frames_ = std::move(frames);
   dir_ = dir;
   emit energyReady(energy);
@@ -138,7 +139,7 @@ QString ReplayDock::readEnergyCsv(const QString& path, std::vector<EnergySample>
       if (c < 0) return 0.0;
       bool good = false;
       const double x = v[c].toDouble(&good);
-      ok = ok && good;
+      ok = ok && good && std::isfinite(x);
       return x;
     };
     EnergySample e;
@@ -154,7 +155,7 @@ QString ReplayDock::readEnergyCsv(const QString& path, std::vector<EnergySample>
     e.rotationalJ[0] = num(rx);
     e.rotationalJ[1] = num(ry);
     e.rotationalJ[2] = num(rz);
-    if (!ok) return QString("%1 line %2: not a number").arg(path).arg(line);
+    if (!ok) return QString("%1 line %2: a value is not a finite number").arg(path).arg(line);
     out.push_back(e);
   }
   return {};
@@ -163,12 +164,9 @@ QString ReplayDock::readEnergyCsv(const QString& path, std::vector<EnergySample>
 QString ReplayDock::showFrame(int i) {
   if (i < 0 || i >= int(frames_.size())) return QString("no frame %1").arg(i);
   const Frame& fr = frames_[size_t(i)];
-  auto reader = vtkSmartPointer<vtkXMLUnstructuredGridReader>::New();
-  if (!reader->CanReadFile(fr.path.toUtf8().constData())) return QString("%1 is not a VTK XML unstructured grid").arg(fr.path);
-  reader->SetFileName(fr.path.toUtf8().constData());
-  reader->Update();
-  vtkUnstructuredGrid* grid = reader->GetOutput();
-  if (!grid || reader->GetErrorCode() != 0) return QString("%1: VTK could not read it").arg(fr.path);
+  std::string error;  // names the file and the problem: truncated, corrupt, not finite
+  const vtkSmartPointer<vtkUnstructuredGrid> grid = io::readVtuFrame(fr.path.toStdString(), error);
+  if (!grid) return QString::fromStdString(error);
   time_->setText(QString("t = %1 s (frame %2 of %3)").arg(fr.time, 0, 'f', 4).arg(i + 1).arg(frames_.size()));
   emit frameReady(grainsFromRunFrame(grid), fr.time);
   return {};

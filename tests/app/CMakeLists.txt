@@ -15,6 +15,22 @@ if(TARGET sandpile_bench_command)
   add_dependencies(test_bench_cli sandpile)
 endif()
 
+# Bad input never crashes `sandpile run` (issue 14): mutated scenes and runs
+# killed with SIGKILL; both check every file of the folders they leave.
+if(TARGET sandpile_analysis_io)
+  sandpile_add_test(test_run_robustness
+    SOURCES test_run_mutations.cpp test_run_kill.cpp
+    DEPS sandpile_io sandpile_analysis_io nlohmann_json::nlohmann_json
+    LABELS app TIMEOUT 900)
+  target_compile_definitions(test_run_robustness PRIVATE SANDPILE_EXE="$<TARGET_FILE:sandpile>"
+                             SANDPILE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(test_run_robustness sandpile)
+  if(TARGET sandpile-gui)
+    target_compile_definitions(test_run_robustness PRIVATE SANDPILE_GUI_EXE="$<TARGET_FILE:sandpile-gui>")
+    add_dependencies(test_run_robustness sandpile-gui)
+  endif()
+endif()
+
 # Issue 12: `sandpile run` with fill.mode "continuous": run.json's insertion record, bad rates, GPU refusal.
 sandpile_add_test(test_cli_continuous
   SOURCES test_cli_continuous.cpp

@@ -5,7 +5,7 @@ sandpile_add_test(io_scene_tests
 target_compile_definitions(io_scene_tests PRIVATE SANDPILE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 sandpile_add_test(io_output_tests
-  SOURCES test_atomic_file.cpp test_run_folder.cpp test_funnel_mesh.cpp test_run_pipeline.cpp
+  SOURCES test_atomic_file.cpp test_run_folder.cpp test_funnel_mesh.cpp test_run_pipeline.cpp test_run_reader.cpp
   DEPS sandpile_io
   LABELS io TIMEOUT 60)
 target_compile_definitions(io_output_tests PRIVATE SANDPILE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -102,6 +102,16 @@ TEST(SceneBadText, EveryFuzzerRegressionGivesIssuesNotACrash) {
   EXPECT_GE(n, 3);
 }
 
+TEST(SceneBadText, HugeTokensAreShortenedInTheMessage) {
+  const SceneParse a = parse(R"({"seed": 1)" + std::string(5000, '0') + "}");
+  ASSERT_EQ(a.issues.size(), 1u);
+  EXPECT_LT(a.issues[0].message.size(), 200u) << a.issues[0].message;
+  const SceneParse b = parse(R"({"name": ")" + std::string(100000, 'x'));  // unterminated string
+  ASSERT_EQ(b.issues.size(), 1u);
+  EXPECT_LT(b.issues[0].message.size(), 500u);
+  EXPECT_NE(b.issues[0].message.find("syntax error"), std::string::npos) << b.issues[0].message;
+}
+
 TEST(JsonText, ParsesWhatTheLibraryParses) {
   nlohmann::json j;
   EXPECT_FALSE(parseJsonText(R"({"a": [1, 2.5, "x", null, true, {"b": []}]})", "t.json", j));
