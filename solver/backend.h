@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "solver/checkpoint.h"
 #include "solver/contact_model.h"
 #include "solver/fill.h"
 #include "solver/scene.h"
@@ -82,6 +83,15 @@ class Backend {
   virtual int sphereCount() const = 0;
   virtual std::string name() const = 0;
   virtual std::string device() const = 0;
+  /// Everything needed to go on from this step exactly (solver/checkpoint.h);
+  /// false when the backend cannot (the GPU backend). The CPU backend also
+  /// drops its Verlet lists and wall-culling gaps here, as a restored one
+  /// starts without them, so a run that goes on and a run resumed from the
+  /// checkpoint stay bit-identical.
+  virtual bool checkpoint(SolverCheckpoint& out) {
+    (void)out;
+    return false;
+  }
 };
 
 /// Parameters derived from a scene once, shared by every backend.
@@ -105,5 +115,13 @@ double maxImpactSpeed(const Scene& scene, const std::vector<GrainInit>& grains, 
 
 std::unique_ptr<Backend> makeCpuBackend(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model,
                                         Precision precision, int threads);
+
+/// The CPU backend (in the checkpoint's precision) going on from a checkpoint
+/// of the same scene; `grains` is the scene's fill (buildInitialGrains: its
+/// queued grains are the ones still to insert). nullptr and `error` when the
+/// checkpoint cannot belong to this scene.
+std::unique_ptr<Backend> makeCpuBackendFromCheckpoint(const Scene& scene, const std::vector<GrainInit>& grains,
+                                                      const ResolvedModel& model, const SolverCheckpoint& checkpoint, int threads,
+                                                      std::string& error);
 
 }  // namespace sp

@@ -33,6 +33,7 @@
 #include <limits>
 #include <numbers>
 #include <random>
+#include <sstream>
 
 #include "solver/backend.h"
 #include "solver/contact_law.h"
@@ -40,6 +41,12 @@
 
 namespace sp {
 namespace {
+
+bool modelHasHistory(const ResolvedModel& model) {
+  for (const PairLawD& law : model.laws)
+    if (Law<double>::lawHasHistory(law)) return true;
+  return false;
+}
 
 template <class Real>
 class CpuSolver final : public Backend {
@@ -50,7 +57,10 @@ class CpuSolver final : public Backend {
   using FunnelShape = typename L::FunnelShape;
 
  public:
-  CpuSolver(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model, int threads)
+  // A new run from `grains`, or (resume != nullptr) the continuation of a
+  // run of the same scene from its checkpoint.
+  CpuSolver(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model, int threads,
+            const SolverCheckpoint* resume = nullptr)
       : scene_(scene), threads_(std::max(1, threads)) {
     for (int k = 0; k < kPairKinds; ++k) laws_[k] = convertLaw<Real>(model.laws[k]);
     for (int k = 0; k < kPairKinds; ++k) {
@@ -71,7 +81,8 @@ class CpuSolver final : public Backend {
     if (!queue_.empty()) insertion_ = insertionRegion(scene);
     // A fixed stream of its own: the draws do not depend on anything else.
     insertionRng_.seed(scene.seed ^ 0x9e3779b97f4a7c15ull);
-    load(present);
+    if (resume) restore(*resume);
+    else load(present);
     // The grid is sized for every grain the run will hold, queued ones too.
     double maxR = 0;
     for (const GrainInit& g : grains) maxR = std::max(maxR, g.clump.sphereRadiusM);
@@ -82,8 +93,82 @@ class CpuSolver final : public Backend {
     origin_ = real3(scene.domain.minM);
     sleepSpeed_ = Real(scene.savings.sleepSpeedMps);
     wakeMargin_ = Real(scene.savings.wakeMarginRatio * maxR);
+    if (resume) {
+      updateSpheres();  // a snapshot before the first step shows the spheres
+      return;           // forces, torques and histories come from the checkpoint
+    }
     computeForces();  // velocity-verlet needs the forces of the initial state
     clearHistory();   // the springs start stretching in the first step
+  }
+
+  // Everything to go on exactly: see solver/checkpoint.h. The lists and the
+  // wall-culling gaps are not saved: this run drops them here, as a restored
+  // one starts without them, so both rebuild them at the next step from the
+  // same state and stay bit-identical.
+  bool checkpoint(SolverCheckpoint& c) override {
+    c = SolverCheckpoint{};
+    c.backend = name();
+    c.step = steps_;
+    c.substepCount = substepCount_;
+    const size_t ng = pos_.size();
+    for (size_t g = 0; g < ng; ++g) {
+      c.grainId.push_back(id_[g]);
+      c.layer.push_back(layer_[g]);
+      c.region.push_back(region_[g]);
+      c.firstSphere.push_back(firstSphere_[g]);
+      c.sphereCount.push_back(sphereCountOf_[g]);
+      c.position.push_back(Vec3d(pos_[g]));
+      c.velocity.push_back(Vec3d(vel_[g]));
+      c.angularMomentum.push_back(Vec3d(angMom_[g]));
+      c.angularVelocity.push_back(Vec3d(omega_[g]));
+      c.force.push_back(Vec3d(force_[g]));
+      c.torque.push_back(Vec3d(torque_[g]));
+      c.inverseInertia.push_back(Vec3d(invInertia_[g]));
+      c.orientation.push_back(Vec4d(quat_[g]));
+      c.mass.push_back(double(mass_[g]));
+      c.boundingRadius.push_back(double(boundingRadius_[g]));
+      c.stillTime.push_back(double(stillTime_[g]));
+      c.asleep.push_back(asleep_[g]);
+    }
+    for (size_t s = 0; s < bodyOffset_.size(); ++s) {
+      c.bodyOffset.push_back(Vec3d(bodyOffset_[s]));
+      c.radius.push_back(double(radius_[s]));
+    }
+    if (history_) {
+      harvestHistory();  // into carried_ (or carried_ already holds it)
+      for (const CarriedContact& h : carried_) {
+        c.pairKey.push_back(h.key);
+        c.pairSpring.push_back(Vec3d(h.spring));
+        c.pairRollingSpring.push_back(Vec3d(h.rollingSpring));
+      }
+    }
+    if (pairPath_)
+      for (size_t k = 0; k < wallSpring_.size(); ++k) {
+        c.wallSpring.push_back(Vec3d(wallSpring_[k]));
+        c.wallRollingSpring.push_back(Vec3d(wallRolling_[k]));
+      }
+    c.stepsSinceReorder = stepsSinceReorder_;
+    c.nextGrainId = nextId_;
+    c.removedGrains = removed_;
+    c.gateOpen = gateOpen_ ? 1 : 0;
+    c.sphereSteps = sphereSteps_;
+    c.contactSum = contactSum_;
+    c.awakeSphereSteps = awakeSphereSteps_;
+    c.funnelTestsSkipped = funnelSkipped_;
+    c.listBuilds = listBuilds_;
+    c.wakeUps = wakeUps_;
+    c.runMaxOverlap = runMaxOverlap_;
+    c.sampleMaxOverlap = sampleMaxOverlap_;
+    c.insertedGrains = std::int64_t(nextQueued_);
+    c.insertionWaitSteps = insertionWaits_;
+    c.lastInsertionTimeS = lastInsertionS_;
+    std::ostringstream rng;
+    rng << insertionRng_;
+    c.insertionRngState = rng.str();
+    // Drop what a restored run does not have (the history stays in carried_).
+    listStart_.clear();
+    std::fill(wallGap_.begin(), wallGap_.end(), Real(-1));
+    return true;
   }
 
   // ---- Backend ----------------------------------------------------------------
@@ -179,6 +264,66 @@ class CpuSolver final : public Backend {
   void load(const std::vector<GrainInit>& grains) {
     for (const GrainInit& g : grains) appendGrain(g);
     resizeSphereArrays();
+  }
+
+  // The state of a checkpoint (checked by makeCpuBackendFromCheckpoint).
+  void restore(const SolverCheckpoint& c) {
+    for (size_t g = 0; g < c.grainId.size(); ++g) {
+      pos_.push_back(real3(c.position[g]));
+      vel_.push_back(real3(c.velocity[g]));
+      angMom_.push_back(real3(c.angularMomentum[g]));
+      omega_.push_back(real3(c.angularVelocity[g]));
+      force_.push_back(real3(c.force[g]));
+      torque_.push_back(real3(c.torque[g]));
+      invInertia_.push_back(real3(c.inverseInertia[g]));
+      quat_.push_back(real4(c.orientation[g]));
+      mass_.push_back(Real(c.mass[g]));
+      layer_.push_back(c.layer[g]);
+      region_.push_back(c.region[g]);
+      id_.push_back(c.grainId[g]);
+      firstSphere_.push_back(c.firstSphere[g]);
+      sphereCountOf_.push_back(c.sphereCount[g]);
+      boundingRadius_.push_back(Real(c.boundingRadius[g]));
+      stillTime_.push_back(Real(c.stillTime[g]));
+      asleep_.push_back(c.asleep[g]);
+      for (int k = 0; k < c.sphereCount[g]; ++k) sphereGrain_.push_back(int(g));
+    }
+    for (size_t s = 0; s < c.radius.size(); ++s) {
+      bodyOffset_.push_back(real3(c.bodyOffset[s]));
+      radius_.push_back(Real(c.radius[s]));
+    }
+    resizeSphereArrays();
+    if (pairPath_ && c.wallSpring.size() == wallSpring_.size())
+      for (size_t k = 0; k < wallSpring_.size(); ++k) {
+        wallSpring_[k] = real3(c.wallSpring[k]);
+        wallRolling_[k] = real3(c.wallRollingSpring[k]);
+      }
+    carried_.clear();
+    for (size_t k = 0; k < c.pairKey.size(); ++k)
+      carried_.push_back({c.pairKey[k], real3(c.pairSpring[k]), real3(c.pairRollingSpring[k])});
+    std::sort(carried_.begin(), carried_.end());
+    carriedPending_ = history_;  // the first list build takes them
+    steps_ = c.step;
+    substepCount_ = c.substepCount;
+    stepsSinceReorder_ = c.stepsSinceReorder;
+    nextId_ = c.nextGrainId;
+    removed_ = c.removedGrains;
+    gateOpen_ = c.gateOpen != 0;
+    sphereSteps_ = c.sphereSteps;
+    contactSum_ = c.contactSum;
+    awakeSphereSteps_ = c.awakeSphereSteps;
+    funnelSkipped_ = c.funnelTestsSkipped;
+    listBuilds_ = c.listBuilds;
+    wakeUps_ = c.wakeUps;
+    runMaxOverlap_ = c.runMaxOverlap;
+    sampleMaxOverlap_ = c.sampleMaxOverlap;
+    nextQueued_ = size_t(c.insertedGrains);
+    insertionWaits_ = c.insertionWaitSteps;
+    lastInsertionS_ = c.lastInsertionTimeS;
+    if (!c.insertionRngState.empty()) {
+      std::istringstream rng(c.insertionRngState);
+      rng >> insertionRng_;
+    }
   }
 
   // Appends one grain (and its spheres) at the end of the arrays, under a
@@ -1094,6 +1239,28 @@ std::unique_ptr<Backend> makeCpuBackend(const Scene& scene, const std::vector<Gr
                                         Precision precision, int threads) {
   if (precision == Precision::Float) return std::make_unique<CpuSolver<float>>(scene, grains, model, threads);
   return std::make_unique<CpuSolver<double>>(scene, grains, model, threads);
+}
+
+std::unique_ptr<Backend> makeCpuBackendFromCheckpoint(const Scene& scene, const std::vector<GrainInit>& grains,
+                                                      const ResolvedModel& model, const SolverCheckpoint& c, int threads,
+                                                      std::string& error) {
+  size_t queued = 0;
+  for (const GrainInit& g : grains) queued += g.queued ? 1 : 0;
+  if (c.backend != "cpu-double" && c.backend != "cpu-float") {
+    error = "the checkpoint was written by the " + c.backend + " backend; only CPU checkpoints can be resumed";
+    return nullptr;
+  }
+  if (c.insertedGrains < 0 || size_t(c.insertedGrains) > queued) {
+    error = "the checkpoint has " + std::to_string(c.insertedGrains) + " grains inserted, the scene queues only " +
+            std::to_string(queued) + ": it belongs to another scene";
+    return nullptr;
+  }
+  if (c.pairKey.size() && !(modelHasHistory(model))) {
+    error = "the checkpoint holds contact history but the scene's contact law keeps none: it belongs to another scene";
+    return nullptr;
+  }
+  if (c.backend == "cpu-float") return std::make_unique<CpuSolver<float>>(scene, grains, model, threads, &c);
+  return std::make_unique<CpuSolver<double>>(scene, grains, model, threads, &c);
 }
 
 }  // namespace sp

@@ -40,3 +40,9 @@ sandpile_add_test(test_continuous_fill
   SOURCES test_continuous_fill.cpp
   DEPS sandpile_solver
   LABELS solver TIMEOUT 600)
+
+# Issue 12: checkpoint and resume, bit-identical on the CPU.
+sandpile_add_test(test_checkpoint
+  SOURCES test_checkpoint.cpp
+  DEPS sandpile_io
+  LABELS solver TIMEOUT 600)

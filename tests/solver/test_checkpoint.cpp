@@ -1,0 +1,118 @@
+// Checkpoint and resume on the CPU (issue 12 item 5): a run resumed from a
+// checkpoint (through the checkpoint.bin encoding) goes on bit-identically
+// to the run that wrote it, in double and float, for 1 and 2 threads, with
+// per-contact history, sleeping sets and the continuous fill.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "io/checkpoint_file.h"
+#include "scene_builders.h"
+
+namespace sp::test {
+namespace {
+
+Scene pileScene() {
+  Scene s;
+  s.fill.layers = {Layer{"a", {1, 0, 0}, 150}, Layer{"b", {0, 0, 1}, 150}};
+  s.fill.gateOpenTimeS = 0.012;
+  s.integration.policy = TimeStepPolicy::Warn;
+  s.contact.tangential = TangentialModel::Mindlin;
+  s.contact.rolling = RollingModel::Epsd;
+  s.contact.damping = DampingSource::Restitution;
+  return s;
+}
+
+void expectSameState(Backend& a, Backend& b) {
+  const Snapshot x = a.snapshot(), y = b.snapshot();
+  ASSERT_EQ(x.grainId, y.grainId);
+  ASSERT_EQ(x.spherePositionM.size(), y.spherePositionM.size());
+  for (size_t g = 0; g < x.grainPositionM.size(); ++g) {
+    ASSERT_EQ(std::memcmp(&x.grainPositionM[g], &y.grainPositionM[g], sizeof(Vec3d)), 0) << "grain " << x.grainId[g];
+    ASSERT_EQ(std::memcmp(&x.grainVelocityMps[g], &y.grainVelocityMps[g], sizeof(Vec3d)), 0) << "grain " << x.grainId[g];
+    ASSERT_EQ(std::memcmp(&x.grainAngularVelocityRadps[g], &y.grainAngularVelocityRadps[g], sizeof(Vec3d)), 0);
+    ASSERT_EQ(std::memcmp(&x.grainOrientation[g], &y.grainOrientation[g], sizeof(Vec4d)), 0);
+  }
+  for (size_t s = 0; s < x.sphereForceN.size(); ++s)
+    ASSERT_EQ(std::memcmp(&x.sphereForceN[s], &y.sphereForceN[s], sizeof(Vec3d)), 0) << "sphere " << s;
+  const EnergySample ea = a.sample(), eb = b.sample();
+  EXPECT_EQ(ea.potentialJ, eb.potentialJ);
+  EXPECT_EQ(ea.kineticJ, eb.kineticJ);
+  EXPECT_EQ(ea.maxOverlapRatio, eb.maxOverlapRatio);
+  const RunStats sa = a.stats(), sb = b.stats();
+  EXPECT_EQ(sa.steps, sb.steps);
+  EXPECT_EQ(sa.sphereSteps, sb.sphereSteps);
+  EXPECT_EQ(sa.removedGrains, sb.removedGrains);
+  EXPECT_EQ(sa.neighbourListBuilds, sb.neighbourListBuilds);
+  EXPECT_EQ(sa.insertedGrains, sb.insertedGrains);
+}
+
+// Runs `before` steps, checkpoints, then goes on `after` steps; a second
+// backend made from the encoded checkpoint goes on the same `after` steps.
+void resumeMatches(const Scene& s, Precision p, int threads, int before, int after, size_t minLoadedContacts = 20) {
+  Built run = build(s, p, threads);
+  run.backend->step(before);
+  SolverCheckpoint c;
+  ASSERT_TRUE(run.backend->checkpoint(c));
+  EXPECT_GE(c.pairKey.size(), minLoadedContacts) << "loaded springs to carry";
+  std::string error;
+  const std::optional<SolverCheckpoint> decoded = io::decodeCheckpoint(io::encodeCheckpoint(c), error);
+  ASSERT_TRUE(decoded) << error;
+  std::unique_ptr<Backend> resumed = makeCpuBackendFromCheckpoint(s, run.grains, run.model, *decoded, threads, error);
+  ASSERT_TRUE(resumed) << error;
+  EXPECT_EQ(resumed->stepCount(), before);
+  EXPECT_EQ(resumed->time(), run.backend->time());
+  EXPECT_EQ(resumed->name(), run.backend->name());
+  run.backend->step(after);
+  resumed->step(after);
+  expectSameState(*run.backend, *resumed);
+}
+
+TEST(Checkpoint, ResumedPileWithHistoryIsBitIdenticalDouble) {
+  // The grains fall onto the gate (~90 contacts with loaded springs at
+  // 12.5 ms), the gate opens at 12 ms; then renumberings and list rebuilds.
+  resumeMatches(pileScene(), Precision::Double, 1, 1250, 600);
+}
+
+TEST(Checkpoint, ResumedPileIsBitIdenticalFloatTwoThreads) { resumeMatches(pileScene(), Precision::Float, 2, 1333, 400); }
+
+TEST(Checkpoint, ResumedRunWithVelocityVerletAndSleepingIsBitIdentical) {
+  Scene s = pileScene();
+  s.integration.scheme = Integrator::VelocityVerlet;
+  s.savings.sleep = true;
+  resumeMatches(s, Precision::Double, 2, 1401, 400);
+}
+
+TEST(Checkpoint, ResumedContinuousFillIsBitIdentical) {
+  Scene s = pileScene();
+  s.fill.mode = FillMode::Continuous;
+  s.fill.insertionRateGrainsPerS = 25000;
+  Built probe = build(s);
+  probe.backend->step(1000);
+  ASSERT_GT(probe.backend->stats().insertedGrains, 200);
+  ASSERT_LT(probe.backend->stats().insertedGrains, 300) << "still inserting when the checkpoint is taken";
+  resumeMatches(s, Precision::Double, 1, 1000, 400, 0);  // falling grains: few contacts yet
+}
+
+TEST(Checkpoint, ACheckpointOfAnotherSceneIsRefused) {
+  Scene s = pileScene();
+  s.fill.mode = FillMode::Continuous;
+  s.fill.insertionRateGrainsPerS = 40000;
+  Built run = build(s);
+  run.backend->step(300);
+  SolverCheckpoint c;
+  ASSERT_TRUE(run.backend->checkpoint(c));
+  Scene other = pileScene();
+  other.fill.layers = {Layer{"a", {1, 0, 0}, 20}};
+  other.fill.mode = FillMode::Continuous;
+  other.fill.insertionRateGrainsPerS = 40000;
+  Built o = build(other);
+  std::string error;
+  EXPECT_FALSE(makeCpuBackendFromCheckpoint(other, o.grains, o.model, c, 1, error));
+  EXPECT_NE(error.find("another scene"), std::string::npos) << error;
+  c.backend = "gpu-float";
+  EXPECT_FALSE(makeCpuBackendFromCheckpoint(s, run.grains, run.model, c, 1, error));
+}
+
+}  // namespace
+}  // namespace sp::test
