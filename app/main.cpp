@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   runCmd->add_flag("--frame-orientation", run.frameOrientation, "add the grain orientation quaternion to the frames");
   runCmd->add_option("--partitions", run.partitions, "write each frame as a .pvtu with N spatial pieces (parallel ParaView), 1..4096");
   runCmd->add_flag("--per-grain", run.perGrain, "one point per grain (orientation + child offsets): about 3x smaller frames");
+  runCmd->add_option("--resume", run.resumeDir, "go on with this run folder from its last checkpoint (CPU); --duration may extend it");
 
   std::string validatePath;
   CLI::App* validateCmd = app.add_subcommand("validate", "check a scene file and list every problem");

@@ -6,10 +6,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "io/checkpoint_file.h"
 #include "io/run_writer.h"
 #include "io/scene_json.h"
 #include "solver/backend.h"
@@ -32,10 +35,10 @@ struct Loaded {
   std::vector<io::SceneIssue> issues;
 };
 
-// Parse, validate, fill and resolve: every problem is collected before anything is written.
 // fill.mode "continuous" with a funnel fill (explicit grains ignore the mode).
 bool continuousFill(const Scene& s) { return s.fill.mode == FillMode::Continuous && !s.hasExplicitGrains; }
 
+// Parse, validate, fill and resolve: every problem is collected before anything is written.
 Loaded load(const std::string& scenePath, const std::optional<double>& duration) {
   Loaded l;
   io::SceneParse parse = scenePath.empty() ? io::parseSceneText(io::defaultSceneText(), "built-in default scene")
@@ -92,6 +95,7 @@ nlohmann::json stabilityJson(const ResolvedModel& m) {
     p["contact_duration_s"] = m.stability.contactDurationS[k];
     p["peak_overlap_ratio_at_max_impact"] = m.stability.peakOverlapRatio[k];
     p["tangential_step_limit_s"] = m.stability.tangentialStepS[k];
+    p["rolling_step_limit_s"] = m.stability.rollingStepS[k];
     p["elastic_stiffness"] = m.laws[k].elasticStiffness;
     p["damping_coefficient"] = m.laws[k].dampingCoefficient;
     j["pairs"][pairKindName(k)] = p;
@@ -109,17 +113,6 @@ std::string formatDuration(double s) {
 std::unique_ptr<Backend> makeBackend(const RunOptions& o, const Loaded& l, std::string& error) {
   const int threads = o.threads > 0 ? o.threads : omp_get_num_procs();
   const Precision precision = o.precision == "float" ? Precision::Float : Precision::Double;
-  if (o.backend == "gpu" || o.backend == "auto") {
-#ifdef SANDPILE_HAVE_GPU
-    std::string gpuError;
-    auto gpu = makeGpuBackend(l.scene, l.grains, l.model, gpuError);
-    if (gpu) {
-      if (o.backend == "auto" && !o.quiet) std::cerr << "sandpile: --backend auto picked the GPU (" << gpu->device() << ")\n";
-      // The savings are CPU-only; the exact ones change nothing but speed,
-      // sleeping changes results, so say that it is not applied.
-      if (l.scene.savings.sleep && !o.quiet)
-        std::cerr << "sandpile: warning: savings.sleep is CPU-only; the GPU backend runs every grain\n";
-      return gpu;
   // The GPU backend does not insert grains yet (README: not done): it would
   // start every queued grain at once, on top of each other.
   if (continuousFill(l.scene)) {
@@ -132,6 +125,17 @@ std::unique_ptr<Backend> makeBackend(const RunOptions& o, const Loaded& l, std::
       std::cerr << "sandpile: --backend auto picked the CPU (fill.mode \"continuous\": the GPU does not insert grains yet)\n";
     return makeCpuBackend(l.scene, l.grains, l.model, precision, threads);
   }
+  if (o.backend == "gpu" || o.backend == "auto") {
+#ifdef SANDPILE_HAVE_GPU
+    std::string gpuError;
+    auto gpu = makeGpuBackend(l.scene, l.grains, l.model, gpuError);
+    if (gpu) {
+      if (o.backend == "auto" && !o.quiet) std::cerr << "sandpile: --backend auto picked the GPU (" << gpu->device() << ")\n";
+      // The savings are CPU-only; the exact ones change nothing but speed,
+      // sleeping changes results, so say that it is not applied.
+      if (l.scene.savings.sleep && !o.quiet)
+        std::cerr << "sandpile: warning: savings.sleep is CPU-only; the GPU backend runs every grain\n";
+      return gpu;
     }
     if (o.backend == "gpu") {
       error = "--backend gpu: " + gpuError;
@@ -180,21 +184,54 @@ int runRunCommand(const RunOptions& o) {
     std::cerr << "sandpile: --threads must be in [0, 1024] (0: all cores), got " << o.threads << "\n";
     return kExitBadInput;
   }
-  Loaded l = load(o.scenePath, o.durationS);
+  // --resume DIR: the scene is DIR/scene.json (the resolved scene the run
+  // wrote), the state DIR/checkpoint.bin, the folder DIR itself.
+  const bool resuming = !o.resumeDir.empty();
+  if (resuming && (!o.scenePath.empty() || !o.outputDir.empty() || o.force)) {
+    std::cerr << "sandpile: --resume DIR takes the scene and the output folder from DIR: give no SCENE, -o or --force\n";
+    return kExitBadInput;
+  }
+  if (resuming && o.backend == "gpu") {
+    std::cerr << "sandpile: --resume: only CPU runs write checkpoints (the GPU backend does not yet); use --backend cpu\n";
+    return kExitBadInput;
+  }
+  const std::string scenePath = resuming ? o.resumeDir + "/scene.json" : o.scenePath;
+  Loaded l = load(scenePath, o.durationS);
   if (!l.issues.empty()) {
-    printIssues(l.issues, o.scenePath.empty() ? "the built-in default scene" : o.scenePath);
+    printIssues(l.issues, scenePath.empty() ? "the built-in default scene" : scenePath);
     return kExitBadInput;
   }
   std::string error;
-  std::unique_ptr<Backend> backend = makeBackend(o, l, error);
+  std::unique_ptr<Backend> backend;
+  nlohmann::json previousInfo;
+  if (resuming) {
+    const std::optional<SolverCheckpoint> checkpoint = io::readCheckpointFile(o.resumeDir + "/checkpoint.bin", error);
+    if (!checkpoint) {
+      std::cerr << "sandpile: --resume: " << error << "\n";
+      return kExitBadInput;
+    }
+    const int threads = o.threads > 0 ? o.threads : omp_get_num_procs();
+    backend = makeCpuBackendFromCheckpoint(l.scene, l.grains, l.model, *checkpoint, threads, error);
+    if (backend && backend->time() > l.scene.integration.durationS * (1 + 1e-12)) {
+      error = "the checkpoint is at t = " + std::to_string(backend->time()) + " s, past the duration " +
+              std::to_string(l.scene.integration.durationS) + " s (give a longer --duration)";
+      backend.reset();
+    }
+    std::ifstream runJson(o.resumeDir + "/run.json");
+    previousInfo = nlohmann::json::parse(runJson, nullptr, false);
+    if (previousInfo.is_discarded() || !previousInfo.is_object()) previousInfo = nlohmann::json::object();
+  } else {
+    backend = makeBackend(o, l, error);
+  }
   if (!backend) {
-    std::cerr << "sandpile: " << error << "\n";
+    std::cerr << "sandpile: " << (resuming ? "--resume: " : "") << error << "\n";
     return kExitBadInput;
   }
-  const std::string dir = o.outputDir.empty() ? "runs/" + l.scene.name : o.outputDir;
-  std::optional<io::RunFolder> folder = io::RunFolder::create(dir, o.force, error);
+  const std::string dir = resuming ? o.resumeDir : o.outputDir.empty() ? "runs/" + l.scene.name : o.outputDir;
+  std::optional<io::RunFolder> folder =
+      resuming ? io::RunFolder::resume(dir, backend->time(), error) : io::RunFolder::create(dir, o.force, error);
   if (!folder) {
-    std::cerr << "sandpile: " << error << "\n";
+    std::cerr << "sandpile: " << (resuming ? "--resume: " : "") << error << "\n";
     return kExitBadInput;
   }
   const bool tty = !o.quiet && isatty(STDERR_FILENO);
@@ -211,6 +248,13 @@ int runRunCommand(const RunOptions& o) {
   frameOptions.orientation = o.frameOrientation;
   frameOptions.partitions = o.partitions;
   frameOptions.perGrain = o.perGrain;
+  if (resuming && previousInfo.contains("frame_options")) {  // the frames go on in the run's own layout
+    const nlohmann::json& f = previousInfo["frame_options"];
+    frameOptions.force = f.value("force", frameOptions.force);
+    frameOptions.orientation = f.value("orientation", frameOptions.orientation);
+    frameOptions.partitions = std::clamp(f.value("partitions", frameOptions.partitions), 1, 4096);
+    frameOptions.perGrain = f.value("per_grain", frameOptions.perGrain);
+  }
 
   const Integration& in = l.scene.integration;
   const RunSchedule schedule = runSchedule(in);
@@ -230,12 +274,27 @@ int runRunCommand(const RunOptions& o) {
   info["frame_interval_s"] = schedule.frameIntervalS();
   info["stability"] = stabilityJson(l.model);
   info["warnings"] = l.model.warnings;
+  info["frame_options"] = {{"force", frameOptions.force}, {"orientation", frameOptions.orientation},
+                           {"partitions", frameOptions.partitions}, {"per_grain", frameOptions.perGrain}};
+  // Each resume is recorded; earlier ones are kept.
+  info["resumes"] = previousInfo.contains("resumes") && previousInfo["resumes"].is_array() ? previousInfo["resumes"] : nlohmann::json::array();
+  if (resuming) info["resumes"].push_back({{"from_step", backend->stepCount()}, {"from_time_s", backend->time()}});
 
+  // A checkpoint with every frame (CPU): `sandpile run --resume DIR` goes on
+  // from the last one, bit-identically (the frame, energy.csv and the
+  // checkpoint are each written atomically; resume trims what came after).
+  const auto writeCheckpoint = [&] {
+    SolverCheckpoint c;
+    if (backend->checkpoint(c)) io::writeCheckpointFile(folder->path("checkpoint.bin"), c);
+  };
   try {
-    folder->writeScene(io::sceneToJson(l.scene));
-    folder->writeFunnelGeometry(l.scene);
-    folder->appendEnergy(backend->sample());
-    folder->writeFrame(backend->snapshot(), colors, frameOptions);
+    if (!resuming) {
+      folder->writeScene(io::sceneToJson(l.scene));
+      folder->writeFunnelGeometry(l.scene);
+      folder->appendEnergy(backend->sample());
+      folder->writeFrame(backend->snapshot(), colors, frameOptions);
+      writeCheckpoint();
+    }
     info["status"] = "running";
     folder->writeRunInfo(info);
   } catch (const std::exception& e) {
@@ -260,6 +319,7 @@ int runRunCommand(const RunOptions& o) {
   // The run loop shared with bench and the GUI; here its hooks write the folder.
   const auto start = std::chrono::steady_clock::now();
   auto lastPrint = start;
+  const std::int64_t stepsAtStart = backend->stepCount(), sphereStepsAtStart = backend->stats().sphereSteps;
   RunLoopHooks hooks;
   hooks.sampleReady = [&](const EnergySample& sample) {
     folder->appendEnergy(sample);
@@ -268,6 +328,7 @@ int runRunCommand(const RunOptions& o) {
   hooks.frameDue = [&] {
     folder->writeFrame(backend->snapshot(), colors, frameOptions);
     folder->flushEnergy();
+    writeCheckpoint();
   };
   hooks.progress = [&] {
     const auto now = std::chrono::steady_clock::now();
@@ -276,9 +337,10 @@ int runRunCommand(const RunOptions& o) {
     lastPrint = now;
     const double wall = std::chrono::duration<double>(now - start).count();
     const double done = double(backend->stepCount()) / double(schedule.totalSteps);
-    const double rate = double(backend->stats().sphereSteps) / std::max(wall, 1e-9);
+    const double doneHere = double(backend->stepCount() - stepsAtStart) / double(std::max<std::int64_t>(1, schedule.totalSteps - stepsAtStart));
+    const double rate = double(backend->stats().sphereSteps - sphereStepsAtStart) / std::max(wall, 1e-9);
     std::fprintf(stderr, "\r  t = %.4f / %.4f s  %5.1f%%  ETA %s  %.3g sphere-steps/s  grains %d   ", backend->time(), in.durationS,
-                 100 * done, formatDuration(wall * (1 - done) / std::max(done, 1e-9)).c_str(), rate, backend->grainCount());
+                 100 * done, formatDuration(wall * (1 - doneHere) / std::max(doneHere, 1e-9)).c_str(), rate, backend->grainCount());
   };
   RunLoop loop(*backend, schedule, hooks);
   int exitCode = kExitOk;
@@ -299,9 +361,18 @@ int runRunCommand(const RunOptions& o) {
     info["steps"] = st.steps;
     info["simulated_time_s"] = backend->time();
     info["wall_time_s"] = wall;
-    info["sphere_steps_per_s"] = double(st.sphereSteps) / std::max(wall, 1e-9);
+    info["sphere_steps_per_s"] = double(st.sphereSteps - sphereStepsAtStart) / std::max(wall, 1e-9);  // this process's share
     info["contacts_per_step"] = st.contactsPerStep;
     info["removed_grains"] = st.removedGrains;
+    if (continuousFill(l.scene)) {
+      // The pour: how much of it went in, and when the last grain did.
+      info["insertion"] = {{"rate_grains_per_s", l.scene.fill.insertionRateGrainsPerS},
+                           {"planned_grains", st.plannedInsertions},
+                           {"inserted_grains", st.insertedGrains},
+                           {"last_insertion_time_s", st.insertedGrains > 0 ? nlohmann::json(st.lastInsertionTimeS) : nlohmann::json()},
+                           {"waiting_steps", st.insertionWaitSteps},
+                           {"grains_in_domain", backend->grainCount()}};
+    }
     info["max_overlap_ratio"] = st.maxOverlapRatio;
     info["frames"] = folder->frames().size();
     info["events"] = events;
@@ -312,15 +383,6 @@ int runRunCommand(const RunOptions& o) {
                   wall, double(st.sphereSteps) / std::max(wall, 1e-9), st.removedGrains);
       std::printf("  open in ParaView:  paraview %s/sandpile.pvd   (funnel: %s/funnel.vtp)\n", dir.c_str(), dir.c_str());
       std::printf("  analyse:           sandpile analyze %s\n", dir.c_str());
-    }
-    if (continuousFill(l.scene)) {
-      // The pour: how much of it went in, and when the last grain did.
-      info["insertion"] = {{"rate_grains_per_s", l.scene.fill.insertionRateGrainsPerS},
-                           {"planned_grains", st.plannedInsertions},
-                           {"inserted_grains", st.insertedGrains},
-                           {"last_insertion_time_s", st.insertedGrains > 0 ? nlohmann::json(st.lastInsertionTimeS) : nlohmann::json()},
-                           {"waiting_steps", st.insertionWaitSteps},
-                           {"grains_in_domain", backend->grainCount()}};
     }
   } catch (const std::exception& e) {
     std::cerr << "sandpile: writing " << dir << " failed: " << e.what() << "\n";

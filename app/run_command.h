@@ -18,6 +18,7 @@ struct RunOptions {
   bool frameOrientation = false;
   int partitions = 1;              // >1: each frame a .pvtu of N spatial pieces
   bool perGrain = false;           // one point per grain (about 3x smaller frames)
+  std::string resumeDir;           // non-empty: go on with this run folder from its last checkpoint
 };
 
 /// Exit codes: 0 ok, 2 bad input (nothing written), 3 numerical failure

@@ -2,13 +2,16 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <stdexcept>
 #include <system_error>
 
 #include "io/atomic_file.h"
 #include "io/funnel_mesh.h"
 #include "io/pvtu_writer.h"
+#include "io/run_reader.h"
 #include "io/vtk_output.h"
 
 namespace fs = std::filesystem;
@@ -125,6 +128,63 @@ std::optional<RunFolder> RunFolder::create(const std::string& dir, bool force, s
     return std::nullopt;
   }
   return RunFolder(dir);
+}
+
+std::optional<RunFolder> RunFolder::resume(const std::string& dir, double timeS, std::string& error) {
+  RunFolder folder(dir);
+  std::error_code ec;
+  if (!fs::is_directory(fs::path(dir) / "frames", ec)) {
+    error = dir + " is not a run folder (no frames/ folder)";
+    return std::nullopt;
+  }
+  // energy.csv: the header, then rows up to timeS (written atomically, so
+  // every row is whole; a row that does not parse means another file).
+  const std::string energyPath = folder.path("energy.csv");
+  std::ifstream energy(energyPath);
+  std::string line;
+  if (!energy || !std::getline(energy, line) || line != energyCsvHeader()) {
+    error = energyPath + ": missing, or not the header of a sandpile energy.csv";
+    return std::nullopt;
+  }
+  for (size_t row = 2; std::getline(energy, line); ++row) {
+    if (line.empty()) continue;
+    char* end = nullptr;
+    const double t = std::strtod(line.c_str(), &end);
+    if (end == line.c_str() || *end != ',' || !std::isfinite(t)) {
+      error = energyPath + ":" + std::to_string(row) + ": the row does not start with a time";
+      return std::nullopt;
+    }
+    if (t > timeS) break;
+    folder.energy_.push_back(line);
+  }
+  if (folder.energy_.empty()) {
+    error = energyPath + ": no row at or before the checkpoint time " + g17(timeS) + " s";
+    return std::nullopt;
+  }
+  // sandpile.pvd: frames up to timeS; later frames' files go.
+  std::vector<PvdFrame> frames;
+  if (!readPvd(folder.path("sandpile.pvd"), frames, error)) return std::nullopt;
+  for (const PvdFrame& f : frames) {
+    if (f.timeS <= timeS) {
+      folder.frames_.emplace_back(f.timeS, f.file);
+      continue;
+    }
+    const fs::path file = fs::path(dir) / f.file;
+    const std::string stem = file.stem().string();
+    fs::remove(file, ec);
+    if (file.extension() == ".pvtu")  // and its pieces stem_K.vtu
+      for (const auto& e : fs::directory_iterator(file.parent_path(), ec))
+        if (e.path().filename().string().rfind(stem + "_", 0) == 0) fs::remove(e.path(), ec);
+  }
+  // Temporaries of an atomic write that a kill interrupted.
+  for (const fs::path& d : {fs::path(dir), fs::path(dir) / "frames"})
+    for (const auto& e : fs::directory_iterator(d, ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.size() > 1 && name[0] == '.' && name.find(".tmp.") != std::string::npos) fs::remove(e.path(), ec);
+    }
+  folder.writePvd();
+  folder.flushEnergy();
+  return folder;
 }
 
 std::string RunFolder::path(const std::string& name) const { return (fs::path(dir_) / name).string(); }

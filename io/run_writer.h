@@ -41,6 +41,12 @@ class RunFolder {
   /// (the ones listed above, frames/frame_*.vtu and analysis/) are removed and
   /// anything else is left alone. On failure returns nullopt and sets `error`.
   static std::optional<RunFolder> create(const std::string& dir, bool force, std::string& error);
+  /// Reopens the run folder `dir` to go on from simulation time `timeS` (its
+  /// checkpoint): keeps the energy.csv rows and the .pvd frames up to that
+  /// time, removes the files of later frames and left-over temporaries, so
+  /// the run goes on without a gap or a duplicate row. nullopt and `error`
+  /// (naming the file) when the folder is not a run or its files are bad.
+  static std::optional<RunFolder> resume(const std::string& dir, double timeS, std::string& error);
 
   const std::string& dir() const { return dir_; }
   /// dir/name

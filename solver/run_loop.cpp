@@ -18,7 +18,12 @@ RunSchedule runSchedule(const Integration& in) {
 }
 
 RunLoop::RunLoop(Backend& backend, const RunSchedule& schedule, RunLoopHooks hooks)
-    : backend_(backend), schedule_(schedule), hooks_(std::move(hooks)) {}
+    : backend_(backend), schedule_(schedule), hooks_(std::move(hooks)) {
+  // A backend resumed from a checkpoint (always at a sample) has taken the
+  // samples and frames of the steps it has done.
+  samples_ = backend_.stepCount() / schedule_.stepsPerSample;
+  frames_ = samples_ / schedule_.samplesPerFrame;
+}
 
 std::int64_t RunLoop::stepsToNextSample() const {
   const std::int64_t now = backend_.stepCount();

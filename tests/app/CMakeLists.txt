@@ -38,3 +38,11 @@ sandpile_add_test(test_cli_continuous
   LABELS app)
 target_compile_definitions(test_cli_continuous PRIVATE SANDPILE_EXE="$<TARGET_FILE:sandpile>")
 add_dependencies(test_cli_continuous sandpile)
+
+# Issue 12: `sandpile run --resume`: killed and resumed runs equal the uninterrupted one, byte for byte.
+sandpile_add_test(test_run_resume
+  SOURCES test_run_resume.cpp
+  DEPS nlohmann_json::nlohmann_json
+  LABELS app TIMEOUT 600)
+target_compile_definitions(test_run_resume PRIVATE SANDPILE_EXE="$<TARGET_FILE:sandpile>" SANDPILE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_run_resume sandpile)

@@ -1,0 +1,180 @@
+// `sandpile run --resume DIR` (issue 12 item 5): a run killed with SIGKILL at
+// random moments (also while it is resuming) and resumed from its last
+// checkpoint ends with the same bytes as an uninterrupted run: energy.csv
+// without a gap or a duplicate row, every frame, the .pvd, final_grains.csv.
+// --duration extends a finished run as if it had been that long from the
+// start. Bad uses exit 2 and change nothing.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_runner.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace sp {
+namespace {
+
+std::string readAll(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// ~90 grains with tangential springs and rolling springs (history to carry),
+// a frame (and checkpoint) every 5 ms.
+json resumeScene(double durationS) {
+  json j = json::parse(readAll(fs::path(SANDPILE_SOURCE_DIR) / "tests/ui/scenes/small_funnel.json"));
+  j["name"] = "resume";
+  j["contact"]["tangential"] = "mindlin";
+  j["contact"]["rolling"] = "epsd";
+  j["contact"]["damping"] = "restitution";
+  j["pairs"]["grain_floor"]["tangential_damping_ratio"] = 0.5;
+  j["integration"]["duration_s"] = durationS;
+  j["integration"]["frame_interval_s"] = 0.005;
+  j["integration"]["time_step_policy"] = "warn";
+  return j;
+}
+
+pid_t start(const std::vector<std::string>& args) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> argv;
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    const int devnull = ::open("/dev/null", O_WRONLY);
+    dup2(devnull, STDOUT_FILENO);
+    dup2(devnull, STDERR_FILENO);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+// Runs args, killing it with SIGKILL after `ms` unless it ends first. True when killed.
+bool runAndKill(const std::vector<std::string>& args, int ms) {
+  const pid_t pid = start(args);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(ms);
+  int status = 0;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (waitpid(pid, &status, WNOHANG) == pid) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  return true;
+}
+
+void expectSameRun(const fs::path& a, const fs::path& b) {
+  for (const char* f : {"energy.csv", "final_grains.csv", "sandpile.pvd"})
+    EXPECT_TRUE(readAll(a / f) == readAll(b / f)) << f << " differs from the uninterrupted run";
+  size_t frames = 0;
+  for (const auto& e : fs::directory_iterator(a / "frames")) {
+    ++frames;
+    EXPECT_TRUE(readAll(e.path()) == readAll(b / "frames" / e.path().filename())) << e.path().filename() << " differs";
+  }
+  size_t framesB = 0;
+  for (const auto& e : fs::directory_iterator(b / "frames")) framesB += e.path().extension() == ".vtu" ? 1 : 0;
+  EXPECT_EQ(frames, framesB);
+  EXPECT_GT(frames, 5u);
+}
+
+TEST(RunResume, KilledAtRandomMomentsAndResumedEqualsTheUninterruptedRun) {
+  const fs::path root = test::tempDir("sandpile-resume-", "kill");
+  fs::create_directories(root);
+  const fs::path scene = root / "scene.json";
+  std::ofstream(scene) << resumeScene(0.06).dump(2);
+  const std::string exe = SANDPILE_EXE;
+  ASSERT_EQ(test::run("run " + scene.string() + " -o " + (root / "whole").string() + " --quiet --threads 1").code, 0);
+  std::mt19937 rng(12);
+  int resumedMidRun = 0;
+  for (int trial = 0; trial < 3; ++trial) {
+    const fs::path dir = root / ("killed" + std::to_string(trial));
+    // Kill the first run somewhere in its pour, then kill the resume too
+    // (trial 2), then resume to the end.
+    bool killed = runAndKill({exe, "run", scene.string(), "-o", dir.string(), "--quiet", "--threads", "1"},
+                             std::uniform_int_distribution<int>(1500, 6000)(rng));
+    if (!fs::exists(dir / "checkpoint.bin")) {  // killed before the first checkpoint: start again
+      fs::remove_all(dir);
+      killed = runAndKill({exe, "run", scene.string(), "-o", dir.string(), "--quiet", "--threads", "1"}, 60000);
+    }
+    if (killed) ++resumedMidRun;
+    if (trial == 2 && killed)
+      runAndKill({exe, "run", "--resume", dir.string(), "--quiet", "--threads", "1"}, std::uniform_int_distribution<int>(800, 2500)(rng));
+    const test::Result r = test::run("run --resume " + dir.string() + " --quiet --threads 1");
+    ASSERT_EQ(r.code, 0) << r.output;
+    expectSameRun(root / "whole", dir);
+    const json info = json::parse(readAll(dir / "run.json"));
+    EXPECT_EQ(info["status"], "finished");
+    EXPECT_GE(info["resumes"].size(), 1u);
+  }
+  EXPECT_GT(resumedMidRun, 0) << "no trial was killed mid-run: the test proved nothing";
+  fs::remove_all(root);
+}
+
+TEST(RunResume, LongerDurationExtendsAFinishedRunAsIfItHadBeenThatLong) {
+  const fs::path root = test::tempDir("sandpile-resume-", "extend");
+  fs::create_directories(root);
+  const fs::path shortScene = root / "short.json", longScene = root / "long.json";
+  std::ofstream(shortScene) << resumeScene(0.03).dump(2);
+  std::ofstream(longScene) << resumeScene(0.05).dump(2);
+  ASSERT_EQ(test::run("run " + longScene.string() + " -o " + (root / "long").string() + " --quiet --threads 1").code, 0);
+  ASSERT_EQ(test::run("run " + shortScene.string() + " -o " + (root / "extended").string() + " --quiet --threads 1").code, 0);
+  const test::Result r = test::run("run --resume " + (root / "extended").string() + " --duration 0.05 --quiet --threads 1");
+  ASSERT_EQ(r.code, 0) << r.output;
+  // The resolved scene of the extended folder still says 0.03 s; the data are those of the 0.05 s run.
+  for (const char* f : {"energy.csv", "final_grains.csv", "sandpile.pvd"})
+    EXPECT_TRUE(readAll(root / "long" / f) == readAll(root / "extended" / f)) << f;
+  fs::remove_all(root);
+}
+
+TEST(RunResume, BadUsesExitTwoAndChangeNothing) {
+  const fs::path root = test::tempDir("sandpile-resume-", "bad");
+  fs::create_directories(root);
+  const fs::path scene = root / "scene.json";
+  std::ofstream(scene) << resumeScene(0.01).dump(2);
+  const fs::path dir = root / "run";
+  ASSERT_EQ(test::run("run " + scene.string() + " -o " + dir.string() + " --quiet --threads 1").code, 0);
+  const std::string energy = readAll(dir / "energy.csv");
+  struct Case {
+    std::string args, mentions;
+  };
+  const std::vector<Case> cases = {
+      {"run --resume " + (root / "missing").string(), "scene.json"},
+      {"run " + scene.string() + " --resume " + dir.string(), "--resume"},
+      {"run --resume " + dir.string() + " --backend gpu", "CPU"},
+      {"run --resume " + dir.string() + " --duration 0.005", "past the duration"},
+  };
+  for (const Case& c : cases) {
+    const test::Result r = test::run(c.args);
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.mentions), std::string::npos) << c.args << "\n" << r.output;
+  }
+  // A corrupted checkpoint is named, not read.
+  {
+    std::string bytes = readAll(dir / "checkpoint.bin");
+    bytes[bytes.size() / 2] = char(bytes[bytes.size() / 2] ^ 0x20);
+    std::ofstream(dir / "checkpoint.bin", std::ios::binary) << bytes;
+    const test::Result r = test::run("run --resume " + dir.string());
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("checkpoint.bin"), std::string::npos) << r.output;
+  }
+  EXPECT_EQ(readAll(dir / "energy.csv"), energy) << "a refused resume must not touch the folder";
+  fs::remove_all(root);
+}
+
+}  // namespace
+}  // namespace sp
