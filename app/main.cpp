@@ -13,6 +13,7 @@
 #endif
 #ifdef SANDPILE_HAVE_BENCH
 #include "app/bench_command.h"
+#include "app/calibrate_command.h"
 #endif
 
 int main(int argc, char** argv) {
@@ -79,6 +80,20 @@ int main(int argc, char** argv) {
   benchCmd->add_option("--peer-spheres", bench.peerSpheres, "spheres in the peer scene");
   benchCmd->add_option("--peer-duration", bench.peerDurationS, "simulated time of the peer scene [s]");
   benchCmd->add_option("--peers-dir", bench.peersDir, "folder with run_peer.py (default: the source tree's bench/peers)");
+  sp::CalibrateOptions calibrate;
+  CLI::App* calibrateCmd = app.add_subcommand("calibrate", "angle of repose against mu, mu_r, tangential model and shape (docs/calibration.md)");
+  calibrateCmd->add_option("scene", calibrate.scenePath, "base scene (default: the built-in default scene)");
+  calibrateCmd->add_option("-o,--output", calibrate.outputDir, "output folder (default: calibration)");
+  calibrateCmd->add_option("--tangential", calibrate.tangential, "tangential sub-models, comma separated")->delimiter(',');
+  calibrateCmd->add_option("--friction", calibrate.friction, "grain-grain friction coefficients, comma separated")->delimiter(',');
+  calibrateCmd->add_option("--rolling-friction", calibrate.rollingFriction, "rolling friction mu_r of every pair, comma separated (0: no rolling resistance)")->delimiter(',');
+  calibrateCmd->add_option("--rolling", calibrate.rolling, "rolling sub-model where mu_r > 0: epsd | constant-torque");
+  calibrateCmd->add_option("--shapes", calibrate.shapes, "tetrahedron and/or sphere, comma separated")->delimiter(',');
+  calibrateCmd->add_option("--duration", calibrate.durationS, "simulated time of each pour [s]");
+  calibrateCmd->add_option("--grains", calibrate.grains, "scale the layers to this many grains");
+  calibrateCmd->add_option("--threads", calibrate.threads, "CPU threads (0: all cores)");
+  calibrateCmd->add_flag("--force", calibrate.force, "overwrite a non-empty output folder");
+  calibrateCmd->add_flag("-q,--quiet", calibrate.quiet, "no progress output");
 #else
   CLI::App* benchCmd = app.add_subcommand("bench", "speed against error sweep (this build has no analysis/plot layer)");
   benchCmd->allow_extras();
@@ -101,6 +116,9 @@ int main(int argc, char** argv) {
       analyze.periodTimes = periodTimes;
       return sp::runAnalyzeCommand(analyze);
     }
+#endif
+#ifdef SANDPILE_HAVE_BENCH
+    if (*calibrateCmd) return sp::runCalibrateCommand(calibrate);
 #endif
   } catch (const nlohmann::json::exception& e) {  // a file's JSON that a reader did not check
     std::cerr << "sandpile: bad input: " << e.what() << "\n";
