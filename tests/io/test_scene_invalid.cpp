@@ -124,7 +124,7 @@ const std::vector<BadScene>& table() {
       {"layers not an array", Base::Funnel, [](json& j) { j["fill"]["layers"] = 4; }, "fill.layers", "array"},
       {"domain min > max", Base::Funnel, [](json& j) { j["domain"]["min_m"][0] = 1.0; }, "domain.max_m",
        "> domain.min_m in x"},
-      {"funnel outside domain", Base::Funnel, [](json& j) { j["domain"]["max_m"][2] = 0.035; }, "domain",
+      {"funnel outside domain", Base::Funnel, [](json& j) { j["domain"]["max_m"][2] = 0.02; }, "domain",
        "must contain the funnel"},
       {"floor outside domain", Base::Funnel, [](json& j) { j["domain"]["min_m"][2] = 0.001; }, "domain.min_m",
        "floor"},
