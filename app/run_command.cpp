@@ -374,6 +374,7 @@ int runRunCommand(const RunOptions& o) {
                            {"grains_in_domain", backend->grainCount()}};
     }
     info["max_overlap_ratio"] = st.maxOverlapRatio;
+    info["contact_slot_overflows"] = st.contactSlotOverflows;  // GPU: contacts that found no history slot
     info["frames"] = folder->frames().size();
     info["events"] = events;
     folder->writeRunInfo(info);

@@ -182,6 +182,7 @@ class GpuSolver final : public Backend {
     s.contactsPerStep = substeps > 0 ? contacts / substeps : 0.0;
     s.removedGrains = int(watch_.removedGrains);
     s.maxOverlapRatio = double(bitsToFloat(watch_.runMaxBits));
+    s.contactSlotOverflows = std::int64_t(watch_.slotOverflows);
     return s;
   }
 

@@ -60,6 +60,7 @@ struct RunStats {
   std::int64_t funnelTestsSkipped = 0;  // funnel wall tests left out (savings.wall_culling)
   int sleepingGrains = 0;       // now
   std::int64_t wakeUps = 0;     // sleeping grains woken so far (savings.sleep)
+  std::int64_t contactSlotOverflows = 0;  // GPU: contacts beyond a sphere's history slots (computed without history)
   std::int64_t neighbourListBuilds = 0;  // Verlet-list rebuilds (savings.neighbour_skin_ratio)
   // fill.mode "continuous"
   int plannedInsertions = 0;    // grains the pour inserts in all (the layers' counts)

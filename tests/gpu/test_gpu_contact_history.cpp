@@ -354,6 +354,7 @@ TEST(GpuContactHistory, SlotOverflowIsCountedAndReported) {
   const std::string err = testing::internal::GetCapturedStderr();
   std::printf("[ gpu history ] %d spheres around one: %.1f contacts per step; stderr: %s", around, st.contactsPerStep, err.c_str());
   EXPECT_NE(err.find("no free history slot"), std::string::npos) << err;
+  EXPECT_GT(st.contactSlotOverflows, 0) << "the overflow count reaches RunStats (and run.json)";
   EXPECT_FALSE(p.gpu->diagnostic().failed) << p.gpu->diagnostic().message();
   const Snapshot snap = p.gpu->snapshot();
   EXPECT_TRUE(test::finiteSnapshot(snap));
