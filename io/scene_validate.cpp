@@ -141,6 +141,10 @@ void checkFill(Checker& c, const Scene& s) {
 
 void checkIntegration(Checker& c, const Integration& in) {
   c.require(in.timeStepS > 0 && in.timeStepS <= 1e-3, "integration.time_step_s", "> 0 and <= 1e-3 s", in.timeStepS);
+  // A denormal step (5e-324) made the paper damping (~1/dt) infinite (issue 14).
+  if (in.timeStepS > 0 && in.timeStepS < 1e-10)
+    c.fail("integration.time_step_s", "must be >= 1e-10 s (DEM steps of granular flows are 1e-8 s or more), got " +
+                                          formatNumber(in.timeStepS));
   c.require(in.sampleIntervalS >= in.timeStepS && std::isfinite(in.sampleIntervalS), "integration.sample_interval_s",
             ">= integration.time_step_s (" + formatNumber(in.timeStepS) + " s)", in.sampleIntervalS);
   c.require(in.frameIntervalS >= in.sampleIntervalS && std::isfinite(in.frameIntervalS), "integration.frame_interval_s",

@@ -239,6 +239,25 @@ TEST_P(RunMutations, EveryExitIsZeroTwoOrThreeAndWhatIsWrittenParses) {
   if (!HasFailure()) fs::remove_all(root);
 }
 
+// Found by the mutations: "substep" with a tangential viscosity of 1000 N s/m
+// needed millions of sub-steps per step and never finished.
+TEST(RunBounds, SubsteppingToANearZeroStepIsRefusedNamingThePolicy) {
+  const fs::path root = test::tempDir("sandpile-substep-", "cap");
+  fs::create_directories(root);
+  json scene = smallFunnel();
+  scene["integration"]["time_step_policy"] = "substep";
+  scene["pairs"]["grain_grain"]["tangential_viscosity_ns_per_m"] = 1000.0;
+  std::ofstream(root / "s.json") << scene.dump();
+  const test::Result v = test::run("validate " + (root / "s.json").string(), "timeout -s KILL 60");
+  EXPECT_EQ(v.code, 2) << v.output;
+  EXPECT_NE(v.output.find("integration.time_step_policy: \"substep\" would need"), std::string::npos) << v.output;
+  EXPECT_NE(v.output.find("at most 1000"), std::string::npos) << v.output;
+  const test::Result r = test::run("run " + (root / "s.json").string() + " -o " + (root / "out").string(), "timeout -s KILL 60");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_FALSE(fs::exists(root / "out"));
+  fs::remove_all(root);
+}
+
 INSTANTIATE_TEST_SUITE_P(Seeds, RunMutations, ::testing::Range(0, int(std::size(kSeeds))),
                          [](const ::testing::TestParamInfo<int>& p) {
                            std::string n = kSeeds[p.param].name;

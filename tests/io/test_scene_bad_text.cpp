@@ -112,6 +112,33 @@ TEST(SceneBadText, HugeTokensAreShortenedInTheMessage) {
   EXPECT_NE(b.issues[0].message.find("syntax error"), std::string::npos) << b.issues[0].message;
 }
 
+// Found by the mutation test of `sandpile run`: finite values whose energies overflow.
+TEST(SceneBounds, ValuesThatWouldOverflowTheEnergiesAreRefusedWithTheRange) {
+  const auto issueAt = [](const std::string& text, const std::string& path) {
+    const SceneParse p = parseSceneText(text, "s.json");
+    for (const SceneIssue& i : p.issues)
+      if (i.path == path) return i.message;
+    return std::string("no issue at " + path + ":\n" + formatIssues(p.issues));
+  };
+  const std::string grains = R"("funnel": {"enabled": false}, "grains": [{"position_m": [0, 0, 0.01], )";
+  EXPECT_NE(issueAt("{" + grains + R"("velocity_mps": [1e308, 0, 0]}]})", "grains[0].velocity_mps").find("<= 1e3 m/s"),
+            std::string::npos);
+  EXPECT_NE(issueAt("{" + grains + R"("angular_velocity_radps": [0, 0, 1e7]}]})", "grains[0].angular_velocity_radps")
+                .find("<= 1e6 rad/s"),
+            std::string::npos);
+  EXPECT_NE(issueAt(R"({"gravity_mps2": [0, 0, -2147483648]})", "gravity_mps2").find("<= 1e4 m/s^2"), std::string::npos);
+  EXPECT_NE(issueAt(R"({"materials": {"grain": {"density_kg_per_m3": 1e308}}})", "materials.grain.density_kg_per_m3")
+                .find("<= 1e5"),
+            std::string::npos);
+  EXPECT_NE(issueAt(R"({"contact": {"restitution_reference_speed_mps": 1e300}})", "contact.restitution_reference_speed_mps")
+                .find("<= 1e3 m/s"),
+            std::string::npos);
+  EXPECT_NE(issueAt(R"({"integration": {"time_step_s": 5e-324}})", "integration.time_step_s").find(">= 1e-10 s"),
+            std::string::npos);
+  // The defaults and the bundled scenes stay inside.
+  EXPECT_TRUE(parseSceneText(defaultSceneText(), "default.json").ok());
+}
+
 TEST(JsonText, ParsesWhatTheLibraryParses) {
   nlohmann::json j;
   EXPECT_FALSE(parseJsonText(R"({"a": [1, 2.5, "x", null, true, {"b": []}]})", "t.json", j));
