@@ -26,7 +26,6 @@ namespace sp {
 namespace {
 
 constexpr int kExitOk = 0, kExitOther = 1, kExitBadInput = 2, kExitNumerical = 3;
-constexpr int kMaxSubsteps = 1000;
 
 struct Loaded {
   Scene scene;

@@ -106,6 +106,9 @@ struct ResolvedModel {
   std::string refusal;   // non-empty when the time-step policy refuses the scene
 };
 
+/// Most integration substeps per scene time step the `substep` policy takes.
+constexpr int kMaxSubsteps = 1000;
+
 /// Resolves the contact laws and applies the time-step policy.
 ResolvedModel resolveModel(const Scene& scene, const std::vector<GrainInit>& grains);
 

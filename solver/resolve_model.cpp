@@ -73,7 +73,15 @@ ResolvedModel resolveModel(const Scene& scene, const std::vector<GrainInit>& gra
         break;
       case TimeStepPolicy::Warn: m.warnings.push_back(os.str()); break;
       case TimeStepPolicy::Substep: {
-        m.substeps = static_cast<int>(std::ceil(dt / m.stability.stableStepS));
+        // Sub-stepping to an estimate of ~0 s (extreme stiffness or
+        // viscosity) would never finish: refused here, for every front end.
+        const double needed = dt / m.stability.stableStepS;
+        if (!(m.stability.stableStepS > 0) || !std::isfinite(needed) || needed > kMaxSubsteps) {
+          m.refusal = os.str() + "; \"substep\" would need more than " + std::to_string(kMaxSubsteps) +
+                      " sub-steps per time step: lower integration.time_step_s or soften the contacts";
+          break;
+        }
+        m.substeps = static_cast<int>(std::ceil(needed));
         m.stepS = dt / m.substeps;
         resolveAll(m.stepS);  // the paper's damping depends on the step actually taken
         os << "; sub-stepping " << m.substeps << " x " << m.stepS << " s";
