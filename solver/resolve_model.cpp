@@ -77,8 +77,10 @@ ResolvedModel resolveModel(const Scene& scene, const std::vector<GrainInit>& gra
         // viscosity) would never finish: refused here, for every front end.
         const double needed = dt / m.stability.stableStepS;
         if (!(m.stability.stableStepS > 0) || !std::isfinite(needed) || needed > kMaxSubsteps) {
-          m.refusal = os.str() + "; \"substep\" would need more than " + std::to_string(kMaxSubsteps) +
-                      " sub-steps per time step: lower integration.time_step_s or soften the contacts";
+          m.refusal = os.str() + "; integration.time_step_policy: \"substep\" would need " +
+                      (std::isfinite(needed) ? std::to_string(std::llround(std::ceil(needed))) : std::string("infinitely many")) +
+                      " sub-steps per time step, at most " + std::to_string(kMaxSubsteps) +
+                      ": lower integration.time_step_s or soften the contacts";
           break;
         }
         m.substeps = static_cast<int>(std::ceil(needed));

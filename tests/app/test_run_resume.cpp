@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -96,9 +97,14 @@ TEST(RunResume, KilledAtRandomMomentsAndResumedEqualsTheUninterruptedRun) {
   const fs::path root = test::tempDir("sandpile-resume-", "kill");
   fs::create_directories(root);
   const fs::path scene = root / "scene.json";
-  std::ofstream(scene) << resumeScene(0.06).dump(2);
+  std::ofstream(scene) << resumeScene(0.1).dump(2);
   const std::string exe = SANDPILE_EXE;
+  const auto t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(test::run("run " + scene.string() + " -o " + (root / "whole").string() + " --quiet --threads 1").code, 0);
+  // Kill times are fractions of the uninterrupted run's wall time, so the
+  // kills land mid-run on a fast idle machine and on a loaded one alike.
+  const int wallMs = int(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  std::printf("[ resume ] uninterrupted run: %d ms\n", wallMs);
   std::mt19937 rng(12);
   int resumedMidRun = 0;
   for (int trial = 0; trial < 3; ++trial) {
@@ -106,14 +112,15 @@ TEST(RunResume, KilledAtRandomMomentsAndResumedEqualsTheUninterruptedRun) {
     // Kill the first run somewhere in its pour, then kill the resume too
     // (trial 2), then resume to the end.
     bool killed = runAndKill({exe, "run", scene.string(), "-o", dir.string(), "--quiet", "--threads", "1"},
-                             std::uniform_int_distribution<int>(1500, 6000)(rng));
+                             std::uniform_int_distribution<int>(wallMs / 4, wallMs * 4 / 5)(rng));
     if (!fs::exists(dir / "checkpoint.bin")) {  // killed before the first checkpoint: start again
       fs::remove_all(dir);
-      killed = runAndKill({exe, "run", scene.string(), "-o", dir.string(), "--quiet", "--threads", "1"}, 60000);
+      killed = runAndKill({exe, "run", scene.string(), "-o", dir.string(), "--quiet", "--threads", "1"}, 20 * wallMs + 60000);
     }
     if (killed) ++resumedMidRun;
     if (trial == 2 && killed)
-      runAndKill({exe, "run", "--resume", dir.string(), "--quiet", "--threads", "1"}, std::uniform_int_distribution<int>(800, 2500)(rng));
+      runAndKill({exe, "run", "--resume", dir.string(), "--quiet", "--threads", "1"},
+                 std::uniform_int_distribution<int>(wallMs / 10, wallMs / 3)(rng));
     const test::Result r = test::run("run --resume " + dir.string() + " --quiet --threads 1");
     ASSERT_EQ(r.code, 0) << r.output;
     expectSameRun(root / "whole", dir);
