@@ -59,6 +59,24 @@ TEST(DefaultScene, FillsTheFunnel) {
   EXPECT_EQ(fill.grains.size(), 5000u);
 }
 
+TEST(ExampleScenes, PaperLawAndPaperScaleScenesParseAndFill) {
+  // The paper's own contact law, as the default scene had it before the cone.
+  const SceneParse law = parseSceneFile(kSource + "/resources/scenes/paper-law.json");
+  ASSERT_TRUE(law.ok()) << formatIssues(law.issues);
+  EXPECT_EQ(law.scene.contact.tangential, TangentialModel::RegularisedCoulomb);
+  EXPECT_EQ(law.scene.contact.damping, DampingSource::Paper);
+  EXPECT_EQ(law.scene.contact.rolling, RollingModel::None);
+  // The paper-scale continuous pour: 50,000 grains over 2.5 s.
+  const SceneParse paper = parseSceneFile(kSource + "/resources/scenes/paper.json");
+  ASSERT_TRUE(paper.ok()) << formatIssues(paper.issues);
+  EXPECT_EQ(paper.scene.fill.mode, FillMode::Continuous);
+  const FillResult fill = buildInitialGrains(paper.scene);
+  ASSERT_TRUE(fill.error.empty()) << fill.error;
+  EXPECT_EQ(fill.grains.size(), 50000u);
+  EXPECT_GE(double(fill.grains.size()) / paper.scene.fill.insertionRateGrainsPerS, 1.5) << "at least 1.5 s of pouring";
+  EXPECT_TRUE(validateScene(paper.scene).empty());
+}
+
 TEST(ExampleScenes, TwoSpheresParses) {
   const SceneParse p = parseSceneFile(kSource + "/resources/scenes/two-spheres.json");
   ASSERT_TRUE(p.ok()) << formatIssues(p.issues);
