@@ -385,15 +385,17 @@ TEST(ContactHistory, ThreadCountDoesNotChangeHistoryResults) {
   s.contact.tangential = TangentialModel::Mindlin;
   s.contact.rolling = RollingModel::Epsd;
   s.contact.damping = DampingSource::Restitution;
-  Built one = build(s, Precision::Double, 1), two = build(s, Precision::Double, 2);
-  one.backend->step(600);  // past three renumberings
-  two.backend->step(600);
-  const Snapshot a = one.backend->snapshot(), c = two.backend->snapshot();
-  ASSERT_EQ(a.grainPositionM.size(), c.grainPositionM.size());
-  for (size_t i = 0; i < a.grainPositionM.size(); ++i) {
-    EXPECT_EQ(a.grainPositionM[i].x, c.grainPositionM[i].x);
-    EXPECT_EQ(a.grainPositionM[i].z, c.grainPositionM[i].z);
-    EXPECT_EQ(a.grainAngularVelocityRadps[i].y, c.grainAngularVelocityRadps[i].y);
+  for (Precision p : {Precision::Double, Precision::Float}) {
+    Built one = build(s, p, 1), two = build(s, p, 2);
+    one.backend->step(600);  // past three renumberings
+    two.backend->step(600);
+    const Snapshot a = one.backend->snapshot(), c = two.backend->snapshot();
+    ASSERT_EQ(a.grainPositionM.size(), c.grainPositionM.size());
+    for (size_t i = 0; i < a.grainPositionM.size(); ++i) {
+      EXPECT_EQ(a.grainPositionM[i].x, c.grainPositionM[i].x) << one.backend->name();
+      EXPECT_EQ(a.grainPositionM[i].z, c.grainPositionM[i].z) << one.backend->name();
+      EXPECT_EQ(a.grainAngularVelocityRadps[i].y, c.grainAngularVelocityRadps[i].y) << one.backend->name();
+    }
   }
 }
 
