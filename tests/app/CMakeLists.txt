@@ -13,6 +13,13 @@ if(TARGET sandpile_bench_command)
     LABELS app TIMEOUT 300)
   target_compile_definitions(test_bench_cli PRIVATE SANDPILE_EXE="$<TARGET_FILE:sandpile>")
   add_dependencies(test_bench_cli sandpile)
+
+  # `sandpile calibrate` (issue 12): a small sweep's files, bad options.
+  sandpile_add_test(test_calibrate_cli
+    SOURCES test_calibrate_cli.cpp
+    LABELS app TIMEOUT 300)
+  target_compile_definitions(test_calibrate_cli PRIVATE SANDPILE_EXE="$<TARGET_FILE:sandpile>")
+  add_dependencies(test_calibrate_cli sandpile)
 endif()
 
 # Bad input never crashes `sandpile run` (issue 14): mutated scenes and runs
