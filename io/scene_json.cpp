@@ -152,6 +152,7 @@ void readFill(ObjectReader&& r, Fill& f) {
   r.enumeration("mode", f.mode, kFillMode);
   r.number("gate_open_time_s", f.gateOpenTimeS);
   r.number("insertion_rate_grains_per_s", f.insertionRateGrainsPerS);
+  r.number("insertion_interval_s", f.insertionIntervalS);
   r.number("lattice_gap_ratio", f.latticeGapRatio);
   if (const json* layers = r.get("layers")) {
     if (!layers->is_array()) {
@@ -357,6 +358,7 @@ json sceneToJson(const Scene& s) {
   j["fill"] = {{"mode", toString(s.fill.mode)},
                {"gate_open_time_s", s.fill.gateOpenTimeS},
                {"insertion_rate_grains_per_s", s.fill.insertionRateGrainsPerS},
+               {"insertion_interval_s", s.fill.insertionIntervalS},
                {"lattice_gap_ratio", s.fill.latticeGapRatio},
                {"layers", layers}};
   j["domain"] = {{"min_m", vec(s.domain.minM)}, {"max_m", vec(s.domain.maxM)}};

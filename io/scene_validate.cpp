@@ -114,6 +114,8 @@ void checkFill(Checker& c, const Scene& s) {
   else
     c.require(f.insertionRateGrainsPerS >= 0 && std::isfinite(f.insertionRateGrainsPerS),
               "fill.insertion_rate_grains_per_s", ">= 0 grains/s", f.insertionRateGrainsPerS);
+  c.require(f.insertionIntervalS >= 0 && f.insertionIntervalS <= 1 && std::isfinite(f.insertionIntervalS),
+            "fill.insertion_interval_s", ">= 0 and <= 1 s (0: insert at every step)", f.insertionIntervalS);
   c.require(f.latticeGapRatio >= 0 && f.latticeGapRatio <= 1, "fill.lattice_gap_ratio", ">= 0 and <= 1",
             f.latticeGapRatio);
   if (!s.hasExplicitGrains && f.layers.empty())

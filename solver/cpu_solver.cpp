@@ -79,6 +79,7 @@ class CpuSolver final : public Backend {
     std::vector<GrainInit> present;
     for (const GrainInit& g : grains) (g.queued ? queue_ : present).push_back(g);
     if (!queue_.empty()) insertion_ = insertionRegion(scene);
+    insertionEverySteps_ = std::max<std::int64_t>(1, std::llround(scene.fill.insertionIntervalS / model.stepS));
     // A fixed stream of its own: the draws do not depend on anything else.
     insertionRng_.seed(scene.seed ^ 0x9e3779b97f4a7c15ull);
     if (resume) restore(*resume);
@@ -1061,6 +1062,8 @@ class CpuSolver final : public Backend {
   // placed overlapping. Serial and drawn from its own seeded stream: the
   // same for every thread count.
   void insertDue() {
+    // Batched insertion (fill.insertion_interval_s): only every so many steps.
+    if (insertionEverySteps_ > 1 && substepCount_ % insertionEverySteps_ != 0) return;
     const double now = double(substepCount_) * double(dt_);
     const double dueBy = now + 0.5 * double(dt_);
     if (nextQueued_ >= queue_.size() || queue_[nextQueued_].dueTimeS > dueBy) return;
@@ -1225,6 +1228,7 @@ class CpuSolver final : public Backend {
   std::mt19937_64 insertionRng_;
   int nextId_ = 0;                    // ids are history keys: never reused
   std::int64_t insertionWaits_ = 0;
+  std::int64_t insertionEverySteps_ = 1;  // fill.insertion_interval_s in integration steps
   double lastInsertionS_ = -1;
 
   std::int64_t steps_ = 0, substepCount_ = 0, sphereSteps_ = 0, contactSum_ = 0, awakeSphereSteps_ = 0, funnelSkipped_ = 0;

@@ -87,6 +87,10 @@ struct Fill {
   FillMode mode = FillMode::Gate;
   double gateOpenTimeS = 0.02;         // settle under the closed gate, then pour
   double insertionRateGrainsPerS = 0;  // continuous mode
+  /// continuous mode: the due grains go in together every this long [s]
+  /// (0: at every step). Each insertion rebuilds the Verlet lists, so at a
+  /// high rate batching saves most of them; a grain waits at most this long.
+  double insertionIntervalS = 0;
   double latticeGapRatio = 0.05;       // extra spacing between lattice sites, fraction of grain size
   std::vector<Layer> layers;
 };

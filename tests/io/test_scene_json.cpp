@@ -190,7 +190,7 @@ TEST(SceneRoundTrip, EveryKeyPresent) {
   EXPECT_EQ(j["contact"].size(), 10u);  // ... tangential, rolling
   EXPECT_EQ(j["grain_shape"].size(), 4u);
   EXPECT_EQ(j["funnel"].size(), 9u);
-  EXPECT_EQ(j["fill"].size(), 5u);
+  EXPECT_EQ(j["fill"].size(), 6u);
   EXPECT_EQ(j["fill"]["layers"][0].size(), 4u);
   EXPECT_EQ(j["integration"].size(), 8u);
 }

@@ -93,6 +93,35 @@ TEST(ContinuousFill, InsertedCountFollowsTheRateAndTheLayersInOrder) {
   std::printf("[ rate ] 75 grains at %.0f /s: worst lag %d grain(s), last in at %.6f s\n", rate, worstLag, st.lastInsertionTimeS);
 }
 
+TEST(ContinuousFill, BatchedInsertionKeepsTheRateAndSavesListRebuilds) {
+  // fill.insertion_interval_s: the due grains go in together every 0.2 ms
+  // (20 steps): never early, at most one interval late, and the Verlet lists
+  // are rebuilt per batch instead of per inserted grain.
+  const double rate = 20000, interval = 2e-4;
+  Scene s = pourScene(rate);
+  Scene batched = s;
+  batched.fill.insertionIntervalS = interval;
+  Built every = build(s), batch = build(batched);
+  int worstLate = 0;
+  for (int k = 0; k < 400; ++k) {
+    const double tStart = batch.backend->time();
+    every.backend->step(1);
+    batch.backend->step(1);
+    const int due = std::min(75, int(std::floor(rate * tStart + 1e-9)) + 1);
+    const int inserted = batch.backend->stats().insertedGrains;
+    EXPECT_LE(inserted, due) << "never before its time, t = " << tStart;
+    const int dueAnIntervalAgo = std::min(75, int(std::floor(rate * (tStart - interval) + 1e-9)) + 1);
+    EXPECT_GE(inserted, tStart >= interval ? dueAnIntervalAgo : 0) << "at most one interval late, t = " << tStart;
+    worstLate = std::max(worstLate, due - inserted);
+  }
+  EXPECT_EQ(batch.backend->stats().insertedGrains, 75);
+  EXPECT_EQ(batch.backend->stats().insertionWaitSteps, 0);
+  const std::int64_t buildsEvery = every.backend->stats().neighbourListBuilds, buildsBatch = batch.backend->stats().neighbourListBuilds;
+  std::printf("[ batched ] worst lag %d grains; list builds per step %lld, per 0.2 ms batch %lld\n", worstLate,
+              static_cast<long long>(buildsEvery), static_cast<long long>(buildsBatch));
+  EXPECT_LT(2 * buildsBatch, buildsEvery);
+}
+
 // Every grain that appears in a step is checked against every sphere there:
 // a snapshot's sphere positions are those the step's force pass saw, that is
 // the poses at insertion.
