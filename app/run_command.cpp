@@ -66,15 +66,8 @@ Loaded load(const std::string& scenePath, const std::optional<double>& duration)
   }
   l.model = resolveModel(l.scene, l.grains);
   if (!l.model.refusal.empty()) l.issues.push_back({"integration.time_step_s", l.model.refusal});
-  // Sub-stepping to an estimate of ~0 s (extreme stiffness or viscosity) would never finish (issue 14).
-  const double needed = l.scene.integration.timeStepS / l.model.stability.stableStepS;
-  if (l.issues.empty() && (!(l.model.stepS > 0) || !std::isfinite(l.model.stepS) || l.model.substeps < 1 ||
-                           l.model.substeps > kMaxSubsteps))
-    l.issues.push_back({"integration.time_step_policy",
-                        "\"substep\" would need " + (std::isfinite(needed) ? std::to_string(std::llround(std::ceil(needed))) : "infinitely many") +
-                            " sub-steps per time step (estimated stable step " + std::to_string(l.model.stability.stableStepS) +
-                            " s), at most " + std::to_string(kMaxSubsteps) +
-                            ": lower integration.time_step_s, soften the contacts or lower the tangential viscosity"});
+  // (resolveModel also refuses a `substep` policy that would need more than
+  // kMaxSubsteps sub-steps: such a run would never finish.)
   return l;
 }
 

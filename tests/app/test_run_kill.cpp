@@ -39,21 +39,6 @@ json pourScene() {
   return j;
 }
 
-pid_t start(const std::vector<std::string>& args) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::vector<char*> argv;
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    const int devnull = ::open("/dev/null", O_WRONLY);
-    dup2(devnull, STDOUT_FILENO);
-    dup2(devnull, STDERR_FILENO);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
 test::Result shell(const std::string& cmd) {
   test::Result r{0, ""};
   FILE* p = popen(cmd.c_str(), "r");
@@ -79,7 +64,7 @@ TEST(RunKilled, EveryFileOfTheFolderParsesAndAnalyzeAndReplayReadIt) {
   for (int t = 0; t < trials; ++t) {
     const int ms = delayMs(rng);
     // --force: the folder of the previous killed run is replaced (its leftovers too).
-    const pid_t pid = start({SANDPILE_EXE, "run", scene.string(), "-o", dir.string(), "--force", "--threads", "1", "--quiet"});
+    const pid_t pid = test::startDetached({SANDPILE_EXE, "run", scene.string(), "-o", dir.string(), "--force", "--threads", "1", "--quiet"});
     ASSERT_GT(pid, 0);
     std::this_thread::sleep_for(std::chrono::milliseconds(ms));
     kill(pid, SIGKILL);

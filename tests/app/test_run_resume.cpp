@@ -50,24 +50,9 @@ json resumeScene(double durationS) {
   return j;
 }
 
-pid_t start(const std::vector<std::string>& args) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::vector<char*> argv;
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    const int devnull = ::open("/dev/null", O_WRONLY);
-    dup2(devnull, STDOUT_FILENO);
-    dup2(devnull, STDERR_FILENO);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
 // Runs args, killing it with SIGKILL after `ms` unless it ends first. True when killed.
 bool runAndKill(const std::vector<std::string>& args, int ms) {
-  const pid_t pid = start(args);
+  const pid_t pid = test::startDetached(args);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(ms);
   int status = 0;
   while (std::chrono::steady_clock::now() < deadline) {

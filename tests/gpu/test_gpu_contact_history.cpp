@@ -289,14 +289,7 @@ Scene slopeScene(TangentialModel model) {
   s.integration.timeStepS = 1e-6;
   const double grainMass = 4 * 2650 * 4.0 / 3.0 * M_PI * std::pow(kR, 3);
   s.grainFloor.tangentialViscosityNsPerM = 0.5 * (2.0 / 7.0) * grainMass / s.integration.timeStepS;
-  ExplicitGrain g = sphereAt({0, 0, 0});
-  g.shape = GrainShapeKind::Tetrahedron;
-  const double childZ = s.shape.childDistanceRatio * s.shape.sphereDiameterM / 3.0;
-  g.positionM = {0, 0, childZ + kR * 0.999};
-  const Vec3d from = normalize(Vec3d{1, 1, -1}), to{0, 0, -1};
-  const Vec3d axis = normalize(cross(from, to));
-  const double angle = std::acos(dot(from, to));
-  g.orientation = {axis.x * std::sin(angle / 2), axis.y * std::sin(angle / 2), axis.z * std::sin(angle / 2), std::cos(angle / 2)};
+  ExplicitGrain g = test::faceDownTetrahedron(s.shape);
   s.grains = {g};
   s.domain.minM = {-0.01, -0.01, -0.01};
   s.domain.maxM = {0.01, 0.01, 0.01};

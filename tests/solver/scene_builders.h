@@ -1,5 +1,6 @@
 #pragma once
 // Small scenes built in code for the physics tests.
+#include <cmath>
 #include <memory>
 
 #include "solver/backend.h"
@@ -33,6 +34,23 @@ inline ExplicitGrain sphereAt(Vec3d p, Vec3d v = {}, Vec3d w = {}) {
   g.velocityMps = v;
   g.angularVelocityRadps = w;
   g.shape = GrainShapeKind::Sphere;
+  return g;
+}
+
+/// A tetrahedral clump resting face down on the floor at (x, y): a regular
+/// tetrahedron's face is a/3 below its centre, so the three base spheres sit
+/// just on the floor (0.1 % overlap). The face (1,1,1),(1,-1,-1),(-1,1,-1) of
+/// the nominal frame, whose mean is (1,1,-1)/3, is turned to -z. Use with
+/// shape.child_distance_spread 0 (the regular tetrahedron).
+inline ExplicitGrain faceDownTetrahedron(const GrainShape& shape, double x = 0, double y = 0) {
+  ExplicitGrain g = sphereAt({0, 0, 0});
+  g.shape = GrainShapeKind::Tetrahedron;
+  const double childZ = shape.childDistanceRatio * shape.sphereDiameterM / 3.0;
+  g.positionM = {x, y, childZ + 0.5 * shape.sphereDiameterM * 0.999};
+  const Vec3d from = normalize(Vec3d{1, 1, -1}), to{0, 0, -1};
+  const Vec3d axis = normalize(cross(from, to));
+  const double angle = std::acos(dot(from, to));
+  g.orientation = {axis.x * std::sin(angle / 2), axis.y * std::sin(angle / 2), axis.z * std::sin(angle / 2), std::cos(angle / 2)};
   return g;
 }
 

@@ -262,14 +262,7 @@ TEST(ContinuousFill, ContactHistoriesSurviveInsertions) {
   // The clump: the explicit scene of clumpCreep, made into a GrainInit.
   Scene e = explicitScene(0.3);
   e.shape = s.shape;
-  ExplicitGrain g = sphereAt({0, 0, 0});
-  g.shape = GrainShapeKind::Tetrahedron;
-  const double childZ = s.shape.childDistanceRatio * s.shape.sphereDiameterM / 3.0;
-  g.positionM = {-0.03, 0, childZ + kR * 0.999};
-  const Vec3d from = normalize(Vec3d{1, 1, -1}), to{0, 0, -1};
-  const Vec3d axis = normalize(cross(from, to));
-  const double angle = std::acos(dot(from, to));
-  g.orientation = {axis.x * std::sin(angle / 2), axis.y * std::sin(angle / 2), axis.z * std::sin(angle / 2), std::cos(angle / 2)};
+  ExplicitGrain g = faceDownTetrahedron(s.shape, -0.03);
   e.grains = {g};
   std::vector<GrainInit> grains = buildInitialGrains(e).grains;
   ASSERT_EQ(grains.size(), 1u);

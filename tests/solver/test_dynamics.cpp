@@ -85,17 +85,7 @@ double clumpDisplacementOnSlope(double slopeDeg, double mu) {
   // m_t = 2/7 m the effective mass of a rolling sphere at its contact point.
   const double grainMass = 4 * 2650 * 4.0 / 3.0 * M_PI * std::pow(125e-6, 3);
   s.grainFloor = {mu, 0.3, 0.5 * (2.0 / 7.0) * grainMass / s.integration.timeStepS};
-  ExplicitGrain g = sphereAt({0, 0, 0});
-  g.shape = GrainShapeKind::Tetrahedron;
-  // Face down: a regular tetrahedron's face is a/3 below its centre; place
-  // the three base spheres just on the floor.
-  const double childZ = s.shape.childDistanceRatio * s.shape.sphereDiameterM / 3.0;
-  g.positionM = {0, 0, childZ + 125e-6 * 0.999};
-  // Rotate so the face (1,1,1),(1,-1,-1),(-1,1,-1) is down: their mean is (1,1,-1)/3; rotate it to -z.
-  const Vec3d from = normalize(Vec3d{1, 1, -1}), to{0, 0, -1};
-  const Vec3d axis = normalize(cross(from, to));
-  const double angle = std::acos(dot(from, to));
-  g.orientation = {axis.x * std::sin(angle / 2), axis.y * std::sin(angle / 2), axis.z * std::sin(angle / 2), std::cos(angle / 2)};
+  ExplicitGrain g = faceDownTetrahedron(s.shape);
   s.grains = {g};
   Built b = build(s);
   b.backend->step(20000);  // settle 20 ms
