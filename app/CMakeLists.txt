@@ -10,7 +10,7 @@ endif()
 
 # `sandpile bench` (speed against error; needs the analysis and plot layers).
 if(TARGET sandpile_analysis AND TARGET sandpile_plot)
-  add_library(sandpile_bench_command STATIC bench_command.cpp bench_peers.cpp calibrate_command.cpp)
+  add_library(sandpile_bench_command STATIC bench_command.cpp bench_peers.cpp bench_peers_dense.cpp calibrate_command.cpp)
   target_compile_options(sandpile_bench_command PRIVATE ${SANDPILE_WARNINGS})
   target_compile_definitions(sandpile_bench_command PRIVATE SANDPILE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(sandpile_bench_command PUBLIC sandpile_run_command sandpile_analysis sandpile_plot)

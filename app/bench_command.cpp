@@ -342,6 +342,20 @@ int runBenchCommand(const BenchOptions& o) {
     return bad("--peer-spheres must be in [8, 1000000], got " + std::to_string(o.peerSpheres));
   if ((o.peers || o.peersOnly) && !(o.peerDurationS > 0 && o.peerDurationS <= 10))
     return bad("--peer-duration must be > 0 and <= 10 s, got " + fmt(o.peerDurationS));
+  for (const std::string& c : o.peerCases)
+    if (c != "block" && c != "dense") return bad("--peer-cases takes block and/or dense, got '" + c + "'");
+  if (o.peerCases.empty()) return bad("--peer-cases takes block and/or dense, got nothing");
+  if (o.peerDenseSpheres < 500 || o.peerDenseSpheres > 1000000)
+    return bad("--peer-dense-spheres must be in [500, 1000000], got " + std::to_string(o.peerDenseSpheres));
+  if (o.peerWarmupSteps < 1 || o.peerWarmupSteps > 1000000)
+    return bad("--peer-warmup-steps must be in [1, 1000000], got " + std::to_string(o.peerWarmupSteps));
+  if (o.peerTimedSteps < 1 || o.peerTimedSteps > 10000000)
+    return bad("--peer-timed-steps must be in [1, 10000000], got " + std::to_string(o.peerTimedSteps));
+  if (!o.peerDenseState.empty()) {
+    DensePileState state;
+    std::string why;
+    if (!readDensePileState(o.peerDenseState, state, why)) return bad("--peer-dense-state: " + why);
+  }
   std::vector<Case> cases = o.peersOnly ? std::vector<Case>{} : sweepCases(o);
   for (const std::string& name : o.only)
     if (std::none_of(cases.begin(), cases.end(), [&](const Case& c) { return c.name == name; }))
@@ -535,6 +549,13 @@ int runBenchCommand(const BenchOptions& o) {
     po.outputDir = o.outputDir + "/peers";
     po.threads = o.threads;
     po.quiet = o.quiet;
+    const auto selected = [&](const char* c) { return std::find(o.peerCases.begin(), o.peerCases.end(), c) != o.peerCases.end(); };
+    po.block = selected("block");
+    po.dense = selected("dense");
+    po.denseOptions.spheres = o.peerDenseSpheres;
+    po.denseOptions.warmupSteps = o.peerWarmupSteps;
+    po.denseOptions.timedSteps = o.peerTimedSteps;
+    po.denseOptions.statePath = o.peerDenseState;
     nlohmann::json peers;
     ok = runPeerBench(po, peers, error);
     j["peers"] = peers;

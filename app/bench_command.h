@@ -4,7 +4,8 @@
 // precision, grain shape, damping source, backend, a saving); it is timed and
 // compared with a reference run of the same physics (double precision,
 // velocity-verlet, time step / reference_divisor). Optionally the peers
-// (LIGGGHTS, LAMMPS; bench/peers/) run a sphere scene beside ours.
+// (LIGGGHTS, LAMMPS; bench/peers/) run two sphere scenes beside ours: the
+// settling block and the settled dense pile (app/bench_peers.h).
 #include <string>
 #include <vector>
 
@@ -26,6 +27,11 @@ struct BenchOptions {
   int peerSpheres = 2000;
   double peerDurationS = 0.06;   // [s]
   std::string peersDir;          // default: the source tree's bench/peers
+  std::vector<std::string> peerCases{"block", "dense"};  // which peer cases run
+  int peerDenseSpheres = 40000;  // spheres poured for the dense case
+  int peerWarmupSteps = 500;     // dense case: untimed steps before the timed run
+  int peerTimedSteps = 2000;     // dense case: timed steps
+  std::string peerDenseState;    // dense case: use this settled state file
 };
 
 /// Exit codes: 0 ok, 2 bad options (nothing written), 1 other failure.

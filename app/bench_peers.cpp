@@ -18,6 +18,32 @@
 #include "solver/run_loop.h"
 
 namespace sp {
+
+// Reads a CSV with a header into columns by name.
+bool readPeerCsv(const std::string& path, std::vector<std::string>& names, std::vector<std::vector<double>>& cols) {
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line)) return false;
+  names.clear();
+  std::stringstream h(line);
+  for (std::string f; std::getline(h, f, ',');) names.push_back(f);
+  cols.assign(names.size(), {});
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::stringstream ls(line);
+    size_t c = 0;
+    for (std::string f; std::getline(ls, f, ',') && c < cols.size(); ++c) cols[c].push_back(std::strtod(f.c_str(), nullptr));
+  }
+  return true;
+}
+
+const std::vector<double>* peerCsvColumn(const std::vector<std::string>& names, const std::vector<std::vector<double>>& cols,
+                                         const std::string& name) {
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return &cols[i];
+  return nullptr;
+}
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -150,31 +176,6 @@ nlohmann::json peerSceneJson(const Scene& s) {
   return j;
 }
 
-// Reads a CSV with a header into columns by name.
-bool readCsv(const std::string& path, std::vector<std::string>& names, std::vector<std::vector<double>>& cols) {
-  std::ifstream in(path);
-  std::string line;
-  if (!std::getline(in, line)) return false;
-  names.clear();
-  std::stringstream h(line);
-  for (std::string f; std::getline(h, f, ',');) names.push_back(f);
-  cols.assign(names.size(), {});
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    std::stringstream ls(line);
-    size_t c = 0;
-    for (std::string f; std::getline(ls, f, ',') && c < cols.size(); ++c) cols[c].push_back(std::strtod(f.c_str(), nullptr));
-  }
-  return true;
-}
-
-const std::vector<double>* column(const std::vector<std::string>& names, const std::vector<std::vector<double>>& cols,
-                                  const std::string& name) {
-  for (size_t i = 0; i < names.size(); ++i)
-    if (names[i] == name) return &cols[i];
-  return nullptr;
-}
-
 Outcome runPeer(const std::string& code, const Scene& s, int divisor, const PeerBenchOptions& o) {
   Outcome out;
   const std::string dir = o.outputDir + "/" + code + (divisor > 1 ? "-reference" : "");
@@ -207,31 +208,21 @@ Outcome runPeer(const std::string& code, const Scene& s, int divisor, const Peer
   out.pile = pileBase(s);
   std::vector<std::string> names;
   std::vector<std::vector<double>> cols;
-  if (!readCsv(dir + "/final.csv", names, cols) || !column(names, cols, "z_m")) {
+  if (!readPeerCsv(dir + "/final.csv", names, cols) || !peerCsvColumn(names, cols, "z_m")) {
     out.failure = "final.csv missing or without z_m";
     return out;
   }
-  out.pile.x = *column(names, cols, "x_m");
-  out.pile.y = *column(names, cols, "y_m");
-  out.pile.z = *column(names, cols, "z_m");
-  if (readCsv(dir + "/energy.csv", names, cols) && column(names, cols, "kinetic_j")) {
-    out.pile.timeS = *column(names, cols, "time_s");
-    out.pile.kineticPileJ = *column(names, cols, "kinetic_j");
+  out.pile.x = *peerCsvColumn(names, cols, "x_m");
+  out.pile.y = *peerCsvColumn(names, cols, "y_m");
+  out.pile.z = *peerCsvColumn(names, cols, "z_m");
+  if (readPeerCsv(dir + "/energy.csv", names, cols) && peerCsvColumn(names, cols, "kinetic_j")) {
+    out.pile.timeS = *peerCsvColumn(names, cols, "time_s");
+    out.pile.kineticPileJ = *peerCsvColumn(names, cols, "kinetic_j");
   }
   return out;
 }
 
-}  // namespace
-
-bool runPeerBench(const PeerBenchOptions& opt, nlohmann::json& out, std::string& error) {
-  PeerBenchOptions o = opt;
-  if (o.peersDir.empty()) o.peersDir = std::string(SANDPILE_SOURCE_DIR) + "/bench/peers";
-  std::error_code ec;
-  fs::create_directories(o.outputDir, ec);
-  if (ec) {
-    error = "cannot create " + o.outputDir + ": " + ec.message();
-    return false;
-  }
+bool runBlockCase(const PeerBenchOptions& o, nlohmann::json& out, std::string& mdOut, std::string& error) {
   const Scene s = sphereScene(o);
   if (!io::writeFileAtomically(o.outputDir + "/peer_scene.json", peerSceneJson(s).dump() + "\n", error)) return false;
   if (!io::writeFileAtomically(o.outputDir + "/sandpile_scene.json", io::sceneToJson(s).dump(2) + "\n", error)) return false;
@@ -305,9 +296,27 @@ bool runPeerBench(const PeerBenchOptions& opt, nlohmann::json& out, std::string&
   out["spheres"] = o.spheres;
   out["duration_s"] = o.durationS;
   out["time_step_s"] = s.integration.timeStepS;
-  if (!io::writeFileAtomically(o.outputDir + "/peers.md", md.str(), error)) return false;
   if (!io::writeFileAtomically(o.outputDir + "/peers.csv", csv.str(), error)) return false;
-  if (!o.quiet) std::fprintf(stderr, "%s", md.str().c_str());
+  mdOut += "## Block: " + std::to_string(o.spheres) + " spheres settling on the floor, " + fmt(o.durationS) + " s\n\n" + md.str() + "\n";
+  return true;
+}
+
+}  // namespace
+
+bool runPeerBench(const PeerBenchOptions& opt, nlohmann::json& out, std::string& error) {
+  PeerBenchOptions o = opt;
+  if (o.peersDir.empty()) o.peersDir = std::string(SANDPILE_SOURCE_DIR) + "/bench/peers";
+  std::error_code ec;
+  fs::create_directories(o.outputDir, ec);
+  if (ec) {
+    error = "cannot create " + o.outputDir + ": " + ec.message();
+    return false;
+  }
+  std::string md;
+  if (o.block && !runBlockCase(o, out, md, error)) return false;
+  if (o.dense && !runDensePeerCase(o, out, md, error)) return false;
+  if (!io::writeFileAtomically(o.outputDir + "/peers.md", md, error)) return false;
+  if (!o.quiet) std::fprintf(stderr, "%s", md.c_str());
   return true;
 }
 

@@ -1,13 +1,31 @@
 #pragma once
-// The peer comparison of `sandpile bench --peers`: one sphere scene (a block
-// of spheres collapsing into a heap on the floor) run by our CPU backend and
-// by LIGGGHTS and LAMMPS (bench/peers/run_peer.py), each at the bench time
-// step and at time step / reference divisor, so that each code's error is
-// measured against its own converged run, and ours also against our reference.
+// The peer comparison of `sandpile bench --peers`, two cases:
+// - block: a block of spheres collapsing into a heap on the floor, run by our
+//   CPU backend and by LIGGGHTS and LAMMPS (bench/peers/run_peer.py), each at
+//   the bench time step and at time step / reference divisor, so that each
+//   code's error is measured against its own converged run, and ours also
+//   against our reference;
+// - dense: a random pile of spheres poured into a cylinder and settled by our
+//   solver once (cached as a file), then given to every code at rest: W
+//   warm-up steps, T timed steps, history tangential models on
+//   (bench_peers_dense.cpp).
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
+
+#include "solver/vec.h"
 
 namespace sp {
+
+struct DensePeerOptions {
+  int spheres = 40000;     // spheres poured when the state is made here
+  int warmupSteps = 500;   // untimed steps before the timed run
+  int timedSteps = 2000;   // the timed run
+  int scalingThreads = 2;  // our extra run for the thread-scaling figure
+  /// A settled state to use (`--peer-dense-state`); empty: outputDir's
+  /// dense_state.json when it was made by the same recipe, else pour one.
+  std::string statePath;
+};
 
 struct PeerBenchOptions {
   int spheres = 2000;
@@ -17,11 +35,48 @@ struct PeerBenchOptions {
   std::string peersDir;   // bench/peers (empty: the source tree's)
   std::string outputDir;  // <bench folder>/peers
   bool quiet = false;
+  bool block = true;      // the block case
+  bool dense = true;      // the dense-pile case
+  DensePeerOptions denseOptions;
 };
 
-/// Runs the comparison, writes outputDir/peers.md and peers.csv, fills `out`.
-/// Returns false with `error` set when the scene cannot be written or our
-/// own runs fail; a missing or failing peer is a row with its failure.
+/// Runs the selected cases, writes outputDir/peers.md, peers.csv (block) and
+/// peers_dense.csv (dense), fills `out` ("rows": block, "dense": dense).
+/// Returns false with `error` set when a scene cannot be written or our own
+/// runs fail; a missing or failing peer is a row with its failure.
 bool runPeerBench(const PeerBenchOptions& options, nlohmann::json& out, std::string& error);
+
+/// A settled dense pile: sphere centres in a cylinder of radius
+/// cylinderRadiusM about the z axis, on the floor z = 0.
+struct DensePileState {
+  double radiusM = 0;
+  double cylinderRadiusM = 0;
+  std::vector<Vec3d> positionM;
+  nlohmann::json recipe;  // how it was made (a cached state is reused only for the same recipe)
+  nlohmann::json settle;  // settling time, steps, speeds at the end
+};
+
+/// Reads a state file written by the dense case; false and `error` (what is
+/// wrong, with the file name) when it is not one.
+bool readDensePileState(const std::string& path, DensePileState& state, std::string& error);
+
+/// Contacts of a state by geometry (centre distance < 2 R; a wall contact
+/// when a sphere reaches the floor or the cylinder): mean contacts per sphere,
+/// sphere-sphere contacts counted once for each of the two spheres.
+struct DenseContactCount {
+  double sphereSpherePerSphere = 0;
+  double withWallsPerSphere = 0;
+  int rattlers = 0;  // spheres without any contact
+};
+DenseContactCount countDenseContacts(const DensePileState& state);
+
+/// The dense case (runPeerBench calls it): fills `out`, appends its
+/// markdown section to `md`.
+bool runDensePeerCase(const PeerBenchOptions& options, nlohmann::json& out, std::string& md, std::string& error);
+
+/// A CSV with a header row, as columns by name (bench_peers.cpp).
+bool readPeerCsv(const std::string& path, std::vector<std::string>& names, std::vector<std::vector<double>>& cols);
+const std::vector<double>* peerCsvColumn(const std::vector<std::string>& names, const std::vector<std::vector<double>>& cols,
+                                         const std::string& name);
 
 }  // namespace sp

@@ -80,6 +80,11 @@ int main(int argc, char** argv) {
   benchCmd->add_option("--peer-spheres", bench.peerSpheres, "spheres in the peer scene");
   benchCmd->add_option("--peer-duration", bench.peerDurationS, "simulated time of the peer scene [s]");
   benchCmd->add_option("--peers-dir", bench.peersDir, "folder with run_peer.py (default: the source tree's bench/peers)");
+  benchCmd->add_option("--peer-cases", bench.peerCases, "peer cases: block and/or dense, comma separated (default both)")->delimiter(',');
+  benchCmd->add_option("--peer-dense-spheres", bench.peerDenseSpheres, "spheres poured for the dense peer case (500..1000000; default 40000)");
+  benchCmd->add_option("--peer-warmup-steps", bench.peerWarmupSteps, "dense peer case: untimed warm-up steps (1..1000000; default 500)");
+  benchCmd->add_option("--peer-timed-steps", bench.peerTimedSteps, "dense peer case: timed steps (1..10000000; default 2000)");
+  benchCmd->add_option("--peer-dense-state", bench.peerDenseState, "dense peer case: start from this settled state file (default: pour one, cached as <out>/peers/dense_state.json)");
   sp::CalibrateOptions calibrate;
   CLI::App* calibrateCmd = app.add_subcommand("calibrate", "angle of repose against mu, mu_r, tangential model and shape (docs/calibration.md)");
   calibrateCmd->add_option("scene", calibrate.scenePath, "base scene (default: the built-in default scene)");

@@ -3,6 +3,11 @@
 
     run_peer.py --code liggghts|lammps --scene peer_scene.json --out DIR
                 [--time-step-divisor K]
+    run_peer.py --case dense --code liggghts|lammps --scene dense_scene.json --out DIR
+
+The default case `settle` is the block of spheres settling on the floor; the
+case `dense` is the settled pile in a cylinder, timed over `timed_steps`
+after `warmup_steps` (see run_dense below and README.md).
 
 Writes into DIR: the input deck (`<code>_settle.in`), the initial positions
 (`<code>_initial.data`), the code's log (`log.<code>`), and
@@ -32,9 +37,11 @@ INSTALL_HINT = "bash bench/peers/install-peers.sh"
 
 CODES = {
     "liggghts": {"binary": "liggghts", "package": "liggghts",
-                 "template": "liggghts_settle.in.template"},
+                 "template": "liggghts_settle.in.template",
+                 "dense_template": "liggghts_dense.in.template"},
     "lammps": {"binary": "lmp", "package": "lammps",
-               "template": "lammps_settle.in.template"},
+               "template": "lammps_settle.in.template",
+               "dense_template": "lammps_dense.in.template"},
 }
 
 # LAMMPS 2022-01-06 `fix wall/gran granular hertz/material E e nu` computes the
@@ -65,13 +72,20 @@ REQUIRED = ["spheres_m", "radius_m", "density_kg_per_m3", "youngs_modulus_pa",
             "sample_steps", "gravity_mps2", "box_min_m", "box_max_m"]
 
 
-def load_scene(path):
+DENSE_REQUIRED = ["spheres_m", "radius_m", "density_kg_per_m3", "youngs_modulus_pa",
+                  "poisson_ratio", "restitution", "friction", "time_step_s",
+                  "warmup_steps", "timed_steps", "gravity_mps2", "box_min_m",
+                  "box_max_m", "cylinder_radius_m"]
+
+
+def load_scene(path, required=None):
+    required = REQUIRED if required is None else required
     try:
         with open(path) as f:
             s = json.load(f)
     except (OSError, ValueError) as e:
         die(2, f"cannot read scene {path}: {e}")
-    missing = [k for k in REQUIRED if k not in s]
+    missing = [k for k in required if k not in s]
     if missing:
         die(2, f"scene {path} lacks {', '.join(missing)}")
     n = len(s["spheres_m"])
@@ -80,8 +94,10 @@ def load_scene(path):
     vel = s.get("velocities_mps")
     if vel is not None and len(vel) != n:
         die(2, f"velocities_mps has {len(vel)} entries, spheres_m {n}")
-    if int(s["steps"]) < 1 or int(s["sample_steps"]) < 1:
+    if required is REQUIRED and (int(s["steps"]) < 1 or int(s["sample_steps"]) < 1):
         die(2, "steps and sample_steps must be >= 1")
+    if required is DENSE_REQUIRED and (int(s["warmup_steps"]) < 1 or int(s["timed_steps"]) < 1):
+        die(2, "warmup_steps and timed_steps must be >= 1")
     lo, hi = s["box_min_m"], s["box_max_m"]
     for i, p in enumerate(s["spheres_m"]):
         if not all(lo[d] < p[d] < hi[d] for d in range(3)):
@@ -120,7 +136,7 @@ def derived(s, calibrate=True):
     E = float(s["youngs_modulus_pa"])
     nu = float(s["poisson_ratio"])
     e = float(s["restitution"])
-    kt = float(s["tangential_viscosity_ns_per_m"])
+    kt = float(s.get("tangential_viscosity_ns_per_m", 0.0))
     g = math.sqrt(sum(float(c) ** 2 for c in s["gravity_mps2"]))
     m = rho * 4.0 / 3.0 * math.pi * R ** 3
     Estar = E / (2.0 * (1.0 - nu * nu))
@@ -128,7 +144,7 @@ def derived(s, calibrate=True):
     # Reference overlap: Hertz overlap that carries one sphere's weight
     # (standard gravity when the scene has none).
     w = m * (g if g > 0 else 9.81)
-    out = {"mass_kg": m, "g": g, "Estar": Estar}
+    out = {"mass_kg": m, "g": g, "Estar": Estar, "Gstar": Gstar}
     lne = math.log(e) if e > 0 else -1e300
     beta = lne / math.sqrt(lne * lne + math.pi ** 2)
     # LAMMPS damping tsuji: eta = alpha(e_in) sqrt(m* 4/3 E* a). Its alpha(e)
@@ -296,6 +312,150 @@ def initial_energy(s, dv):
     return ke, pe
 
 
+# ----------------------------------------------------------- dense case ---
+
+def dense_params(s, dv):
+    """Deck numbers of the dense case from the scene (see README.md)."""
+    E = float(s["youngs_modulus_pa"])
+    nu = float(s["poisson_ratio"])
+    # LAMMPS mindlin: F_t = k_t a xi with k_t = 8 G* (the same spring as
+    # LIGGGHTS' and ours); its dashpot is x_gamma_t eta_n, and
+    # sqrt(4 G* / E*) = sqrt(S_t / S_n) makes it LIGGGHTS' (and our) gamma_t.
+    return {"kt": 8.0 * dv["Gstar"], "xgt": math.sqrt(4.0 * dv["Gstar"] / dv["Estar"]),
+            "e_wall": E / (1.0 + nu) if LAMMPS_WALL_E_BUG else E}
+
+
+def dense_contact_model(code, s, dv, dp):
+    if code == "liggghts":
+        return ("LIGGGHTS pair_style gran model hertz tangential history + fix wall/gran (same) primitive zplane and "
+                "zcylinder R=%.6g; youngsModulus=%g poissonsRatio=%g coefficientRestitution=%g coefficientFriction=%g; "
+                "gamma_n=-2 sqrt(5/6) beta(e) sqrt(2 E* a m*), history spring k_t=8 G* a (G*=%.4g Pa), "
+                "gamma_t=-2 sqrt(5/6) beta sqrt(8 G* a m*), capped at mu F_n; nve/sphere; skin 0.2 R, binsize 2R+skin"
+                % (float(s["cylinder_radius_m"]), float(s["youngs_modulus_pa"]), float(s["poisson_ratio"]),
+                   float(s["restitution"]), float(s["friction"]), dv["Gstar"]))
+    return ("LAMMPS pair_style granular hertz/material %g %.4g %g damping tsuji tangential mindlin %.6g %.4g %g + "
+            "fix wall/gran granular (same, E passed as E/(1+nu)) zplane and zcylinder R=%.6g; e_in=%.4g so that "
+            "alpha(e_in)=sqrt(5)|beta(e)| (rebounds at e=%g as LIGGGHTS); k_t=8 G*, x_gamma_t=sqrt(4 G*/E*) "
+            "gives LIGGGHTS' gamma_t; capped at mu |F_n|; nve/sphere; skin 0.2 R, binsize 2R+skin"
+            % (float(s["youngs_modulus_pa"]), dv["lammps_e_in"], float(s["poisson_ratio"]), dp["kt"], dp["xgt"],
+               float(s["friction"]), float(s["cylinder_radius_m"]), dv["lammps_e_in"], float(s["restitution"])))
+
+
+def write_positions_csv(path, rows, cols, header):
+    lines = [header] + [",".join(repr(float(r[c])) for c in cols) for r in rows]
+    atomic_write(path, "\n".join(lines) + "\n")
+
+
+def run_dense(args):
+    """The dense case: the deck reads the scene's settled pile (at rest, no
+    contact history), dumps the positions it read at step 0, runs
+    warmup_steps, then the timed warmup-free run of timed_steps, then dumps the
+    final state (in a run 0, outside the timed loop)."""
+    code = args.code
+    binary = shutil.which(CODES[code]["binary"])
+    if binary is None:
+        die(3, f"{code}: '{CODES[code]['binary']}' is not installed (not on PATH); "
+               f"install it with {INSTALL_HINT}")
+    s = load_scene(args.scene, DENSE_REQUIRED)
+    out = os.path.abspath(args.out)
+    os.makedirs(out, exist_ok=True)
+    result_path = os.path.join(out, "result.json")
+    if os.path.exists(result_path):
+        os.remove(result_path)
+    names = {"scene": os.path.basename(args.scene), "data": f"{code}_initial.data",
+             "deck": f"{code}_dense.in", "log": f"log.{code}",
+             "initial_dump": f"{code}_initial.dump", "final_dump": f"{code}_final.dump"}
+    for k in ("initial_dump", "final_dump", "log"):
+        p = os.path.join(out, names[k])
+        if os.path.exists(p):
+            os.remove(p)
+    dv = derived(s)
+    dp = dense_params(s, dv)
+    write_data(os.path.join(out, names["data"]), s, f"{s.get('name', 'dense pile')} for {code} (run_peer.py)")
+    with open(os.path.join(HERE, CODES[code]["dense_template"])) as f:
+        deck = f.read()
+    R = float(s["radius_m"])
+    W, T = int(s["warmup_steps"]), int(s["timed_steps"])
+    g = dv["g"]
+    gvec = [float(c) for c in s["gravity_mps2"]]
+    gline = (f"fix             grav all gravity {fmt(g)} vector {fmt(gvec[0] / g)} {fmt(gvec[1] / g)} {fmt(gvec[2] / g)}"
+             if g > 0 else "# no gravity in this scene")
+    sub = {
+        "SCENE": names["scene"], "DATA": names["data"], "SKIN": fmt(0.2 * R), "BINSIZE": fmt(2.2 * R),
+        "YOUNG": fmt(s["youngs_modulus_pa"]), "YOUNG_WALL": fmt(dp["e_wall"]), "POISSON": fmt(s["poisson_ratio"]),
+        "RESTITUTION": fmt(s["restitution"]), "RESTITUTION_IN": "%.10g" % dv["lammps_e_in"],
+        "FRICTION": fmt(s["friction"]), "KT_MINDLIN": "%.10g" % dp["kt"], "XGT": "%.10g" % dp["xgt"],
+        "CYL_R": fmt(s["cylinder_radius_m"]), "DT": fmt(s["time_step_s"]), "GRAVITY_LINE": gline,
+        "WARMUP": str(W), "TIMED": str(T), "THERMO": str(W + T), "INITIAL_EVERY": str(10 * (W + T)),
+        "INITIAL_DUMP": names["initial_dump"], "FINAL_DUMP": names["final_dump"],
+    }
+    for k, v in sub.items():
+        deck = deck.replace(f"@{k}@", v)
+    left = re.findall(r"@[A-Z_]+@", deck)
+    if left:
+        die(2, f"template {CODES[code]['dense_template']} has unfilled {left}")
+    atomic_write(os.path.join(out, names["deck"]), deck)
+
+    log_text, loops, elapsed = run_code(code, binary, out, names)
+    # Three runs: the warm-up, the timed run, the run 0 that dumps the end state.
+    if len(loops) != 3 or int(loops[0][2]) != W or int(loops[1][2]) != T:
+        die(4, f"{code}: expected loops of {W}, {T} and 0 steps in {names['log']}, found "
+               f"{[int(l[2]) for l in loops]}")
+    wall_s, procs, nsteps, natoms = float(loops[1][0]), int(loops[1][1]), int(loops[1][2]), int(loops[1][3])
+    if procs != 1:
+        die(4, f"{code} ran on {procs} procs, expected 1")
+    step0, initial = read_last_dump_frame(os.path.join(out, names["initial_dump"]))
+    if step0 != 0 or len(initial) != len(s["spheres_m"]):
+        die(4, f"{code}: initial dump is step {step0} with {len(initial)} spheres, expected step 0 "
+               f"with {len(s['spheres_m'])}")
+    write_positions_csv(os.path.join(out, "initial.csv"), initial, ("x", "y", "z"), "x_m,y_m,z_m")
+    stepf, final = read_last_dump_frame(os.path.join(out, names["final_dump"]))
+    if stepf != W + T:
+        die(4, f"{code}: final dump is step {stepf}, expected {W + T}")
+    write_positions_csv(os.path.join(out, "final.csv"), final, ("x", "y", "z", "vx", "vy", "vz"),
+                        "x_m,y_m,z_m,vx_mps,vy_mps,vz_mps")
+    result = {
+        "code": code,
+        "case": "dense",
+        "version": code_version(code, log_text),
+        "wall_s": wall_s,
+        "warmup_wall_s": float(loops[0][0]),
+        "warmup_steps": W,
+        "steps": nsteps,
+        "spheres": natoms,
+        "sphere_steps_per_s": nsteps * natoms / wall_s if wall_s > 0 else None,
+        "threads": 1,
+        "time_step_s": float(s["time_step_s"]),
+        "contact_model": dense_contact_model(code, s, dv, dp),
+        "input": names["deck"],
+        "log": names["log"],
+        "initial_spheres": len(s["spheres_m"]),
+        "lost_spheres": len(s["spheres_m"]) - len(final),
+        "process_wall_s": elapsed,
+    }
+    atomic_write(result_path, json.dumps(result, indent=2) + "\n")
+    return result
+
+
+def run_code(code, binary, out, names):
+    """Runs the deck in `out` on 1 process, 1 thread; returns (log text,
+    the log's "Loop time" lines as tuples, process wall time)."""
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    cmd = [binary, "-in", names["deck"], "-log", names["log"], "-screen", "none"]
+    if code == "lammps":
+        cmd.append("-nocite")
+    t0 = time.monotonic()
+    proc = subprocess.run(cmd, cwd=out, env=env, capture_output=True, text=True)
+    elapsed = time.monotonic() - t0
+    log_path = os.path.join(out, names["log"])
+    log_text = open(log_path, errors="replace").read() if os.path.exists(log_path) else ""
+    loops = LOOP_RE.findall(log_text)
+    if proc.returncode != 0 or not loops:
+        tail = "\n".join((log_text + proc.stdout + proc.stderr).strip().splitlines()[-15:])
+        die(4, f"{code} failed (exit {proc.returncode}) in {out}; last lines of its output:\n{tail}")
+    return log_text, loops, elapsed
+
+
 # ----------------------------------------------------------------- main ----
 
 def run(args):
@@ -325,19 +485,7 @@ def run(args):
     deck, dt, steps, sample = make_deck(code, s, K, names, dv)
     atomic_write(os.path.join(out, names["deck"]), deck)
 
-    env = dict(os.environ, OMP_NUM_THREADS="1")
-    cmd = [binary, "-in", names["deck"], "-log", names["log"], "-screen", "none"]
-    if code == "lammps":
-        cmd.append("-nocite")
-    t0 = time.monotonic()
-    proc = subprocess.run(cmd, cwd=out, env=env, capture_output=True, text=True)
-    elapsed = time.monotonic() - t0
-    log_path = os.path.join(out, names["log"])
-    log_text = open(log_path, errors="replace").read() if os.path.exists(log_path) else ""
-    loops = LOOP_RE.findall(log_text)
-    if proc.returncode != 0 or not loops:
-        tail = "\n".join((log_text + proc.stdout + proc.stderr).strip().splitlines()[-15:])
-        die(4, f"{code} failed (exit {proc.returncode}) in {out}; last lines of its output:\n{tail}")
+    log_text, loops, elapsed = run_code(code, binary, out, names)
     wall_s, procs, nsteps, natoms = loops[-1]
     wall_s, nsteps, natoms = float(wall_s), int(nsteps), int(natoms)
     if int(procs) != 1 or nsteps != steps:
@@ -385,6 +533,8 @@ def run(args):
 def main(argv=None):
     ap = argparse.ArgumentParser(description="Run LIGGGHTS or LAMMPS on a peer_scene.json sphere scene.")
     ap.add_argument("--code", required=True, choices=sorted(CODES))
+    ap.add_argument("--case", default="settle", choices=["settle", "dense"],
+                    help="settle: the block of spheres (default); dense: the settled pile, timed after a warm-up")
     ap.add_argument("--scene", required=True, help="peer_scene.json")
     ap.add_argument("--out", required=True, help="output folder (created)")
     ap.add_argument("--time-step-divisor", type=int, default=1, metavar="K",
@@ -394,7 +544,7 @@ def main(argv=None):
                          "without the calibration that makes a Hertz collision rebound at e")
     args = ap.parse_args(argv)
     try:
-        r = run(args)
+        r = run_dense(args) if args.case == "dense" else run(args)
     except Fail as f:
         print(f"run_peer.py: {f}", file=sys.stderr)
         return f.code

@@ -14,6 +14,14 @@ if(TARGET sandpile_bench_command)
   target_compile_definitions(test_bench_cli PRIVATE SANDPILE_EXE="$<TARGET_FILE:sandpile>")
   add_dependencies(test_bench_cli sandpile)
 
+  # `sandpile bench --peers`, the dense-pile case (issue 13): a 1,500-sphere pile in every code.
+  sandpile_add_test(test_bench_peers_dense
+    SOURCES test_bench_peers_dense.cpp
+    DEPS nlohmann_json::nlohmann_json
+    LABELS app TIMEOUT 600)
+  target_compile_definitions(test_bench_peers_dense PRIVATE SANDPILE_EXE="$<TARGET_FILE:sandpile>")
+  add_dependencies(test_bench_peers_dense sandpile)
+
   # `sandpile calibrate` (issue 12): a small sweep's files, bad options.
   sandpile_add_test(test_calibrate_cli
     SOURCES test_calibrate_cli.cpp

@@ -139,6 +139,11 @@ TEST(BenchCli, BadOptionsExitTwoNamingTheOptionAndWriteNothing) {
       {"--backends cpu,tpu", "--backends takes cpu and/or gpu"},
       {"--cases nosuch", "no case named 'nosuch'"},
       {"--peers --peer-spheres 3", "--peer-spheres must be in [8, 1000000]"},
+      {"--peers --peer-cases block,heap", "--peer-cases takes block and/or dense, got 'heap'"},
+      {"--peers --peer-dense-spheres 10", "--peer-dense-spheres must be in [500, 1000000], got 10"},
+      {"--peers --peer-warmup-steps 0", "--peer-warmup-steps must be in [1, 1000000], got 0"},
+      {"--peers --peer-timed-steps 0", "--peer-timed-steps must be in [1, 10000000], got 0"},
+      {"--peers --peer-dense-state /nonexistent/state.json", "--peer-dense-state: /nonexistent/state.json: cannot be read"},
   };
   for (const auto& [flags, message] : cases) {
     const Result r = run("bench " + flags + " -o " + dir.string());
