@@ -6,3 +6,6 @@ sandpile_add_library(sandpile_solver
 # (a missing built-in would bind to C's int abs(int)): contact_law_check.cpp
 # instantiates all of it with the warning made an error.
 set_source_files_properties(contact_law_check.cpp PROPERTIES COMPILE_OPTIONS "-Wfloat-conversion;-Wconversion;-Werror=float-conversion;-Werror=conversion")
+# The force loops never read errno: without it sqrt is one instruction, not
+# a call guarded by a negative-argument check (results are unchanged).
+set_source_files_properties(cpu_solver.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")

@@ -31,7 +31,9 @@ struct Law {
   static real dot(const real4& a, const real4& b) { return sp::dot(a, b); }
   static real4 normalize(const real4& a) { return sp::normalize(a); }
 
-#define SP_FN static
+// Inlined into the force loops: a call per contact, with the 19-scalar
+// PairLaw passed by value, cost a fifth of the contact stage.
+#define SP_FN static inline __attribute__((always_inline))
 #define SP_CONST static constexpr
 #include "solver/shared/contact_law.glsl"
 #undef SP_FN

@@ -491,18 +491,12 @@ class CpuSolver final : public Backend {
     revStart_.assign(size_t(n) + 1, 0);
     for (int sj : listPartner_) revStart_[size_t(sj) + 1]++;
     for (int s = 0; s < n; ++s) revStart_[size_t(s) + 1] += revStart_[size_t(s)];
-    revPair_.resize(listPartner_.size());
-    revOwner_.resize(listPartner_.size());
+    partnerSlot_.resize(listPartner_.size());
     cursor_.assign(revStart_.begin(), revStart_.end() - 1);
     for (int s = 0; s < n; ++s)
-      for (unsigned k = listStart_[size_t(s)]; k < listStart_[size_t(s) + 1]; ++k) {
-        const unsigned r = cursor_[size_t(listPartner_[k])]++;
-        revPair_[r] = k;
-        revOwner_[r] = s;
-      }
-    pairForce_.resize(listPartner_.size());
-    pairPoint_.resize(listPartner_.size());
-    pairRatio_.resize(listPartner_.size());
+      for (unsigned k = listStart_[size_t(s)]; k < listStart_[size_t(s) + 1]; ++k)
+        partnerSlot_[k] = cursor_[size_t(listPartner_[k])]++;
+    pairOnPartner_.resize(listPartner_.size());
     if (pairPath_) restoreHistory();
     listPos_ = spherePos_;
     ++listBuilds_;
@@ -553,7 +547,6 @@ class CpuSolver final : public Backend {
     const size_t m = listPartner_.size();
     pairSpring_.assign(m, real3(Real(0)));
     pairRolling_.assign(m, real3(Real(0)));
-    pairCouple_.assign(m, real3(Real(0)));
     if (!history_ || carried_.empty()) {
       carriedPending_ = false;
       return;
@@ -583,51 +576,62 @@ class CpuSolver final : public Backend {
     std::fill(wallRolling_.begin(), wallRolling_.end(), real3(Real(0)));
   }
 
-  // Stage (with Verlet lists): the grain-grain law once per listed pair, the
-  // force on the lower-numbered sphere stored with the contact point; the
-  // partner takes minus it in sphereContacts. Pairs of two sleepers are
-  // skipped; a sleeper next to a moving sphere is woken.
+  // Stage (with Verlet lists): the grain-grain law once per listed pair.
+  // The lower-numbered sphere (the list owner) sums its side at once into
+  // sphereForce_/sphereTorque_ (awake owners only: a sleeper keeps its last
+  // forces for the frames); the partner's side (-F and its torque about the
+  // partner's centre) is written to the partner's slot of pairOnPartner_
+  // (grouped by partner, in pair order), which sphereContacts reads in one
+  // run. The partners' kinematics come packed, one record per
+  // sphere (updateSpheres), so a partner costs one cache-line read. Pairs
+  // of two sleepers are skipped; a sleeper next to a moving sphere is woken.
   void pairForces() {
     const int n = int(spherePos_.size());
-    const bool sleeping = scene_.savings.sleep;
+    const bool rolling = rolling_, pairPath = pairPath_;
     const Real wake2 = sleepSpeed_ * sleepSpeed_;
+    const Real wakeMargin = wakeMargin_;
+    const Real dt = dt_;
     const PairLaw lawGG = laws_[kGrainGrain];
-#pragma omp parallel for num_threads(threads_) schedule(dynamic, 256)
+    const SphereState* state = sphereState_.data();
+    const unsigned* listStart = listStart_.data();
+    const int* listPartner = listPartner_.data();
+    const unsigned* partnerSlot = partnerSlot_.data();
+    PartnerShare* share = pairOnPartner_.data();
+    real3* pairSpring = pairSpring_.data();
+    real3* pairRolling = pairRolling_.data();
+    long contacts = 0;
+    Real maxRatio = 0;
+#pragma omp parallel for num_threads(threads_) schedule(dynamic, 256) reduction(+ : contacts) reduction(max : maxRatio)
     for (int s = 0; s < n; ++s) {
-      const int gi = sphereGrain_[s];
-      const real3 xi = spherePos_[s];
-      const Real ri = radius_[s];
-      const real3 Xi = pos_[gi], Vi = vel_[gi], Wi = omega_[gi];
-      const Real mi = mass_[gi];
-      const bool iAsleep = sleeping && asleep_[gi];
-      for (unsigned k = listStart_[size_t(s)], e = listStart_[size_t(s) + 1]; k < e; ++k) {
-        const int sj = listPartner_[k];
-        const int gj = sphereGrain_[sj];
-        pairRatio_[k] = Real(0);
-        const bool jAsleep = sleeping && asleep_[gj];
+      const SphereState& si = state[s];
+      const real3 xi(si.position.x, si.position.y, si.position.z);
+      const Real ri = si.position.w;
+      const real3 Xi(si.centre.x, si.centre.y, si.centre.z);
+      const real3 Vi(si.velocity.x, si.velocity.y, si.velocity.z);
+      const real3 Wi(si.spin.x, si.spin.y, si.spin.z);
+      const Real mi = si.velocity.w;
+      const bool iAsleep = si.spin.w != Real(0);
+      const bool iPile = si.centre.w != Real(0);
+      real3 f(Real(0)), t(Real(0));
+      int pile = 0;
+      Real ratio = 0;
+      long localContacts = 0;
+      for (unsigned k = listStart[s], e = listStart[s + 1]; k < e; ++k) {
+        const int sj = listPartner[k];
+        const SphereState& sjs = state[sj];
+        PartnerShare& out = share[partnerSlot[k]];
+        out.ratio = Real(0);
+        const bool jAsleep = sjs.spin.w != Real(0);
         if (iAsleep && jAsleep) continue;  // a resting pair keeps its history
-        const real3 d = spherePos_[sj] - xi;
-        const Real rj = radius_[sj];
+        const real3 d(sjs.position.x - xi.x, sjs.position.y - xi.y, sjs.position.z - xi.z);
+        const Real rj = sjs.position.w;
         const Real reach = ri + rj;
         const Real dist2 = dot(d, d);
-        if (iAsleep != jAsleep) {
-          // The moving one wakes the sleeper when it comes within the wake
-          // margin (arriving, pushing or leaving).
-          const Real near = reach + wakeMargin_;
-          if (dist2 < near * near) {
-            const int mover = iAsleep ? gj : gi;
-            const real3 at = iAsleep ? spherePos_[sj] : xi;
-            const real3 rel = vel_[mover] + cross(omega_[mover], at - pos_[mover]);
-            if (dot(rel, rel) > wake2) {
-#pragma omp atomic write
-              wake_[iAsleep ? gi : gj] = std::uint8_t(1);
-            }
-          }
-        }
+        if (iAsleep != jAsleep) wakeTest(s, sj, iAsleep, reach + wakeMargin, dist2, wake2);
         if (dist2 >= reach * reach) {
-          if (pairPath_) {  // an open contact forgets its history
-            pairSpring_[k] = real3(Real(0));
-            pairRolling_[k] = real3(Real(0));
+          if (pairPath) {  // an open contact forgets its history
+            pairSpring[k] = real3(Real(0));
+            pairRolling[k] = real3(Real(0));
           }
           continue;
         }
@@ -635,25 +639,65 @@ class CpuSolver final : public Backend {
         const real3 normal = dist > Real(0) ? d / dist : real3(Real(0), Real(0), Real(1));  // s < sj
         const Real overlap = reach - dist;
         const real3 c = xi + normal * (ri - Real(0.5) * overlap);
+        const real3 Xj(sjs.centre.x, sjs.centre.y, sjs.centre.z);
+        const real3 Wj(sjs.spin.x, sjs.spin.y, sjs.spin.z);
         const real3 vci = Vi + cross(Wi, c - Xi);
-        const real3 vcj = vel_[gj] + cross(omega_[gj], c - pos_[gj]);
-        const Real mj = mass_[gj];
+        const real3 vcj = real3(sjs.velocity.x, sjs.velocity.y, sjs.velocity.z) + cross(Wj, c - Xj);
+        const Real mj = sjs.velocity.w;
         const Real damping = L::dampingFor(lawGG, mi * mj / (mi + mj));
-        if (pairPath_) {
+        real3 F, couple(Real(0));
+        if (pairPath) {
           typename L::ContactHistory h;
-          h.spring = pairSpring_[k];
-          h.rollingSpring = pairRolling_[k];
-          const typename L::ContactResult r = L::contactWithHistory(lawGG, damping, normal, overlap, vcj - vci, Wi - omega_[gj], h, dt_);
-          pairForce_[k] = r.force;
-          pairCouple_[k] = r.couple;
-          pairSpring_[k] = r.history.spring;
-          pairRolling_[k] = r.history.rollingSpring;
+          h.spring = pairSpring[k];
+          h.rollingSpring = pairRolling[k];
+          const typename L::ContactResult r = L::contactWithHistory(lawGG, damping, normal, overlap, vcj - vci, Wi - Wj, h, dt);
+          F = r.force;
+          couple = r.couple;
+          pairSpring[k] = r.history.spring;
+          pairRolling[k] = r.history.rollingSpring;
         } else {
-          pairForce_[k] = L::contactForce(lawGG, damping, normal, overlap, vcj - vci);
+          F = L::contactForce(lawGG, damping, normal, overlap, vcj - vci);
         }
-        pairPoint_[k] = c;
-        pairRatio_[k] = overlap / std::min(ri, rj);
+        const Real pairRatio = overlap / std::min(ri, rj);
+        const real3 Fj = F * Real(-1);
+        out.force = Fj;
+        out.torque = cross(c - Xj, Fj);
+        out.ratio = pairRatio;
+        out.ownerPile = iPile ? 1 : 0;
+        if (rolling) out.couple = couple * Real(-1);
+        if (!iAsleep) {
+          f += F;
+          t += cross(c - Xi, F);
+          if (rolling) t += couple;
+          pile |= sjs.centre.w != Real(0) ? 1 : 0;
+          ratio = std::max(ratio, pairRatio);
+          ++localContacts;
+        }
       }
+      if (!iAsleep) {
+        sphereForce_[s] = f;
+        sphereTorque_[s] = t;
+        touchesPile_[s] = std::uint8_t(pile);
+        overlapRatio_[s] = ratio;
+        maxRatio = std::max(maxRatio, ratio);
+        contacts += localContacts;
+      }
+    }
+    pairContacts_ = contacts;
+    pairMaxRatio_ = maxRatio;
+  }
+
+  // A sleeper (s or sj) is woken when the moving one of the pair comes
+  // within the wake margin of it (arriving, pushing or leaving).
+  void wakeTest(int s, int sj, bool iAsleep, Real near, Real dist2, Real wake2) {
+    if (!(dist2 < near * near)) return;
+    const int gi = sphereGrain_[s], gj = sphereGrain_[sj];
+    const int mover = iAsleep ? gj : gi;
+    const real3 at = iAsleep ? spherePos_[sj] : spherePos_[s];
+    const real3 rel = vel_[mover] + cross(omega_[mover], at - pos_[mover]);
+    if (dot(rel, rel) > wake2) {
+#pragma omp atomic write
+      wake_[iAsleep ? gi : gj] = std::uint8_t(1);
     }
   }
 
@@ -665,6 +709,26 @@ class CpuSolver final : public Backend {
       const int g = sphereGrain_[s];
       lever_[s] = L::rotateVector(quat_[g], bodyOffset_[s]);
       spherePos_[s] = pos_[g] + lever_[s];
+    }
+    if (useLists_) packSphereStates();
+  }
+
+  // The kinematics pairForces reads of both spheres of a pair, one record
+  // per sphere (its grain's velocity, spin, centre and mass; sleep and pile
+  // flags), so that a partner is one cache-line read instead of seven
+  // scattered ones.
+  void packSphereStates() {
+    const int n = int(spherePos_.size());
+    sphereState_.resize(size_t(n));
+    const bool sleeping = scene_.savings.sleep;
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (int s = 0; s < n; ++s) {
+      const int g = sphereGrain_[s];
+      SphereState& st = sphereState_[size_t(s)];
+      st.position = real4(spherePos_[s], radius_[s]);
+      st.velocity = real4(vel_[g], mass_[g]);
+      st.spin = real4(omega_[g], sleeping && asleep_[g] ? Real(1) : Real(0));
+      st.centre = real4(pos_[g], region_[g] == kRegionPile ? Real(1) : Real(0));
     }
   }
 
@@ -786,18 +850,23 @@ class CpuSolver final : public Backend {
       if (useLists_) {
         // Pair forces from pairForces: + where this sphere is the first of
         // the pair, - where it is the partner, in a fixed order.
-        const auto add = [&](unsigned k, Real sign, int other) {
-          if (!(pairRatio_[k] > Real(0))) return;
-          const real3 F = pairForce_[k] * sign;
-          f += F;
-          t += cross(pairPoint_[k] - Xi, F);
-          if (rolling) t += pairCouple_[k] * sign;
-          pile |= region_[sphereGrain_[other]] == kRegionPile ? 1 : 0;
-          ratio = std::max(ratio, pairRatio_[k]);
+        // This sphere's side of its own pairs was summed in pairForces; its
+        // side of the pairs where it is the partner is added here, in pair
+        // order (so the sums do not depend on the thread count).
+        f = sphereForce_[s];
+        t = sphereTorque_[s];
+        pile = touchesPile_[s];
+        ratio = overlapRatio_[s];
+        for (unsigned r = revStart_[size_t(s)], e = revStart_[size_t(s) + 1]; r < e; ++r) {
+          const PartnerShare& in = pairOnPartner_[r];
+          if (!(in.ratio > Real(0))) continue;
+          f += in.force;
+          t += in.torque;
+          if (rolling) t += in.couple;
+          pile |= in.ownerPile;
+          ratio = std::max(ratio, in.ratio);
           ++localContacts;
-        };
-        for (unsigned k = listStart_[size_t(s)], e = listStart_[size_t(s) + 1]; k < e; ++k) add(k, Real(1), listPartner_[k]);
-        for (unsigned r = revStart_[size_t(s)], e = revStart_[size_t(s) + 1]; r < e; ++r) add(revPair_[r], Real(-1), revOwner_[r]);
+        }
       } else {
         forEachGridNeighbour(xi, [&](unsigned k) {
           const int gj = sortedGrain_[k];
@@ -864,6 +933,10 @@ class CpuSolver final : public Backend {
       touchesPile_[s] = std::uint8_t(pile);
       overlapRatio_[s] = ratio;
       maxRatio = std::max(maxRatio, ratio);
+    }
+    if (useLists_) {
+      contacts += pairContacts_;
+      maxRatio = std::max(maxRatio, pairMaxRatio_);
     }
     contactSum_ += contacts;
     funnelSkipped_ += skipped;
@@ -1195,15 +1268,33 @@ class CpuSolver final : public Backend {
   // Verlet neighbour lists (savings.neighbour_skin_ratio > 0)
   bool useLists_ = false;
   Real skin_ = 0;
-  std::vector<unsigned> listStart_, revStart_, revPair_;
-  std::vector<int> listPartner_, revOwner_;
-  std::vector<real3> pairForce_, pairPoint_;
-  std::vector<Real> pairRatio_;
+  std::vector<unsigned> listStart_, revStart_, partnerSlot_;  // partnerSlot_: pair -> its slot among the partner's
+  std::vector<int> listPartner_;
+  // What a pair leaves for its partner sphere (pairForces -> sphereContacts):
+  // the force on it, the torque of that force about its grain's centre, the
+  // overlap ratio (0: not in contact) and whether the owner is in the pile.
+  struct PartnerShare {
+    real3 force;
+    Real ratio;
+    real3 torque;
+    int ownerPile;
+    real3 couple;  // rolling resistance: the couple on the partner
+  };
+  std::vector<PartnerShare> pairOnPartner_;
+  struct SphereState {
+    real4 position;  // centre, radius
+    real4 velocity;  // grain velocity, grain mass
+    real4 spin;      // grain angular velocity, 1 if asleep
+    real4 centre;    // grain centre, 1 if in the pile
+  };
+  std::vector<SphereState> sphereState_;
+  long pairContacts_ = 0;
+  Real pairMaxRatio_ = 0;
   // persistent contacts (history beside the list entries; wall contacts per
   // sphere and wall part) and the couples of rolling resistance
   static constexpr int kWallFloor = 0, kWallFunnel = 1, kWallGate = 2, kWallParts = 3;
   bool history_ = false, rolling_ = false, pairPath_ = false, carriedPending_ = false;
-  std::vector<real3> pairSpring_, pairRolling_, pairCouple_, wallSpring_, wallRolling_;
+  std::vector<real3> pairSpring_, pairRolling_, wallSpring_, wallRolling_;
   std::vector<CarriedContact> carried_;
   std::vector<real3> listPos_;
   std::int64_t listBuilds_ = 0, wakeUps_ = 0;

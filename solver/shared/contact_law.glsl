@@ -65,14 +65,19 @@ SP_FN bool lawHasHistory(PairLaw law) {
          law.rollingModel == kRollingEpsd;
 }
 
-// x^e for the exponents that matter, without pow() in the common cases.
-SP_FN real powerOf(real x, real e) {
-  if (e == real(1.5)) return x * sqrt(x);
-  if (e == real(0.5)) return sqrt(x);
+// x^e for the exponents that matter, without pow() in the common cases;
+// root = sqrt(x), computed once per contact and shared by every power of
+// the overlap the law needs (Hertz, Kuwabara-Kono, Mindlin, the stiffness).
+SP_FN real powerOfWithRoot(real x, real root, real e) {
+  if (e == real(1.5)) return x * root;
+  if (e == real(0.5)) return root;
   if (e == real(1.0)) return x;
-  if (e == real(0.25)) return sqrt(sqrt(x));
+  if (e == real(0.25)) return sqrt(root);
   if (e == real(0.0)) return real(1.0);
   return pow(x, e);
+}
+SP_FN real powerOf(real x, real e) {
+  return powerOfWithRoot(x, sqrt(x), e);
 }
 
 // Damping coefficient for a contact between bodies of reduced mass m_eff.
@@ -84,13 +89,19 @@ SP_FN real dampingFor(PairLaw law, real reducedMass) {
   return law.dampingCoefficient * powerOf(ratio, law.dampingMassExponent);
 }
 
-// Normal force magnitude (positive = repulsive).
-SP_FN real normalForceMagnitude(PairLaw law, real dampingCoefficient, real overlap, real normalVelocity) {
-  real elastic = law.elasticStiffness * powerOf(overlap, law.elasticExponent);
-  real damping = dampingCoefficient * powerOf(overlap, law.dampingExponent) * normalVelocity;
+// Normal force magnitude (positive = repulsive), given the normal dashpot
+// gamma_n = k_alpha overlap^alpha.
+SP_FN real normalForceWithDashpot(PairLaw law, real overlap, real overlapRoot, real normalDashpot, real normalVelocity) {
+  real elastic = law.elasticStiffness * powerOfWithRoot(overlap, overlapRoot, law.elasticExponent);
+  real damping = normalDashpot * normalVelocity;
   real fn = elastic - damping;
   if (law.clampAttraction != 0) fn = max(fn, real(0.0));
   return fn;
+}
+SP_FN real normalForceMagnitude(PairLaw law, real dampingCoefficient, real overlap, real normalVelocity) {
+  real root = sqrt(overlap);
+  real dashpot = dampingCoefficient * powerOfWithRoot(overlap, root, law.dampingExponent);
+  return normalForceWithDashpot(law, overlap, root, dashpot, normalVelocity);
 }
 
 // Regularised Coulomb friction on i: min(mu f_n, k_t |V|) along V, where V is
@@ -113,14 +124,20 @@ SP_FN real3 contactForce(PairLaw law, real dampingCoefficient, real3 normal, rea
 }
 
 // Normal contact stiffness dF_n/d(overlap) [N/m]: beta k_beta overlap^(beta-1).
+SP_FN real normalStiffnessWithRoot(PairLaw law, real overlap, real overlapRoot) {
+  return law.elasticExponent * law.elasticStiffness * powerOfWithRoot(overlap, overlapRoot, law.elasticExponent - real(1.0));
+}
 SP_FN real normalStiffness(PairLaw law, real overlap) {
-  return law.elasticExponent * law.elasticStiffness * powerOf(overlap, law.elasticExponent - real(1.0));
+  return normalStiffnessWithRoot(law, overlap, sqrt(overlap));
 }
 
 // Tangential spring stiffness k_t [N/m] of the history models.
+SP_FN real tangentialStiffnessWithRoot(PairLaw law, real overlap, real overlapRoot) {
+  if (law.tangentialModel == kTangentialMindlin) return law.tangentialStiffness * overlapRoot;
+  return law.tangentialStiffness * normalStiffnessWithRoot(law, overlap, overlapRoot);
+}
 SP_FN real tangentialStiffnessAt(PairLaw law, real overlap) {
-  if (law.tangentialModel == kTangentialMindlin) return law.tangentialStiffness * sqrt(overlap);
-  return law.tangentialStiffness * normalStiffness(law, overlap);
+  return tangentialStiffnessWithRoot(law, overlap, sqrt(overlap));
 }
 
 // A history vector carried into the current tangent plane: its component
@@ -140,14 +157,14 @@ SP_FN real3 rotateIntoTangentPlane(real3 v, real3 normal) {
 // what that force implies (it slips; LAMMPS's convention).
 // gamma_t = eta_t gamma_n sqrt(k_t / k_n): the same damping ratio as the
 // normal direction (gamma_n = k_alpha overlap^alpha is the normal dashpot).
-SP_FN ContactResult tangentialSpringStep(PairLaw law, real fn, real normalDashpot, real overlap, real3 normal, real3 slip,
-                                         real3 spring, real dt) {
+SP_FN ContactResult tangentialSpringStep(PairLaw law, real fn, real normalDashpot, real overlap, real overlapRoot, real3 normal,
+                                         real3 slip, real3 spring, real dt) {
   ContactResult r;
   r.couple = real3(real(0.0));
   r.history.rollingSpring = real3(real(0.0));
   r.normalForce = fn;
-  real kt = tangentialStiffnessAt(law, overlap);
-  real kn = normalStiffness(law, overlap);
+  real kt = tangentialStiffnessWithRoot(law, overlap, overlapRoot);
+  real kn = normalStiffnessWithRoot(law, overlap, overlapRoot);
   real gammaT = kn > real(0.0) ? law.tangentialDampingRatio * normalDashpot * sqrt(kt / kn) : real(0.0);
   real3 zeta = rotateIntoTangentPlane(spring, normal) + slip * dt;
   real3 F = zeta * kt + slip * gammaT;
@@ -172,7 +189,8 @@ struct RollingResult {
   real3 couple;  // on i
   real3 spring;  // epsd spring torque to keep [N m]
 };
-SP_FN RollingResult rollingCouple(PairLaw law, real fn, real overlap, real3 normal, real3 relativeSpin, real3 spring, real dt) {
+SP_FN RollingResult rollingCouple(PairLaw law, real fn, real overlap, real overlapRoot, real3 normal, real3 relativeSpin,
+                                  real3 spring, real dt) {
   RollingResult r;
   r.couple = real3(real(0.0));
   r.spring = real3(real(0.0));
@@ -184,7 +202,7 @@ SP_FN RollingResult rollingCouple(PairLaw law, real fn, real overlap, real3 norm
     return r;
   }
   if (law.rollingModel == kRollingEpsd) {
-    real kr = law.rollingStiffnessFactor * normalStiffness(law, overlap);
+    real kr = law.rollingStiffnessFactor * normalStiffnessWithRoot(law, overlap, overlapRoot);
     real3 M = rotateIntoTangentPlane(spring, normal) - wr * (kr * dt);
     real M2 = dot(M, M);
     if (M2 > limit * limit) {
@@ -206,19 +224,20 @@ SP_FN RollingResult rollingCouple(PairLaw law, real fn, real overlap, real3 norm
 SP_FN ContactResult contactWithHistory(PairLaw law, real dampingCoefficient, real3 normal, real overlap, real3 relativeVelocity,
                                        real3 relativeSpin, ContactHistory history, real dt) {
   real normalVelocity = dot(relativeVelocity, normal);
-  real fn = normalForceMagnitude(law, dampingCoefficient, overlap, normalVelocity);
+  real root = sqrt(overlap);
+  real normalDashpot = dampingCoefficient * powerOfWithRoot(overlap, root, law.dampingExponent);
+  real fn = normalForceWithDashpot(law, overlap, root, normalDashpot, normalVelocity);
   real3 slip = relativeVelocity - normal * normalVelocity;
   ContactResult r;
   if (law.tangentialModel == kTangentialMindlin || law.tangentialModel == kTangentialLinearSpring) {
-    real normalDashpot = dampingCoefficient * powerOf(overlap, law.dampingExponent);
-    r = tangentialSpringStep(law, fn, normalDashpot, overlap, normal, slip, history.spring, dt);
+    r = tangentialSpringStep(law, fn, normalDashpot, overlap, root, normal, slip, history.spring, dt);
   } else {
     r.force = tangentialForce(law, fn, slip);
     r.history.spring = real3(real(0.0));
   }
   r.force = r.force - normal * fn;
   r.normalForce = fn;
-  RollingResult rolling = rollingCouple(law, fn, overlap, normal, relativeSpin, history.rollingSpring, dt);
+  RollingResult rolling = rollingCouple(law, fn, overlap, root, normal, relativeSpin, history.rollingSpring, dt);
   r.couple = rolling.couple;
   r.history.rollingSpring = rolling.spring;
   return r;
