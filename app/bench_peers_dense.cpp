@@ -45,10 +45,11 @@ constexpr double kSettleRestitution = 0.3;
 constexpr double kRainVolumeFraction = 0.25;   // random non-overlapping centres at this packing
 constexpr double kSettledVolumeFraction = 0.6; // to size the cylinder: settled height = its radius
 constexpr std::uint64_t kSeed = 13;
-constexpr double kSettleMaxSpeedMps = 5e-3;    // settled: every sphere slower than this
-constexpr double kSettleMeanSpeedMps = 2e-4;   // and the mean speed below this
-constexpr double kSettleMaxTimeS = 1.0;        // give up waiting after this long (recorded)
+constexpr double kSettleMaxSpeedMps = 1e-2;    // settled: every sphere slower than this
+constexpr double kSettleMeanSpeedMps = 5e-4;   // and the mean speed below this
+constexpr double kSettleMaxTimeS = 0.3;        // give up waiting after this long (recorded)
 constexpr int kStateFormatVersion = 1;
+constexpr int kRecipeVersion = 2;              // bump when the pouring or settling changes
 
 double sphereVolumeM3(double r) { return 4.0 / 3.0 * std::numbers::pi * r * r * r; }
 
@@ -68,6 +69,7 @@ nlohmann::json recipeFor(int spheres) {
           {"cylinder_radius_m", cylR},
           {"time_step_s", kTimeStepS},
           {"seed", kSeed},
+          {"recipe_version", kRecipeVersion},
           {"sandpile_version", SANDPILE_VERSION}};
 }
 
@@ -208,22 +210,34 @@ bool makeDenseState(const PeerBenchOptions& o, DensePileState& st, std::string& 
   if (!rainPositions(n, st.radiusM, st.cylinderRadiusM, rain, topZ, error)) return false;
   say("pouring " + std::to_string(n) + " spheres into a cylinder of radius " + fmt(st.cylinderRadiusM * 1e3) +
       " mm from up to " + fmt(topZ * 1e3) + " mm (made once, then cached)");
-  const Scene s = denseScene(rain, st.cylinderRadiusM, kSettleFriction, kSettleRestitution);
-  FillResult fill = buildInitialGrains(s);
-  const ResolvedModel model = resolveModel(s, fill.grains);
-  if (!model.refusal.empty()) {
-    error = "dense pile settle: " + model.refusal;
-    return false;
-  }
-  auto backend = makeCpuBackend(s, fill.grains, model, Precision::Double, 2);
+  // Quench: once the spheres have landed, every chunk starts again from the
+  // positions reached, at rest (a new backend); the pile is settled when,
+  // one chunk after a quench, every sphere is still slow (a sphere without
+  // support would have fallen at g for 10 ms, 0.1 m/s).
+  const auto start = [&](const std::vector<Vec3d>& at, std::string& why) -> std::unique_ptr<Backend> {
+    const Scene s = denseScene(at, st.cylinderRadiusM, kSettleFriction, kSettleRestitution);
+    FillResult fill = buildInitialGrains(s);
+    const ResolvedModel model = resolveModel(s, fill.grains);
+    if (!model.refusal.empty()) {
+      why = "dense pile settle: " + model.refusal;
+      return nullptr;
+    }
+    return makeCpuBackend(s, fill.grains, model, Precision::Double, 2);
+  };
+  std::unique_ptr<Backend> backend = start(rain, error);
+  if (!backend) return false;
   const auto wall0 = std::chrono::steady_clock::now();
   const std::int64_t chunk = 1000;  // 10 ms
   const double fallS = std::sqrt(2 * topZ / 9.81);
-  double maxSpeed = 0, meanSpeed = 0;
+  double maxSpeed = 0, meanSpeed = 0, simulatedS = 0;
+  std::int64_t steps = 0;
+  int quenches = 0;
   std::vector<Vec3d> pos, vel;
   bool settled = false;
   while (true) {
     backend->step(chunk);
+    steps += chunk;
+    simulatedS += chunk * kTimeStepS;
     if (backend->diagnostic().failed) {
       error = "dense pile settle: watchdog: " + backend->diagnostic().message();
       return false;
@@ -241,21 +255,27 @@ bool makeDenseState(const PeerBenchOptions& o, DensePileState& st, std::string& 
       maxSpeed = std::max(maxSpeed, length(v));
       meanSpeed += length(v) / n;
     }
-    const double t = backend->time();
-    say("t = " + fmt(t) + " s: max speed " + fmt(maxSpeed) + " m/s, mean " + fmt(meanSpeed) + " m/s");
-    settled = t > fallS + 0.02 && maxSpeed < kSettleMaxSpeedMps && meanSpeed < kSettleMeanSpeedMps;
-    if (settled || t >= kSettleMaxTimeS) break;
+    say("t = " + fmt(simulatedS) + " s: max speed " + fmt(maxSpeed) + " m/s, mean " + fmt(meanSpeed) + " m/s" +
+        (quenches > 0 ? " (10 ms after quench " + std::to_string(quenches) + ")" : ""));
+    settled = quenches > 0 && maxSpeed < kSettleMaxSpeedMps && meanSpeed < kSettleMeanSpeedMps;
+    if (settled || simulatedS >= kSettleMaxTimeS) break;
+    if (simulatedS > fallS + 0.02) {
+      backend = start(pos, error);
+      if (!backend) return false;
+      ++quenches;
+    }
   }
   st.positionM = pos;
-  st.settle = {{"simulated_s", backend->time()},
-               {"steps", backend->stepCount()},
+  st.settle = {{"simulated_s", simulatedS},
+               {"steps", steps},
+               {"quenches", quenches},
                {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count()},
                {"threads", 2},
                {"max_speed_mps", maxSpeed},
                {"mean_speed_mps", meanSpeed},
                {"settled", settled},
-               {"criterion", "max speed < " + fmt(kSettleMaxSpeedMps) + " m/s and mean < " + fmt(kSettleMeanSpeedMps) +
-                                 " m/s, or " + fmt(kSettleMaxTimeS) + " s"}};
+               {"criterion", "10 ms after a quench (velocities set to 0), max speed < " + fmt(kSettleMaxSpeedMps) +
+                                 " m/s and mean < " + fmt(kSettleMeanSpeedMps) + " m/s; at most " + fmt(kSettleMaxTimeS) + " s"}};
   return true;
 }
 

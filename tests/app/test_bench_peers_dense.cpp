@@ -88,7 +88,7 @@ TEST(BenchPeersDense, SmallDensePileRunsInEveryCodeFromTheSamePositions) {
   EXPECT_GE(z, 4.0) << "contacts per sphere of the settled pile";
   EXPECT_LT(z, 7.0) << "a random pile, not a crystal (12) or an overlapped blob";
   EXPECT_TRUE(state.at("settle").at("settled").get<bool>()) << state["settle"].dump();
-  EXPECT_LT(state["settle"]["max_speed_mps"].get<double>(), 5e-3);
+  EXPECT_LT(state["settle"]["max_speed_mps"].get<double>(), 1e-2);
 
   nlohmann::json d;
   std::ifstream(peers / "dense.json") >> d;
