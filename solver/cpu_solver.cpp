@@ -136,7 +136,8 @@ class CpuSolver final : public Backend {
       c.radius.push_back(double(radius_[s]));
     }
     if (history_) {
-      harvestHistory();  // into carried_ (or carried_ already holds it)
+      harvestHistory();  // parks the lists' histories (or they are pending already)
+      ensureCarried();   // ... and keys them
       for (const CarriedContact& h : carried_) {
         c.pairKey.push_back(h.key);
         c.pairSpring.push_back(Vec3d(h.spring));
@@ -304,6 +305,7 @@ class CpuSolver final : public Backend {
       carried_.push_back({c.pairKey[k], real3(c.pairSpring[k]), real3(c.pairRollingSpring[k])});
     std::sort(carried_.begin(), carried_.end());
     carriedPending_ = history_;  // the first list build takes them
+    carriedReady_ = true;
     steps_ = c.step;
     substepCount_ = c.substepCount;
     stepsSinceReorder_ = c.stepsSinceReorder;
@@ -456,35 +458,43 @@ class CpuSolver final : public Backend {
   }
 
   // Stage (when the lists are stale): each sphere's partners within reach +
-  // skin from the grid, in grid order, as one CSR array (count, then fill).
+  // skin from the grid, in grid order, as one CSR array. One scan: each
+  // chunk of spheres fills its own buffer (reused from build to build), and
+  // the buffers are laid end to end in sphere order.
   void buildNeighbourLists() {
     harvestHistory();
     const int n = int(spherePos_.size());
+    const int chunks = (n + kListChunk - 1) / kListChunk;
+    if (int(chunkPartners_.size()) < chunks) chunkPartners_.resize(size_t(chunks));
     listStart_.assign(size_t(n) + 1, 0);
-    const auto scan = [&](int s, auto&& visit) {
-      const real3 xi = spherePos_[s];
-      const int gi = sphereGrain_[s];
-      forEachGridNeighbour(xi, [&](unsigned k) {
-        if (sortedGrain_[k] == gi) return;
-        const real4 pj = sortedPos_[k];
-        const real3 d(pj.x - xi.x, pj.y - xi.y, pj.z - xi.z);
-        const Real near = radius_[s] + pj.w + skin_;
-        // Each pair once, in the list of its lower-numbered sphere.
-        if (int(sorted_[k]) > s && dot(d, d) < near * near) visit(int(sorted_[k]));
-      });
-    };
-#pragma omp parallel for num_threads(threads_) schedule(dynamic, 256)
-    for (int s = 0; s < n; ++s) {
-      unsigned count = 0;
-      scan(s, [&](int) { ++count; });
-      listStart_[size_t(s) + 1] = count;
+    unsigned* count = listStart_.data() + 1;
+#pragma omp parallel for num_threads(threads_) schedule(dynamic, 1)
+    for (int chunk = 0; chunk < chunks; ++chunk) {
+      std::vector<int>& out = chunkPartners_[size_t(chunk)];
+      out.clear();
+      for (int s = chunk * kListChunk, e = std::min(n, s + kListChunk); s < e; ++s) {
+        const real3 xi = spherePos_[s];
+        const int gi = sphereGrain_[s];
+        const Real ri = radius_[s];
+        const size_t before = out.size();
+        forEachGridNeighbour(xi, [&](unsigned k) {
+          if (sortedGrain_[k] == gi) return;
+          const int sj = int(sorted_[k]);
+          if (sj <= s) return;  // each pair once, in the list of its lower-numbered sphere
+          const real4 pj = sortedPos_[k];
+          const real3 d(pj.x - xi.x, pj.y - xi.y, pj.z - xi.z);
+          const Real near = ri + pj.w + skin_;
+          if (dot(d, d) < near * near) out.push_back(sj);
+        });
+        count[s] = unsigned(out.size() - before);
+      }
     }
     for (int s = 0; s < n; ++s) listStart_[size_t(s) + 1] += listStart_[size_t(s)];
     listPartner_.resize(listStart_[size_t(n)]);
-#pragma omp parallel for num_threads(threads_) schedule(dynamic, 256)
-    for (int s = 0; s < n; ++s) {
-      unsigned k = listStart_[size_t(s)];
-      scan(s, [&](int sj) { listPartner_[k++] = sj; });
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (int chunk = 0; chunk < chunks; ++chunk) {
+      const std::vector<int>& in = chunkPartners_[size_t(chunk)];
+      std::copy(in.begin(), in.end(), listPartner_.begin() + std::ptrdiff_t(listStart_[size_t(chunk) * kListChunk]));
     }
     // The transpose: for each sphere, the pairs in which it is the partner
     // (in increasing pair order, so the sums below have a fixed order).
@@ -520,53 +530,111 @@ class CpuSolver final : public Backend {
     bool operator<(const CarriedContact& o) const { return key < o.key; }
   };
 
-  // The histories of the current lists that are not zero, by stable key.
-  // Called while sphere indices and lists still match (before a rebuild
-  // or a renumbering).
+  // Before the lists are rebuilt or the spheres renumbered, the lists and
+  // their histories are parked as they are, with each sphere's stable
+  // identity. The next build takes them back directly when the numbering of
+  // the parked spheres has not changed (a rebuild for the skin, appended
+  // grains): a short scan of the sphere's old list. After a renumbering (or
+  // for a checkpoint) they are keyed by identity instead (ensureCarried).
   void harvestHistory() {
     if (!history_ || carriedPending_) return;
     carried_.clear();
     carriedPending_ = true;
-    if (listStart_.size() != spherePos_.size() + 1 || pairSpring_.size() != listPartner_.size()) return;
+    carriedReady_ = false;
+    parkedUid_.clear();
     const int n = int(spherePos_.size());
+    if (listStart_.size() != size_t(n) + 1 || pairSpring_.size() != listPartner_.size()) {
+      carriedReady_ = true;  // nothing to carry
+      return;
+    }
+    std::swap(parkedStart_, listStart_);
+    std::swap(parkedPartner_, listPartner_);
+    std::swap(parkedSpring_, pairSpring_);
+    std::swap(parkedRolling_, pairRolling_);
+    listStart_.clear();  // the lists are gone until the next build
+    parkedUid_.resize(size_t(n));
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (int s = 0; s < n; ++s) parkedUid_[size_t(s)] = sphereUid(s);
+  }
+
+  // The parked histories that are not zero, by stable key (sorted).
+  void ensureCarried() {
+    if (carriedReady_) return;
+    carriedReady_ = true;
+    carried_.clear();
+    const int n = int(parkedUid_.size());
     for (int s = 0; s < n; ++s) {
-      const std::uint32_t a = sphereUid(s);
-      for (unsigned k = listStart_[size_t(s)], e = listStart_[size_t(s) + 1]; k < e; ++k) {
-        if (dot(pairSpring_[k], pairSpring_[k]) == Real(0) && dot(pairRolling_[k], pairRolling_[k]) == Real(0)) continue;
-        const std::uint32_t b = sphereUid(listPartner_[k]);
+      const std::uint32_t a = parkedUid_[size_t(s)];
+      for (unsigned k = parkedStart_[size_t(s)], e = parkedStart_[size_t(s) + 1]; k < e; ++k) {
+        if (dot(parkedSpring_[k], parkedSpring_[k]) == Real(0) && dot(parkedRolling_[k], parkedRolling_[k]) == Real(0)) continue;
+        const std::uint32_t b = parkedUid_[size_t(parkedPartner_[k])];
         const Real sign = a < b ? Real(1) : Real(-1);
-        carried_.push_back({pairKey(a, b), pairSpring_[k] * sign, pairRolling_[k] * sign});
+        carried_.push_back({pairKey(a, b), parkedSpring_[k] * sign, parkedRolling_[k] * sign});
       }
     }
     std::sort(carried_.begin(), carried_.end());
   }
 
-  // Gives each entry of the new lists the history harvested under its key
-  // (zero for a pair that was not in contact).
+  // True when every parked sphere still has its index (only appends since).
+  bool parkedNumberingHolds() {
+    const int parked = int(parkedUid_.size());
+    if (carriedReady_ || parked == 0 || parked > int(spherePos_.size())) return false;
+    int moved = 0;
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : moved)
+    for (int s = 0; s < parked; ++s)
+      if (sphereUid(s) != parkedUid_[size_t(s)]) moved = 1;
+    return moved == 0;
+  }
+
+  // Gives each entry of the new lists its pair's parked history (zero for a
+  // pair that was not in contact).
   void restoreHistory() {
     const size_t m = listPartner_.size();
     pairSpring_.assign(m, real3(Real(0)));
     pairRolling_.assign(m, real3(Real(0)));
-    if (!history_ || carried_.empty()) {
+    if (!history_ || !carriedPending_) {
       carriedPending_ = false;
       return;
     }
     const int n = int(spherePos_.size());
+    if (parkedNumberingHolds()) {
+      const int parked = int(parkedUid_.size());
 #pragma omp parallel for num_threads(threads_) schedule(dynamic, 256)
-    for (int s = 0; s < n; ++s) {
-      const std::uint32_t a = sphereUid(s);
-      for (unsigned k = listStart_[size_t(s)], e = listStart_[size_t(s) + 1]; k < e; ++k) {
-        const std::uint32_t b = sphereUid(listPartner_[k]);
-        const CarriedContact probe{pairKey(a, b), real3(Real(0)), real3(Real(0))};
-        const auto it = std::lower_bound(carried_.begin(), carried_.end(), probe);
-        if (it == carried_.end() || it->key != probe.key) continue;
-        const Real sign = a < b ? Real(1) : Real(-1);
-        pairSpring_[k] = it->spring * sign;
-        pairRolling_[k] = it->rollingSpring * sign;
+      for (int s = 0; s < parked; ++s) {
+        const unsigned b0 = parkedStart_[size_t(s)], b1 = parkedStart_[size_t(s) + 1];
+        if (b0 == b1) continue;
+        for (unsigned k = listStart_[size_t(s)], e = listStart_[size_t(s) + 1]; k < e; ++k) {
+          const int sj = listPartner_[k];
+          for (unsigned q = b0; q < b1; ++q)
+            if (parkedPartner_[q] == sj) {
+              pairSpring_[k] = parkedSpring_[q];
+              pairRolling_[k] = parkedRolling_[q];
+              break;
+            }
+        }
+      }
+    } else {
+      ensureCarried();
+      if (!carried_.empty()) {
+#pragma omp parallel for num_threads(threads_) schedule(dynamic, 256)
+        for (int s = 0; s < n; ++s) {
+          const std::uint32_t a = sphereUid(s);
+          for (unsigned k = listStart_[size_t(s)], e = listStart_[size_t(s) + 1]; k < e; ++k) {
+            const std::uint32_t b = sphereUid(listPartner_[k]);
+            const CarriedContact probe{pairKey(a, b), real3(Real(0)), real3(Real(0))};
+            const auto it = std::lower_bound(carried_.begin(), carried_.end(), probe);
+            if (it == carried_.end() || it->key != probe.key) continue;
+            const Real sign = a < b ? Real(1) : Real(-1);
+            pairSpring_[k] = it->spring * sign;
+            pairRolling_[k] = it->rollingSpring * sign;
+          }
+        }
       }
     }
     carried_.clear();
+    parkedUid_.clear();
     carriedPending_ = false;
+    carriedReady_ = false;
   }
 
   void clearHistory() {
@@ -1293,7 +1361,14 @@ class CpuSolver final : public Backend {
   // persistent contacts (history beside the list entries; wall contacts per
   // sphere and wall part) and the couples of rolling resistance
   static constexpr int kWallFloor = 0, kWallFunnel = 1, kWallGate = 2, kWallParts = 3;
-  bool history_ = false, rolling_ = false, pairPath_ = false, carriedPending_ = false;
+  bool history_ = false, rolling_ = false, pairPath_ = false, carriedPending_ = false, carriedReady_ = false;
+  // lists parked by harvestHistory until the next build takes their histories
+  std::vector<unsigned> parkedStart_;
+  std::vector<int> parkedPartner_;
+  std::vector<real3> parkedSpring_, parkedRolling_;
+  std::vector<std::uint32_t> parkedUid_;
+  static constexpr int kListChunk = 256;
+  std::vector<std::vector<int>> chunkPartners_;  // buildNeighbourLists' per-chunk buffers
   std::vector<real3> pairSpring_, pairRolling_, wallSpring_, wallRolling_;
   std::vector<CarriedContact> carried_;
   std::vector<real3> listPos_;
