@@ -105,18 +105,6 @@ std::string formatDuration(double s) {
 std::unique_ptr<Backend> makeBackend(const RunOptions& o, const Loaded& l, std::string& error) {
   const int threads = o.threads > 0 ? o.threads : omp_get_num_procs();
   const Precision precision = o.precision == "float" ? Precision::Float : Precision::Double;
-  // The GPU backend does not insert grains yet (README: not done): it would
-  // start every queued grain at once, on top of each other.
-  if (continuousFill(l.scene)) {
-    if (o.backend == "gpu") {
-      error = "--backend gpu: fill.mode \"continuous\" is CPU-only for now: the GPU backend does not insert grains yet; "
-              "use --backend cpu (or a \"gate\" fill on the GPU)";
-      return nullptr;
-    }
-    if (o.backend == "auto" && !o.quiet)
-      std::cerr << "sandpile: --backend auto picked the CPU (fill.mode \"continuous\": the GPU does not insert grains yet)\n";
-    return makeCpuBackend(l.scene, l.grains, l.model, precision, threads);
-  }
   if (o.backend == "gpu" || o.backend == "auto") {
 #ifdef SANDPILE_HAVE_GPU
     std::string gpuError;

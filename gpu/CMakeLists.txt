@@ -23,7 +23,8 @@ set(SANDPILE_GPU_GLSL
   gpu/shaders/bitonic_step.comp
   gpu/shaders/reorder_counts.comp
   gpu/shaders/reorder_copy.comp
-  gpu/shaders/reorder_spheres.comp)
+  gpu/shaders/reorder_spheres.comp
+  gpu/shaders/insertion_near.comp)
 set(glsl_abs "")
 foreach(f ${SANDPILE_GPU_GLSL})
   list(APPEND glsl_abs ${PROJECT_SOURCE_DIR}/${f})

@@ -17,13 +17,14 @@ struct GpuParams {
   float domainMaxX, domainMaxY, domainMaxZ;
   float outletHeight, gateZ, gateR, maxOverlapRatio;
   std::uint32_t tableMask, grainCount, sphereCount;
+  std::uint32_t slotStride;  // spheres per contact-slot row (the capacity: queued grains' spheres too)
   std::int32_t scheme, funnelScene;
   Law<float>::FunnelShape funnel;
   Law<float>::PairLaw laws[3];
 };
 static_assert(sizeof(Law<float>::PairLaw) == 19 * 4, "PairLaw must be nineteen 4-byte scalars (std430 match)");
 static_assert(sizeof(Law<float>::FunnelShape) == 40, "FunnelShape must be ten 4-byte scalars (std430 match)");
-static_assert(sizeof(GpuParams) == 24 * 4 + 40 + 3 * 19 * 4, "GpuParams must match ParamsBlock");
+static_assert(sizeof(GpuParams) == 25 * 4 + 40 + 3 * 19 * 4, "GpuParams must match ParamsBlock");
 
 struct GpuWatch {
   std::uint32_t failed, failStep, failGrain, failKind;

@@ -16,6 +16,12 @@
 // contact kernel reads the previous step's half and writes the other, the
 // host swaps which is which (two uniforms), the reorder moves the slots with
 // their spheres; nothing of it is read back (docs/gpu.md).
+//
+// Continuous fill (fill.mode continuous): the buffers hold every grain the
+// run will pour from the start; the queued ones are appended behind the
+// active count at insertion batches, by solver/insertion.h's rule (the CPU
+// backend's). A batch reads back the spheres near the insertion band
+// (insertion_near), nothing else.
 #include "gpu/gpu_solver.h"
 
 #include <epoxy/gl.h>
@@ -27,10 +33,12 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <random>
 
 #include "gpu/gpu_layout.h"
 #include "gpu/shader_sources.h"
 #include "solver/contact_law.h"
+#include "solver/insertion.h"
 #include "solver/kernel_params.h"
 
 namespace sp {
@@ -53,7 +61,7 @@ struct Vec4Buffer {
 enum Kernel {
   kBeginStep, kUpdateSpheres, kScanBlocks, kScanAdd, kScatter, kSortBuckets, kSphereContacts, kGrainUpdate, kLatch,
   kEnergyPartial, kEnergyFinal, kReorderKeysKernel, kBitonicStep, kReorderCounts, kReorderCopy, kReorderSpheres,
-  kKernelCount
+  kInsertionNear, kKernelCount
 };
 constexpr const char* kKernelFiles[kKernelCount] = {
     "gpu/shaders/begin_step.comp",     "gpu/shaders/update_spheres.comp", "gpu/shaders/scan_blocks.comp",
@@ -61,12 +69,57 @@ constexpr const char* kKernelFiles[kKernelCount] = {
     "gpu/shaders/sphere_contacts.comp", "gpu/shaders/grain_update.comp",  "gpu/shaders/latch.comp",
     "gpu/shaders/energy_partial.comp", "gpu/shaders/energy_final.comp",   "gpu/shaders/reorder_keys.comp",
     "gpu/shaders/bitonic_step.comp",   "gpu/shaders/reorder_counts.comp", "gpu/shaders/reorder_copy.comp",
-    "gpu/shaders/reorder_spheres.comp"};
+    "gpu/shaders/reorder_spheres.comp", "gpu/shaders/insertion_near.comp"};
 
 // The arrays that follow the grain order (double-buffered for the reorder).
 constexpr unsigned kGrainArrays[] = {kGrainPos, kGrainVel, kGrainAngMom, kGrainOmega, kGrainQuat,
                                      kGrainInvInertia, kGrainForce, kGrainTorque, kGrainInfo, kGrainMeta};
 constexpr unsigned kSphereArrays[] = {kSphereBody, kSphereGrain};
+
+// Entries of the bucket table for n spheres (as the CPU backend sizes it).
+size_t tableEntriesFor(size_t n) {
+  size_t table = 64;
+  while (table < 4 * n) table <<= 1;
+  return table;
+}
+
+// Entries of each level of the multi-level prefix sum of `entries` values.
+std::vector<unsigned> scanLevelCounts(size_t entries) {
+  std::vector<unsigned> counts;
+  for (size_t n = entries; n > 1; n = (n + 1023) / 1024) counts.push_back(unsigned(n));
+  return counts;
+}
+
+// Host rows of grains about to be uploaded: the grain arrays (one entry per
+// grain) and the sphere arrays (one per child), in upload order.
+struct GrainRows {
+  Vec4Buffer pos, vel, angMom, omega, quat, invInertia, force, torque, body;
+  std::vector<int> info, meta, sphereGrain;
+  unsigned grains() const { return unsigned(meta.size() / 4); }
+  unsigned spheres() const { return unsigned(sphereGrain.size()); }
+
+  // Grain g at index gi of the grain arrays, its spheres from firstSphere on.
+  void push(const GrainInit& g, int id, int gi, int firstSphere, const Vec3f& initialForce) {
+    const Vec4d q = normalize(g.orientation);
+    const Vec3d& I = g.clump.principalInertiaKgM2;
+    const Vec3d wb = Law<double>::rotateVectorInverse(q, g.angularVelocityRadps);
+    pos.push(Vec3f(g.positionM), float(g.clump.massKg));
+    vel.push(Vec3f(g.velocityMps));
+    angMom.push(Vec3f(Law<double>::rotateVector(q, Vec3d(wb.x * I.x, wb.y * I.y, wb.z * I.z))));
+    omega.push(Vec3f(g.angularVelocityRadps));
+    const Vec4f qf(q);
+    quat.push(qf.x, qf.y, qf.z, qf.w);
+    invInertia.push(Vec3f(float(1.0 / I.x), float(1.0 / I.y), float(1.0 / I.z)));
+    force.push(initialForce);
+    torque.push(0, 0, 0, 0);
+    info.insert(info.end(), {firstSphere, int(g.clump.childOffsetsM.size()), g.region, 1});
+    meta.insert(meta.end(), {id, g.layer, 0, 0});
+    for (const Vec3d& o : g.clump.childOffsetsM) {
+      body.push(Vec3f(o), float(g.clump.sphereRadiusM));
+      sphereGrain.push_back(gi);
+    }
+  }
+};
 
 class GpuSolver final : public Backend {
  public:
@@ -80,6 +133,9 @@ class GpuSolver final : public Backend {
         if (profileCalls_[k])
           std::fprintf(stderr, "  %-36s %8ld %9.3f %9.1f\n", kKernelFiles[k], profileCalls_[k], profileSeconds_[k],
                        1e6 * profileSeconds_[k] / double(profileCalls_[k]));
+      if (insertionBatches_)
+        std::fprintf(stderr, "  insertion batches: %lld, %.3f s on the host (readback and placement), %lld bytes read back\n",
+                     static_cast<long long>(insertionBatches_), insertionSeconds_, static_cast<long long>(insertionReadBytes_));
     }
     if (context_->makeCurrent()) {
       for (GLuint b : buffers_)
@@ -88,6 +144,7 @@ class GpuSolver final : public Backend {
         if (b) glDeleteBuffers(1, &b);
       for (GLuint b : scanLevels_) glDeleteBuffers(1, &b);
       for (GLuint b : reorderScanLevels_) glDeleteBuffers(1, &b);
+      if (nearBuffer_) glDeleteBuffers(1, &nearBuffer_);
       programs_.clear();
     }
   }
@@ -123,8 +180,8 @@ class GpuSolver final : public Backend {
     }
     GLint maxGroups = 0;
     glGetIntegeri_v(GL_MAX_COMPUTE_WORK_GROUP_COUNT, 0, &maxGroups);
-    if ((tableSize_ + 1 + 255) / 256 > unsigned(maxGroups) || (sphereCount_ + 255) / 256 > unsigned(maxGroups)) {
-      error = "the scene needs more compute work groups (" + std::to_string((tableSize_ + 256) / 256) +
+    if ((capTable_ + 1 + 255) / 256 > unsigned(maxGroups) || (capSpheres_ + 255) / 256 > unsigned(maxGroups)) {
+      error = "the scene needs more compute work groups (" + std::to_string((capTable_ + 256) / 256) +
               ") than the device's GL_MAX_COMPUTE_WORK_GROUP_COUNT[0] = " + std::to_string(maxGroups);
       return false;
     }
@@ -183,6 +240,10 @@ class GpuSolver final : public Backend {
     s.removedGrains = int(watch_.removedGrains);
     s.maxOverlapRatio = double(bitsToFloat(watch_.runMaxBits));
     s.contactSlotOverflows = std::int64_t(watch_.slotOverflows);
+    s.plannedInsertions = int(queue_.size());
+    s.insertedGrains = int(nextQueued_);
+    s.insertionWaitSteps = insertionWaits_;
+    s.lastInsertionTimeS = lastInsertionS_;
     return s;
   }
 
@@ -268,42 +329,33 @@ class GpuSolver final : public Backend {
   }
 
   void load(const std::vector<GrainInit>& grains, const ResolvedModel& model) {
-    Vec4Buffer pos, vel, angMom, omega, quat, invInertia, zeroG, body, zeroS;
-    std::vector<int> info, sphereGrain, meta;
+    GrainRows rows;
     float maxR = 0;
-    for (size_t gi = 0; gi < grains.size(); ++gi) {
-      const GrainInit& g = grains[gi];
-      const Vec4d q = normalize(g.orientation);
-      const Vec3d& I = g.clump.principalInertiaKgM2;
-      const Vec3d wb = Law<double>::rotateVectorInverse(q, g.angularVelocityRadps);
-      pos.push(Vec3f(g.positionM), float(g.clump.massKg));
-      vel.push(Vec3f(g.velocityMps));
-      angMom.push(Vec3f(Law<double>::rotateVector(q, Vec3d(wb.x * I.x, wb.y * I.y, wb.z * I.z))));
-      omega.push(Vec3f(g.angularVelocityRadps));
-      const Vec4f qf(q);
-      quat.push(qf.x, qf.y, qf.z, qf.w);
-      invInertia.push(Vec3f(float(1.0 / I.x), float(1.0 / I.y), float(1.0 / I.z)));
-      zeroG.push(0, 0, 0, 0);
-      info.insert(info.end(), {int(sphereGrain.size()), int(g.clump.childOffsetsM.size()), g.region, 1});
-      meta.insert(meta.end(), {int(gi), g.layer, 0, 0});
-      for (const Vec3d& o : g.clump.childOffsetsM) {
-        const float r = float(g.clump.sphereRadiusM);
-        body.push(Vec3f(o), r);
-        zeroS.push(0, 0, 0, 0);
-        sphereGrain.push_back(int(gi));
-        maxR = std::max(maxR, r);
+    size_t capSpheres = 0;
+    for (const GrainInit& g : grains) {
+      // The cell fits every grain the run will hold, queued ones too (as the CPU backend's).
+      maxR = std::max(maxR, float(g.clump.sphereRadiusM));
+      capSpheres += g.clump.childOffsetsM.size();
+      if (g.queued) {
+        queue_.push_back(g);
+        continue;
       }
+      rows.push(g, nextId_++, int(rows.grains()), int(rows.spheres()), Vec3f(0.f));
     }
-    grainCount_ = unsigned(grains.size());
-    sphereCount_ = unsigned(sphereGrain.size());
-    size_t table = 64;
-    while (table < 4 * size_t(sphereCount_)) table <<= 1;  // as the CPU backend
-    tableSize_ = unsigned(table);
+    capGrains_ = unsigned(grains.size());
+    capSpheres_ = unsigned(capSpheres);
+    grainCount_ = rows.grains();
+    sphereCount_ = rows.spheres();
+    capTable_ = unsigned(tableEntriesFor(capSpheres_));
+    tableSize_ = unsigned(tableEntriesFor(sphereCount_));
     dt_ = float(model.stepS);
     substeps_ = model.substeps;
-    slotHalfEntries_ = slotRows_ * sphereCount_;
+    slotHalfEntries_ = slotRows_ * capSpheres_;
     gateOpen_ = !(scene_.funnel.enabled && !scene_.hasExplicitGrains && scene_.fill.mode == FillMode::Gate &&
                   scene_.fill.gateOpenTimeS > 0);
+    if (!queue_.empty()) insertion_ = insertionRegion(scene_);
+    insertionEverySteps_ = insertionIntervalSteps(scene_, model.stepS);
+    insertionRng_.seed(insertionSeed(scene_));
 
     GpuParams p{};
     p.dt = dt_;
@@ -328,6 +380,7 @@ class GpuSolver final : public Backend {
     p.tableMask = tableSize_ - 1;
     p.grainCount = grainCount_;
     p.sphereCount = sphereCount_;
+    p.slotStride = capSpheres_;
     p.scheme = scene_.integration.scheme == Integrator::Euler ? 0 : scene_.integration.scheme == Integrator::SymplecticEuler ? 1 : 2;
     p.funnelScene = scene_.funnel.enabled && !scene_.hasExplicitGrains ? 1 : 0;
     p.funnel = funnelShapeFor<float>(scene_.funnel);
@@ -337,46 +390,48 @@ class GpuSolver final : public Backend {
     w.pendingNan = w.pendingOverlap = 0xFFFFFFFFu;
 
     buffers_.assign(kBindingCount, 0);
-    const auto make = [&](unsigned binding, size_t bytes, const void* data) {
+    // Every buffer holds the run's capacity (all grains, queued ones too),
+    // zeroed, with the present grains' rows at its start.
+    const auto make = [&](unsigned binding, size_t bytes, const void* data = nullptr, size_t dataBytes = 0) {
       glGenBuffers(1, &buffers_[binding]);
       glBindBuffer(GL_SHADER_STORAGE_BUFFER, buffers_[binding]);
-      glBufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(std::max<size_t>(bytes, 16)), data, GL_DYNAMIC_COPY);
-      if (!data) {
-        const std::uint32_t zero = 0;
-        glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
-      }
+      glBufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(std::max<size_t>(bytes, 16)), nullptr, GL_DYNAMIC_COPY);
+      const std::uint32_t zero = 0;
+      glClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+      if (data && dataBytes) glBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, GLsizeiptr(dataBytes), data);
     };
-    const size_t ng = grainCount_, ns = sphereCount_;
-    make(kParams, sizeof p, &p);
-    make(kWatch, sizeof w, &w);
-    make(kGrainPos, ng * 16, pos.data.data());
-    make(kGrainVel, ng * 16, vel.data.data());
-    make(kGrainAngMom, ng * 16, angMom.data.data());
-    make(kGrainOmega, ng * 16, omega.data.data());
-    make(kGrainQuat, ng * 16, quat.data.data());
-    make(kGrainInvInertia, ng * 16, invInertia.data.data());
-    make(kGrainForce, ng * 16, zeroG.data.data());
-    make(kGrainTorque, ng * 16, zeroG.data.data());
-    make(kGrainInfo, ng * 16, info.data());
-    make(kSphereBody, ns * 16, body.data.data());
-    make(kSphereGrain, ns * 4, sphereGrain.data());
-    make(kSpherePos, ns * 16, nullptr);
-    make(kSphereLever, ns * 16, nullptr);
-    make(kSphereForce, ns * 16, nullptr);
-    make(kSphereTorque, ns * 16, nullptr);
-    make(kContactSlots, size_t(slotHalfEntries_) * 2 * 16, nullptr);
-    make(kSphereCell, ns * 8, nullptr);
-    make(kBucketStart, (size_t(tableSize_) + 1) * 4, nullptr);
-    make(kBucketCursor, size_t(tableSize_) * 4, nullptr);
-    make(kSorted, ns * 8, nullptr);
-    make(kSortedPos, ns * 16, nullptr);
-    make(kSortedMeta, ns * 8, nullptr);
-    make(kEnergyPartials, ((ng + 255) / 256) * kEnergyTerms * 8, nullptr);
-    make(kEnergyResult, kEnergyTerms * 8, nullptr);
-    make(kGrainMeta, ng * 16, meta.data());
-    padded_ = 1;
-    while (padded_ < grainCount_) padded_ <<= 1;
-    make(kReorderKeys, size_t(padded_) * 8, nullptr);
+    const size_t ng = capGrains_, ns = capSpheres_;
+    make(kParams, sizeof p, &p, sizeof p);
+    make(kWatch, sizeof w, &w, sizeof w);
+    const auto grainArray = [&](unsigned binding, const Vec4Buffer& b) { make(binding, ng * 16, b.data.data(), b.data.size() * 4); };
+    grainArray(kGrainPos, rows.pos);
+    grainArray(kGrainVel, rows.vel);
+    grainArray(kGrainAngMom, rows.angMom);
+    grainArray(kGrainOmega, rows.omega);
+    grainArray(kGrainQuat, rows.quat);
+    grainArray(kGrainInvInertia, rows.invInertia);
+    grainArray(kGrainForce, rows.force);
+    grainArray(kGrainTorque, rows.torque);
+    make(kGrainInfo, ng * 16, rows.info.data(), rows.info.size() * 4);
+    make(kSphereBody, ns * 16, rows.body.data.data(), rows.body.data.size() * 4);
+    make(kSphereGrain, ns * 4, rows.sphereGrain.data(), rows.sphereGrain.size() * 4);
+    make(kSpherePos, ns * 16);
+    make(kSphereLever, ns * 16);
+    make(kSphereForce, ns * 16);
+    make(kSphereTorque, ns * 16);
+    make(kContactSlots, size_t(slotHalfEntries_) * 2 * 16);
+    make(kSphereCell, ns * 8);
+    make(kBucketStart, (size_t(capTable_) + 1) * 4);
+    make(kBucketCursor, size_t(capTable_) * 4);
+    make(kSorted, ns * 8);
+    make(kSortedPos, ns * 16);
+    make(kSortedMeta, ns * 8);
+    make(kEnergyPartials, ((ng + 255) / 256) * kEnergyTerms * 8);
+    make(kEnergyResult, kEnergyTerms * 8);
+    make(kGrainMeta, ng * 16, rows.meta.data(), rows.meta.size() * 4);
+    unsigned capPadded = 1;
+    while (capPadded < capGrains_) capPadded <<= 1;
+    make(kReorderKeys, size_t(capPadded) * 8);
     // Second copies of the arrays the reorder permutes.
     spare_.assign(kBindingCount, 0);
     for (unsigned b : kGrainArrays) {
@@ -390,11 +445,20 @@ class GpuSolver final : public Backend {
       glBufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(std::max<size_t>(ns * (b == kSphereBody ? 16 : 4), 16)), nullptr,
                    GL_DYNAMIC_COPY);
     }
-    make(kScanData, (ng + 1) * 4, nullptr);  // the reorder's prefix sum of sphere counts
+    make(kScanData, (ng + 1) * 4);  // the reorder's prefix sum of sphere counts
     // Prefix-sum levels: level 0 is the scanned array itself, each next level
-    // holds the 1024-entry group totals of the one before.
-    makeScanLevels(size_t(tableSize_) + 1, scanCounts_, scanLevels_);
-    makeScanLevels(ng + 1, reorderScanCounts_, reorderScanLevels_);
+    // holds the 1024-entry group totals of the one before. Made for the
+    // capacity; the counts follow the active grains and spheres.
+    makeScanLevels(size_t(capTable_) + 1, scanLevels_);
+    makeScanLevels(ng + 1, reorderScanLevels_);
+    if (!queue_.empty()) {
+      // The insertion batches' readback: a header and one vec4 per sphere.
+      glGenBuffers(1, &nearBuffer_);
+      glBindBuffer(GL_SHADER_STORAGE_BUFFER, nearBuffer_);
+      glBufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(16 + ns * 16), nullptr, GL_DYNAMIC_COPY);
+      uNearFloor_ = programs_[kInsertionNear].uniform("uFloor");
+    }
+    updateCounts();
     for (int k = 0; k < kKernelCount; ++k) {
       uMode_[k] = programs_[size_t(k)].uniform("uMode");
       uStep_[k] = programs_[size_t(k)].uniform("uStep");
@@ -425,10 +489,8 @@ class GpuSolver final : public Backend {
     slotRows_ = history ? kSlotRows * (rollingSpring_ ? 2u : 1u) : 0u;
   }
 
-  static void makeScanLevels(size_t entries, std::vector<unsigned>& counts, std::vector<GLuint>& levels) {
-    counts.clear();
+  static void makeScanLevels(size_t entries, std::vector<GLuint>& levels) {
     for (size_t n = entries; n > 1; n = (n + 1023) / 1024) {
-      counts.push_back(unsigned(n));
       GLuint b = 0;
       glGenBuffers(1, &b);
       glBindBuffer(GL_SHADER_STORAGE_BUFFER, b);
@@ -476,10 +538,125 @@ class GpuSolver final : public Backend {
       stepsSinceReorder_ = 0;
       reorder();
     }
+    // CpuSolver::insertDue (after its removal, here before begin_step's: a
+    // grain leaving the domain box is far from the funnel top).
+    if (!queue_.empty()) insertDue();
     use(kBeginStep);  // removeEscaped, [velocity-verlet: kick, drift]
     dispatch(grainCount_, 256);
     computeForces(1);
     latch(1);
+    ++substepCount_;
+  }
+
+  // The active counts changed (load, an insertion batch): the bucket table
+  // sized for them as the CPU sizes its own, the sorts' and scans' extents,
+  // and the parameter block's counts.
+  void updateCounts() {
+    tableSize_ = unsigned(tableEntriesFor(sphereCount_));
+    padded_ = 1;
+    while (padded_ < grainCount_) padded_ <<= 1;
+    scanCounts_ = scanLevelCounts(size_t(tableSize_) + 1);
+    reorderScanCounts_ = scanLevelCounts(size_t(grainCount_) + 1);
+    const std::uint32_t counts[3] = {tableSize_ - 1, grainCount_, sphereCount_};
+    static_assert(offsetof(GpuParams, grainCount) == offsetof(GpuParams, tableMask) + 4 &&
+                  offsetof(GpuParams, sphereCount) == offsetof(GpuParams, tableMask) + 8);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, buffers_[kParams]);
+    glBufferSubData(GL_SHADER_STORAGE_BUFFER, offsetof(GpuParams, tableMask), sizeof counts, counts);
+  }
+
+  // Stage (fill.mode continuous), CpuSolver::insertDue's rule through the
+  // same code (solver/insertion.h): at a batch step with a grain due, the
+  // spheres near the insertion band are read back (insertion_near), the due
+  // grains are placed on the host from the insertion stream, and their rows
+  // are appended behind the active ones, with empty contact slots.
+  void insertDue() {
+    if (!insertionBatchStep(substepCount_, insertionEverySteps_)) return;
+    const double now = insertionStepTime(substepCount_, double(dt_));
+    const double dueBy = insertionDueBy(substepCount_, double(dt_));
+    if (nextQueued_ >= queue_.size() || queue_[nextQueued_].dueTimeS > dueBy) return;
+    const auto t0 = std::chrono::steady_clock::now();
+    ++insertionBatches_;
+    std::vector<InsertionObstacle> near;
+    const bool frozen = !readNear(near);
+    if (!frozen) {
+      const unsigned g0 = grainCount_, s0 = sphereCount_;
+      const Vec3f gravity(scene_.gravityMps2);
+      GrainRows rows;
+      const size_t inserted =
+          insertDueGrains(queue_, nextQueued_, dueBy, insertion_, near, insertionRng_, insertionWaits_, [&](const GrainInit& g) {
+            // Gravity is the whole force on a grain that touches nothing (as the CPU's appendGrain).
+            rows.push(g, nextId_++, int(g0 + rows.grains()), int(s0 + rows.spheres()), gravity * float(g.clump.massKg));
+            // Its spheres as insertion_near will see them (update_spheres' float expression).
+            const Vec4f q(normalize(g.orientation));
+            const Vec3f x(g.positionM);
+            for (const Vec3d& o : g.clump.childOffsetsM)
+              near.push_back(InsertionObstacle(Vec4f(x + LawF::rotateVector(q, Vec3f(o)), float(g.clump.sphereRadiusM))));
+          });
+      if (inserted > 0) {
+        lastInsertionS_ = now;
+        appendRows(rows);
+      }
+    }
+    insertionSeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+
+  // The current poses of the active spheres whose top reaches the insertion
+  // band's reach (obstacleFloorM); false when the watchdog has frozen the run.
+  bool readNear(std::vector<InsertionObstacle>& near) {
+    const std::uint32_t header[4] = {0, 0, 0, 0};
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, nearBuffer_);
+    glBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, sizeof header, header);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kScanSums, nearBuffer_);
+    use(kInsertionNear);
+    glUniform1f(uNearFloor_, float(obstacleFloorM(insertion_)));
+    dispatch(std::max(sphereCount_, 1u), 256);  // invocation 0 reports the failed flag
+    std::uint32_t got[4];
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, nearBuffer_);
+    glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, sizeof got, got);
+    insertionReadBytes_ += std::int64_t(sizeof got);
+    if (got[1] != 0) return false;
+    const size_t n = std::min<size_t>(got[0], sphereCount_);
+    std::vector<float> v(4 * n);
+    if (n) glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 16, GLsizeiptr(v.size() * 4), v.data());
+    insertionReadBytes_ += std::int64_t(v.size() * 4);
+    near.reserve(n + 64);
+    for (size_t i = 0; i < n; ++i) near.push_back(InsertionObstacle(v[4 * i], v[4 * i + 1], v[4 * i + 2], v[4 * i + 3]));
+    return true;
+  }
+
+  // Uploads new grains behind the active ones and makes them active. Their
+  // contact slots (both halves) are emptied: a new sphere remembers nothing.
+  void appendRows(const GrainRows& rows) {
+    const unsigned g0 = grainCount_, s0 = sphereCount_, ng = rows.grains(), ns = rows.spheres();
+    const auto upload = [&](unsigned binding, size_t first, size_t elementBytes, const void* data, size_t count) {
+      glBindBuffer(GL_SHADER_STORAGE_BUFFER, buffers_[binding]);
+      glBufferSubData(GL_SHADER_STORAGE_BUFFER, GLintptr(first * elementBytes), GLsizeiptr(count * elementBytes), data);
+    };
+    upload(kGrainPos, g0, 16, rows.pos.data.data(), ng);
+    upload(kGrainVel, g0, 16, rows.vel.data.data(), ng);
+    upload(kGrainAngMom, g0, 16, rows.angMom.data.data(), ng);
+    upload(kGrainOmega, g0, 16, rows.omega.data.data(), ng);
+    upload(kGrainQuat, g0, 16, rows.quat.data.data(), ng);
+    upload(kGrainInvInertia, g0, 16, rows.invInertia.data.data(), ng);
+    upload(kGrainForce, g0, 16, rows.force.data.data(), ng);
+    upload(kGrainTorque, g0, 16, rows.torque.data.data(), ng);
+    upload(kGrainInfo, g0, 16, rows.info.data(), ng);
+    upload(kGrainMeta, g0, 16, rows.meta.data(), ng);
+    upload(kSphereBody, s0, 16, rows.body.data.data(), ns);
+    upload(kSphereGrain, s0, 4, rows.sphereGrain.data(), ns);
+    if (slotRows_ > 0) {
+      const std::uint32_t none = 0xFFFFFFFFu;
+      glBindBuffer(GL_SHADER_STORAGE_BUFFER, buffers_[kContactSlots]);
+      for (unsigned half = 0; half < 2; ++half)
+        for (unsigned r = 0; r < slotRows_; ++r)
+          glClearBufferSubData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, GLintptr((size_t(half) * slotHalfEntries_ + size_t(r) * capSpheres_ + s0) * 16),
+                               GLsizeiptr(size_t(ns) * 16), GL_RED_INTEGER, GL_UNSIGNED_INT, &none);
+    }
+    grainCount_ += ng;
+    sphereCount_ += ns;
+    updateCounts();
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    bindAll();
   }
 
   // updateSpheres -> buildGrid -> sphereContacts -> reduceToGrains (+ integrate
@@ -642,7 +819,21 @@ class GpuSolver final : public Backend {
   std::vector<unsigned> reorderScanCounts_;
   unsigned padded_ = 1;
   int stepsSinceReorder_ = 0;
-  unsigned grainCount_ = 0, sphereCount_ = 0, tableSize_ = 0;
+  unsigned grainCount_ = 0, sphereCount_ = 0, tableSize_ = 0;  // active (present and inserted so far)
+  unsigned capGrains_ = 0, capSpheres_ = 0, capTable_ = 0;     // what the buffers hold: the whole run
+  // continuous fill: the grains still to pour (in order), where they go, the
+  // shared rule's state (solver/insertion.h), and the readback's cost
+  std::vector<GrainInit> queue_;
+  size_t nextQueued_ = 0;
+  InsertionRegion insertion_;
+  std::mt19937_64 insertionRng_;
+  int nextId_ = 0;  // ids are history keys: never reused
+  std::int64_t insertionWaits_ = 0, insertionEverySteps_ = 1, substepCount_ = 0;
+  double lastInsertionS_ = -1;
+  GLuint nearBuffer_ = 0;
+  GLint uNearFloor_ = -1;
+  std::int64_t insertionBatches_ = 0, insertionReadBytes_ = 0;
+  double insertionSeconds_ = 0;
   float dt_ = 0;
   int substeps_ = 1;
   bool gateOpen_ = true;
@@ -689,6 +880,12 @@ std::unique_ptr<Backend> makeGpuBackend(std::shared_ptr<GlContext> context, cons
   if (grains.empty()) {
     error = "GPU backend: the scene has no grains";
     return nullptr;
+  }
+  if (std::any_of(grains.begin(), grains.end(), [](const GrainInit& g) { return g.queued; })) {
+    if (const InsertionRegion r = insertionRegion(scene); !r.error.empty()) {
+      error = r.error;
+      return nullptr;
+    }
   }
   auto solver = std::make_unique<GpuSolver>(std::move(context), scene);
   if (!solver->init(grains, model, error)) return nullptr;

@@ -37,6 +37,7 @@
 
 #include "solver/backend.h"
 #include "solver/contact_law.h"
+#include "solver/insertion.h"
 #include "solver/kernel_params.h"
 
 namespace sp {
@@ -1196,68 +1197,40 @@ class CpuSolver final : public Backend {
   }
 
   // Stage (fill.mode continuous): every queued grain that is due goes in,
-  // in pour order, at a centre drawn uniformly in the insertion region whose
-  // bounding sphere overlaps no sphere (the funnel wall is kept away by the
-  // region itself). A grain that finds no room in kInsertionTries draws
-  // waits to the next step with the grains behind it (counted); none is ever
-  // placed overlapping. Serial and drawn from its own seeded stream: the
-  // same for every thread count.
+  // in pour order, by the shared rule of solver/insertion.h (a centre drawn
+  // in the insertion region whose bounding sphere overlaps no sphere; the
+  // funnel wall is kept away by the region itself; a grain that finds no
+  // room waits to the next batch with the grains behind it, counted; none is
+  // ever placed overlapping). Serial and drawn from its own seeded stream:
+  // the same for every thread count, and the GPU backend draws the same way.
   void insertDue() {
     // Batched insertion (fill.insertion_interval_s): only every so many steps.
-    if (insertionEverySteps_ > 1 && substepCount_ % insertionEverySteps_ != 0) return;
-    const double now = double(substepCount_) * double(dt_);
-    const double dueBy = now + 0.5 * double(dt_);
+    if (!insertionBatchStep(substepCount_, insertionEverySteps_)) return;
+    const double now = insertionStepTime(substepCount_, double(dt_));
+    const double dueBy = insertionDueBy(substepCount_, double(dt_));
     if (nextQueued_ >= queue_.size() || queue_[nextQueued_].dueTimeS > dueBy) return;
     // Spheres that can reach the band: those of grains whose bounding
     // sphere comes within a new grain's bound of its bottom, at their
     // current poses (spherePos_ is a step old: the integrator has moved them).
     const double bandBottom = insertion_.zLowM - insertion_.grainBoundM;
-    std::vector<real4> near;
-    for (int g = 0; g < int(pos_.size()); ++g) {
-      if (double(pos_[g].z) + double(boundingRadius_[g]) < bandBottom) continue;
+    std::vector<InsertionObstacle> near;
+    const auto addSpheresOf = [&](int g) {
       for (int sI = firstSphere_[g], e = firstSphere_[g] + sphereCountOf_[g]; sI < e; ++sI)
-        near.push_back(real4(pos_[g] + L::rotateVector(quat_[g], bodyOffset_[sI]), radius_[sI]));
-    }
-    std::uniform_real_distribution<double> unit(0.0, 1.0);
-    const size_t before = nextQueued_;
-    while (nextQueued_ < queue_.size() && queue_[nextQueued_].dueTimeS <= dueBy) {
-      GrainInit g = queue_[nextQueued_];
-      const double bound = boundingRadius(g.clump);
-      bool placed = false;
-      for (int attempt = 0; attempt < kInsertionTries && !placed; ++attempt) {
-        const double rho = insertion_.radiusM * std::sqrt(unit(insertionRng_));
-        const double phi = 2 * std::numbers::pi * unit(insertionRng_);
-        const double z = insertion_.zLowM + (insertion_.zHighM - insertion_.zLowM) * unit(insertionRng_);
-        const Vec3d c{insertion_.centreXM + rho * std::cos(phi), insertion_.centreYM + rho * std::sin(phi), z};
-        placed = true;
-        for (const real4& p : near) {
-          const double dx = double(p.x) - c.x, dy = double(p.y) - c.y, dz = double(p.z) - c.z;
-          // A hair of clearance so that rounding to Real never makes contact.
-          const double clear = (bound + double(p.w)) * (1 + 1e-6);
-          if (dx * dx + dy * dy + dz * dz < clear * clear) {
-            placed = false;
-            break;
-          }
-        }
-        if (placed) g.positionM = c;
-      }
-      if (!placed) {
-        insertionWaits_ += std::int64_t(1);
-        break;
-      }
-      if (nextQueued_ == before) {
-        // The first change of the sphere arrays this step: take the contact
-        // histories while the lists still match the numbering.
-        harvestHistory();
-      }
-      appendGrain(g);
-      const int gi = int(pos_.size()) - 1;
-      for (int sI = firstSphere_[gi], e = firstSphere_[gi] + sphereCountOf_[gi]; sI < e; ++sI)
-        near.push_back(real4(pos_[gi] + L::rotateVector(quat_[gi], bodyOffset_[sI]), radius_[sI]));
-      lastInsertionS_ = now;
-      ++nextQueued_;
-    }
-    if (nextQueued_ == before) return;
+        near.push_back(InsertionObstacle(real4(pos_[g] + L::rotateVector(quat_[g], bodyOffset_[sI]), radius_[sI])));
+    };
+    for (int g = 0; g < int(pos_.size()); ++g)
+      if (double(pos_[g].z) + double(boundingRadius_[g]) >= bandBottom) addSpheresOf(g);
+    const size_t grainsBefore = pos_.size();
+    const size_t inserted = insertDueGrains(queue_, nextQueued_, dueBy, insertion_, near, insertionRng_, insertionWaits_,
+                                            [&](const GrainInit& g) {
+                                              // The first change of the sphere arrays this step: take the contact
+                                              // histories while the lists still match the numbering.
+                                              if (pos_.size() == grainsBefore) harvestHistory();
+                                              appendGrain(g);
+                                              addSpheresOf(int(pos_.size()) - 1);
+                                            });
+    if (inserted == 0) return;
+    lastInsertionS_ = now;
     // New spheres start with no wall history; the existing spheres keep
     // their indices (the new ones are appended), so theirs stays in place.
     if (pairPath_) {

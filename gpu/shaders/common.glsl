@@ -24,6 +24,7 @@ layout(std430, binding = 0) readonly buffer ParamsBlock {
   uint tableMask;
   uint grainCount;
   uint sphereCount;
+  uint slotStride;  // spheres per slot row: every sphere the run will hold (continuous fill: the queued ones too)
   int scheme;
   int funnelScene;
   FunnelShape funnel;
@@ -104,7 +105,7 @@ layout(std430, binding = 1) coherent buffer WatchBlock {
 #define SP_WALL_SLOTS 3
 #define SP_SLOT_ROWS (SP_PAIR_SLOTS + SP_WALL_SLOTS)  // A rows; the B rows follow them
 // Index of row `row` of sphere s in the half that starts at entry `base`.
-uint contactSlot(uint base, uint row, int s) { return base + row * P.sphereCount + uint(s); }
+uint contactSlot(uint base, uint row, int s) { return base + row * P.slotStride + uint(s); }
 
 // Needs SP_GRAIN_INFO.
 #define grainActive(g) (gInfo[g].w != 0)

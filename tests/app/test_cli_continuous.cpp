@@ -1,7 +1,7 @@
 // `sandpile run` with fill.mode "continuous" (issue 12 item 1): run.json
-// says how many grains went in and when the last one did; bad rates, a
-// funnel top too small for a grain and the GPU backend (which does not
-// insert yet) exit 2 and name the key.
+// says how many grains went in and when the last one did, on the CPU and
+// the GPU backend; bad rates and a funnel top too small for a grain exit 2
+// on both and name the key.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -78,7 +78,9 @@ TEST(CliContinuous, BadRatesExitTwoNamingTheKeyAndTheRange) {
   for (double rate : {0.0, -5.0, 1e8}) {
     const fs::path dir = test::tempDir("sandpile-cont-", "rate");
     const fs::path scene = writeScene(dir, pour(rate));
-    for (const std::string& cmd : {"run " + scene.string() + " -o " + (dir / "out").string(), "validate " + scene.string()}) {
+    for (const std::string& cmd : {"run " + scene.string() + " -o " + (dir / "out").string(),
+                                   "run " + scene.string() + " --backend gpu -o " + (dir / "out").string(),
+                                   "validate " + scene.string()}) {
       const Result r = run(cmd);
       EXPECT_EQ(r.code, 2) << rate << ": " << r.output;
       EXPECT_NE(r.output.find("fill.insertion_rate_grains_per_s"), std::string::npos) << r.output;
@@ -102,17 +104,24 @@ TEST(CliContinuous, AFunnelTopTooSmallForOneGrainExitsTwo) {
   fs::remove_all(dir);
 }
 
-TEST(CliContinuous, TheGpuBackendRefusesAContinuousFillAndAutoPicksTheCpu) {
+TEST(CliContinuous, TheGpuBackendPoursAContinuousFillToo) {
   const fs::path dir = test::tempDir("sandpile-cont-", "gpu");
   const fs::path scene = writeScene(dir, pour(20000));
-  const Result gpu = run("run " + scene.string() + " --backend gpu -o " + (dir / "out").string());
-  EXPECT_EQ(gpu.code, 2) << gpu.output;
-  EXPECT_NE(gpu.output.find("fill.mode \"continuous\""), std::string::npos) << gpu.output;
-  EXPECT_NE(gpu.output.find("the GPU backend does not insert grains yet"), std::string::npos) << gpu.output;
-  EXPECT_FALSE(fs::exists(dir / "out"));
-  const Result autoPick = run("run " + scene.string() + " --backend auto --threads 1 --duration 0.0005 -o " + (dir / "auto").string());
-  EXPECT_EQ(autoPick.code, 0) << autoPick.output;
-  EXPECT_NE(autoPick.output.find("--backend auto picked the CPU (fill.mode \"continuous\""), std::string::npos) << autoPick.output;
+  const Result gpu = run("run " + scene.string() + " --backend gpu --quiet -o " + (dir / "out").string());
+  if (gpu.code == 2 && gpu.output.find("GPU backend unavailable") != std::string::npos) GTEST_SKIP() << gpu.output;
+  if (gpu.code == 2 && gpu.output.find("this build has no GPU backend") != std::string::npos) GTEST_SKIP() << gpu.output;
+  ASSERT_EQ(gpu.code, 0) << gpu.output;
+  std::ifstream in(dir / "out" / "run.json");
+  const nlohmann::json info = nlohmann::json::parse(in);
+  EXPECT_EQ(info["backend"], "gpu-float");
+  const nlohmann::json& ins = info["insertion"];
+  EXPECT_EQ(ins["planned_grains"], 40);
+  EXPECT_EQ(ins["inserted_grains"], 40);
+  EXPECT_EQ(ins["waiting_steps"], 0);
+  EXPECT_NEAR(ins["last_insertion_time_s"].get<double>(), 39.0 / 20000, 1e-5);
+  EXPECT_EQ(ins["grains_in_domain"], 40);
+  EXPECT_EQ(info["contact_slot_overflows"], 0);
+  EXPECT_EQ(info["status"], "finished");
   fs::remove_all(dir);
 }
 
