@@ -295,8 +295,10 @@ TEST(GpuContinuousFill, PourStatisticsMatchTheCpuDoubleBackend) {
               pileCpu, pileGpu, funnelCpu, funnelGpu, 1e3 * heightCpu, 1e3 * heightGpu, 1e3 * apart, seconds(t0), cpuSeconds,
               gpuSeconds);
   EXPECT_GT(apart, 1e-4) << "the trajectories should have parted (else this compares nothing new)";
-  // Limits: 5 % of the pour per region, 3 % of the mean height (measured
-  // here: 1 grain, 0.5 grain, 0.3 %; single seeds differ by up to 2 grains).
+  // Limits: 5 % of the pour (10.5 grains) per region, 3 % of the mean
+  // height. Measured here (mid-flow, 35 ms): pile 89.5 / 88.5, funnel 57.0
+  // / 56.5, stream 63.5 / 65.0, height 1.7757 / 1.7762 mm; single seeds
+  // differ by up to 5 grains per region.
   EXPECT_NEAR(pileGpu, pileCpu, 0.05 * 210);
   EXPECT_NEAR(funnelGpu, funnelCpu, 0.05 * 210);
   EXPECT_NEAR(streamGpu, streamCpu, 0.05 * 210);
