@@ -770,29 +770,22 @@ class CpuSolver final : public Backend {
     }
   }
 
-  // Stage: world positions and levers of the child spheres from grain poses.
+  // Stage: world positions and levers of the child spheres from grain poses;
+  // with lists, also the packed record of the kinematics pairForces reads of
+  // both spheres of a pair (its grain's velocity, spin, centre and mass;
+  // sleep and pile flags), so that a partner is one cache-line read instead
+  // of seven scattered ones.
   void updateSpheres() {
     const int n = int(spherePos_.size());
+    const bool pack = useLists_;
+    if (pack) sphereState_.resize(size_t(n));
+    const bool sleeping = scene_.savings.sleep;
 #pragma omp parallel for num_threads(threads_) schedule(static)
     for (int s = 0; s < n; ++s) {
       const int g = sphereGrain_[s];
       lever_[s] = L::rotateVector(quat_[g], bodyOffset_[s]);
       spherePos_[s] = pos_[g] + lever_[s];
-    }
-    if (useLists_) packSphereStates();
-  }
-
-  // The kinematics pairForces reads of both spheres of a pair, one record
-  // per sphere (its grain's velocity, spin, centre and mass; sleep and pile
-  // flags), so that a partner is one cache-line read instead of seven
-  // scattered ones.
-  void packSphereStates() {
-    const int n = int(spherePos_.size());
-    sphereState_.resize(size_t(n));
-    const bool sleeping = scene_.savings.sleep;
-#pragma omp parallel for num_threads(threads_) schedule(static)
-    for (int s = 0; s < n; ++s) {
-      const int g = sphereGrain_[s];
+      if (!pack) continue;
       SphereState& st = sphereState_[size_t(s)];
       st.position = real4(spherePos_[s], radius_[s]);
       st.velocity = real4(vel_[g], mass_[g]);
