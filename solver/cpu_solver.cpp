@@ -85,6 +85,18 @@ class CpuSolver final : public Backend {
     insertionRng_.seed(scene.seed ^ 0x9e3779b97f4a7c15ull);
     if (resume) restore(*resume);
     else load(present);
+    // Grains of one mass (the usual case: clumps differ only in their
+    // inertia) share one grain-grain damping coefficient: what dampingFor
+    // returns for that reduced mass, taken once instead of per pair.
+    {
+      std::vector<Real> masses(mass_.begin(), mass_.end());
+      for (const GrainInit& g : queue_) masses.push_back(Real(g.clump.massKg));
+      uniformMass_ = !masses.empty() && std::all_of(masses.begin(), masses.end(), [&](Real m) { return m == masses.front(); });
+      if (uniformMass_) {
+        const Real m = masses.front();
+        uniformDamping_ = L::dampingFor(laws_[kGrainGrain], m * m / (m + m));
+      }
+    }
     // The grid is sized for every grain the run will hold, queued ones too.
     double maxR = 0;
     for (const GrainInit& g : grains) maxR = std::max(maxR, g.clump.sphereRadiusM);
@@ -661,6 +673,8 @@ class CpuSolver final : public Backend {
     const Real wakeMargin = wakeMargin_;
     const Real dt = dt_;
     const PairLaw lawGG = laws_[kGrainGrain];
+    const bool uniformMass = uniformMass_;
+    const Real uniformDamping = uniformDamping_;
     const SphereState* state = sphereState_.data();
     const unsigned* listStart = listStart_.data();
     const int* listPartner = listPartner_.data();
@@ -713,7 +727,7 @@ class CpuSolver final : public Backend {
         const real3 vci = Vi + cross(Wi, c - Xi);
         const real3 vcj = real3(sjs.velocity.x, sjs.velocity.y, sjs.velocity.z) + cross(Wj, c - Xj);
         const Real mj = sjs.velocity.w;
-        const Real damping = L::dampingFor(lawGG, mi * mj / (mi + mj));
+        const Real damping = uniformMass ? uniformDamping : L::dampingFor(lawGG, mi * mj / (mi + mj));
         real3 F, couple(Real(0));
         if (pairPath) {
           typename L::ContactHistory h;
@@ -1322,6 +1336,8 @@ class CpuSolver final : public Backend {
     real4 centre;    // grain centre, 1 if in the pile
   };
   std::vector<SphereState> sphereState_;
+  bool uniformMass_ = false;  // every grain of the run (queued ones too) has the same mass
+  Real uniformDamping_ = 0;   // then: the grain-grain damping coefficient of every pair
   long pairContacts_ = 0;
   Real pairMaxRatio_ = 0;
   // persistent contacts (history beside the list entries; wall contacts per
