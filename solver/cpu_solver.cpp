@@ -1092,6 +1092,7 @@ class CpuSolver final : public Backend {
     const int ng = int(pos_.size());
     const Funnel& f = scene_.funnel;
     const bool funnelScene = f.enabled && !scene_.hasExplicitGrains;
+#pragma omp parallel for num_threads(threads_) schedule(static) if (ng > kParallelGrainPass)
     for (int g = 0; g < ng; ++g) {
       if (region_[g] == kRegionPile) continue;
       if (touchedPile_[g]) { region_[g] = kRegionPile; continue; }
@@ -1177,8 +1178,10 @@ class CpuSolver final : public Backend {
     const int ng = int(pos_.size());
     const auto outside = [&](const real3& p) { return p.x < lo.x || p.y < lo.y || p.z < lo.z || p.x > hi.x || p.y > hi.y || p.z > hi.z; };
     std::vector<int> keep;
-    bool any = false;
-    for (int g = 0; g < ng && !any; ++g) any = outside(pos_[g]);
+    int any = 0;
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : any) if (ng > kParallelGrainPass)
+    for (int g = 0; g < ng; ++g)
+      if (outside(pos_[g])) any = 1;
     if (any) {
       for (int g = 0; g < ng; ++g) {
         if (outside(pos_[g])) ++removed_;
@@ -1350,6 +1353,9 @@ class CpuSolver final : public Backend {
   std::vector<real3> parkedSpring_, parkedRolling_;
   std::vector<std::uint32_t> parkedUid_;
   static constexpr int kListChunk = 256;
+  // Light per-grain passes go parallel only above this many grains: below,
+  // waking the second thread costs more than the pass.
+  static constexpr int kParallelGrainPass = 32768;
   std::vector<std::vector<int>> chunkPartners_;  // buildNeighbourLists' per-chunk buffers
   std::vector<real3> pairSpring_, pairRolling_, wallSpring_, wallRolling_;
   std::vector<CarriedContact> carried_;
