@@ -15,6 +15,7 @@ sandpile_add_library(sandpile_analysis
     phase_plots.cpp
     spectrum.cpp
     avalanches.cpp
+    flank_check.cpp
     angle_of_repose.cpp
     pile_compare.cpp
     report.cpp
@@ -29,7 +30,13 @@ sandpile_add_library(sandpile_analysis_io
 # The body of `sandpile analyze DIR`; app/main.cpp wires it into the CLI.
 # (sandpile_plot is defined in plot/, added after this folder; CMake resolves
 # the name at generate time.)
+# run_frames reads the frames (VTU, through io/run_reader) for the flank check.
+find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
 sandpile_add_library(sandpile_analyze_command
   SOURCES ${PROJECT_SOURCE_DIR}/app/analyze_command.cpp
           report_figures.cpp
-  DEPS sandpile_analysis sandpile_analysis_io sandpile_plot)
+          run_frames.cpp
+  DEPS sandpile_analysis sandpile_analysis_io sandpile_plot sandpile_io)
+# VTK headers are third-party: SYSTEM, so our warning flags stay quiet for them.
+get_target_property(_sandpile_analysis_vtk_includes VTK::CommonCore INTERFACE_INCLUDE_DIRECTORIES)
+target_include_directories(sandpile_analyze_command SYSTEM PRIVATE ${_sandpile_analysis_vtk_includes})

@@ -13,12 +13,21 @@ PourInterval detectPour(const std::vector<double>& time, const std::vector<doubl
   p.tStart = time.front();
   p.tEnd = time.back();
   p.method = "whole series";
-  if (funnel.size() != time.size() || funnel.empty() || funnel.front() <= 0) return p;
-  std::size_t s = 0;
-  while (s < funnel.size() && funnel[s] >= funnel.front()) ++s;
-  if (s == funnel.size()) return p;  // the funnel never empties a grain
-  std::size_t e = time.size() - 1;
+  if (funnel.size() != time.size() || funnel.empty()) return p;
   const bool haveStream = stream.size() == time.size();
+  std::size_t s = 0;
+  const bool continuous = funnel.front() <= 0;
+  if (continuous) {
+    // continuous fill: the funnel starts empty and grains are inserted at its
+    // top; the pour starts when the first grain is in the funnel or the stream
+    while (s < funnel.size() && funnel[s] <= 0 && (!haveStream || stream[s] <= 0)) ++s;
+    if (s == funnel.size()) return p;  // nothing was ever inserted
+    ++s;                               // the end is searched from the sample after
+  } else {
+    while (s < funnel.size() && funnel[s] >= funnel.front()) ++s;
+    if (s == funnel.size()) return p;  // the funnel never empties a grain
+  }
+  std::size_t e = time.size() - 1;
   for (std::size_t i = s; i < time.size(); ++i) {
     if (funnel[i] <= 0 && (!haveStream || stream[i] <= 0)) {
       e = i;
@@ -27,13 +36,15 @@ PourInterval detectPour(const std::vector<double>& time, const std::vector<doubl
   }
   p.tStart = time[s > 0 ? s - 1 : 0];
   p.tEnd = time[e];
-  p.method = "from the funnel starting to empty to funnel and stream empty (grains_funnel, grains_stream)";
+  p.method = continuous ? "continuous fill: from the first grain inserted to funnel and stream empty again (grains_funnel, grains_stream)"
+                        : "from the funnel starting to empty to funnel and stream empty (grains_funnel, grains_stream)";
   if (pile.size() == time.size()) {
     std::size_t f = 0;
     while (f < pile.size() && pile[f] <= 0) ++f;
     if (f < pile.size() && time[f] > p.tStart && time[f] < p.tEnd) {
       p.tStart = time[f];
-      p.method = "from the first grain on the pile to funnel and stream empty (grains_pile, grains_funnel, grains_stream)";
+      p.method = continuous ? "continuous fill: from the first grain on the pile to funnel and stream empty again (grains_pile, grains_funnel, grains_stream)"
+                            : "from the first grain on the pile to funnel and stream empty (grains_pile, grains_funnel, grains_stream)";
     }
   }
   if (p.tEnd <= p.tStart) {

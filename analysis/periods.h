@@ -26,6 +26,11 @@ struct PourInterval {
 // grains_funnel first drops below its initial value) to the first sample
 // after which funnel and stream are both empty; the whole series when the
 // counts are absent or never change. Empty vectors mean "column absent".
+// A continuous fill (grains_funnel 0 at the first sample: grains are inserted
+// at the funnel's top while the run goes on) starts with the first sample
+// holding a grain in the funnel or the stream (or, with grains_pile, the
+// first grain on the pile) and ends at the first later sample with funnel and
+// stream empty again (the end of the series while the insertion goes on).
 PourInterval detectPour(const std::vector<double>& time, const std::vector<double>& grainsFunnel,
                         const std::vector<double>& grainsStream, const std::vector<double>& grainsPile = {});
 

@@ -320,16 +320,13 @@ Report buildReport(const EnergySeries* series, const std::string& energyError, c
 
   // ---- avalanches over the pour, against a running baseline
   r.avalanches = attempt<AvalancheResult>([&] {
-    std::size_t b = 0, e = r.time.size();
-    while (b < e && r.time[b] < tp0) ++b;
-    while (e > b && r.time[e - 1] > tp1) --e;
-    r.avalancheOffset = b;
-    AvalancheOptions o;
-    o.k = opt.avalancheK;
-    if (opt.avalancheWindowS > 0 && r.dt > 0)
-      o.window = static_cast<std::size_t>(std::llround(opt.avalancheWindowS / r.dt)) | 1u;
-    r.avalancheWindow = o.window;
-    return detectAvalanches(slice(r.time, b, e), slice(r.pileKinetic, b, e), o);
+    const PourAvalanches p = detectPourAvalanches(r.time, r.pileKinetic, tp0, tp1, opt.avalanche);
+    r.avalancheOffset = p.offset;
+    r.avalancheWindow = p.window;
+    r.avalancheMethod = describeAvalancheDefinition(p);
+    r.avalancheMergeGapS = static_cast<double>(p.mergeGap) * p.dt;
+    r.avalancheDefinition = p.definition;
+    return p.result;
   });
   note("avalanches", r.avalanches.error);
   if (r.avalanches.ok()) {

@@ -14,6 +14,7 @@
 #include "analysis/avalanches.h"
 #include "analysis/energy_series.h"
 #include "analysis/finite_size_scaling.h"
+#include "analysis/flank_check.h"
 #include "analysis/periods.h"
 #include "analysis/phase_plots.h"
 #include "analysis/power_law_fit.h"
@@ -37,8 +38,7 @@ struct ReportOptions {
   std::vector<double> periodTimes;  // boundaries; overrides periods when >= 2
   std::size_t maxFitSamples = 20000;  // longer series are decimated for the fits
   std::size_t bootstrap = 100;
-  double avalancheK = 3.0;
-  double avalancheWindowS = 0.05;  // running baseline window (s); 0: whole-pour median and MAD
+  AvalancheDefinition avalanche;  // the one definition (analysis/avalanches.h), shared with the GUI
   std::uint64_t seed = 20240601;
 };
 
@@ -107,10 +107,18 @@ struct Report {
   Outcome<AvalancheResult> avalanches;
   std::size_t avalancheOffset = 0;  // sample index where the avalanche analysis starts (the pour)
   std::size_t avalancheWindow = 0;  // samples
+  std::string avalancheMethod;      // describeAvalancheDefinition
+  double avalancheMergeGapS = 0;    // merge gap in s (samples * dt)
+  AvalancheDefinition avalancheDefinition;
   Outcome<PowerLawFit> avalancheSizeFit;
   Outcome<PowerLawFit> avalancheDurationFit;
 
   Outcome<AngleOfRepose> angle;
+
+  // The frame-based check of the avalanches (analysis/flank_check.h); set by
+  // `sandpile analyze` from the run folder's frames, not by buildReport. Not
+  // part of status(): the frames are an optional input.
+  Outcome<FlankCheck> flank;
 
   std::vector<ComparisonRow> comparison;
   std::vector<FigureEntry> figures;

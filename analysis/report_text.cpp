@@ -151,21 +151,27 @@ std::string reportJson(const Report& r) {
                              "brown [-2.5, -1.5)"},
                   {"items", spectra}};
   j["avalanches"] = section(r.avalanches, [&](Json& o, const AvalancheResult& a) {
-    o["method"] = r.avalancheWindow > 0
-                      ? "runs of pile kinetic energy during the pour above a running median + 3 * 1.4826 * MAD"
-                      : "runs of pile kinetic energy during the pour above median + 3 * 1.4826 * MAD";
+    o["method"] = r.avalancheMethod;
     o["baseline_window_s"] = number(static_cast<double>(r.avalancheWindow) * r.dt);
+    o["merge_gap_s"] = number(r.avalancheMergeGapS);
+    o["min_samples"] = r.avalancheDefinition.minSamples;
+    o["k"] = number(r.avalancheDefinition.k);
     o["median"] = number(a.median);
     o["mad"] = number(a.mad);
     o["threshold"] = number(a.threshold);
     o["count"] = a.events.size();
+    o["max_peak_sigmas"] = number(a.maxPeakSigmas);
+    o["max_peak_time"] = number(a.maxPeakTime);
     Json ev = Json::array();
     for (const auto& e : a.events)
       ev.push_back({{"t_start", number(e.tStart)},
+                    {"t_end", number(e.tEnd)},
                     {"duration", number(e.duration)},
                     {"peak", number(e.peak)},
                     {"release", number(e.release)},
-                    {"excess", number(e.excess)}});
+                    {"increase", number(e.increase)},
+                    {"excess", number(e.excess)},
+                    {"peak_sigmas", number(e.peakSigmas)}});
     o["events"] = ev;
     o["size_power_law"] = section(r.avalancheSizeFit, powerLawJson);
     o["duration_power_law"] = section(r.avalancheDurationFit, powerLawJson);
@@ -183,6 +189,69 @@ std::string reportJson(const Report& r) {
     o["radius"] = number(a.radius);
     o["fit_r_range"] = Json::array({number(a.fitRMin), number(a.fitRMax)});
     o["grains"] = a.grains;
+  });
+  if (r.flank.ok() || !r.flank.error.empty()) j["flank_check"] = section(r.flank, [](Json& o, const FlankCheck& f) {
+    o["method"] = "per frame the pile's slope angle (angle-of-repose fit); per pair of frames the pile grains (by grain_id) "
+                  "that moved down the flank, along the cone's generatrix, by more than one grain spacing; a flank event is "
+                  "an interval with that count above its running median over 7 intervals + 3 sigma (sigma = max(1.4826 MAD "
+                  "of the differences of consecutive counts / sqrt(2), sqrt(running median))) or a slope drop "
+                  "beyond max(0.5 deg, 2 combined standard errors); an energy avalanche is seen when a flank event overlaps it";
+    o["frames"] = f.frames.size();
+    o["measured_intervals"] = f.measuredIntervals;
+    o["moved_median"] = number(f.movedMedian);
+    o["moved_sigma"] = number(f.movedSigma);
+    o["moved_threshold"] = number(f.movedThreshold);
+    o["energy_events"] = f.energyEvents.size();
+    o["energy_events_checkable"] = f.checkable;
+    o["energy_events_seen"] = f.seen;
+    o["flank_events_in_pour"] = f.flankEventsInPour;
+    o["flank_events_missed"] = f.missed;
+    o["chance_seen"] = number(f.chanceSeen);
+    Json fr = Json::array();
+    for (const auto& x : f.frames)
+      fr.push_back({{"t", number(x.time)},
+                    {"pile_grains", x.pileGrains},
+                    {"angle_deg", number(x.angleDeg)},
+                    {"angle_stderr_deg", number(x.angleStdErrDeg)},
+                    {"message", x.angleError}});
+    o["frame_list"] = fr;
+    Json iv = Json::array();
+    for (const auto& x : f.intervals)
+      iv.push_back({{"t0", number(x.t0)},
+                    {"t1", number(x.t1)},
+                    {"measured", x.measured},
+                    {"compared", x.compared},
+                    {"moved_down", x.movedDown},
+                    {"moved_baseline", number(x.movedBaseline)},
+                    {"moved_threshold", number(x.movedThreshold)},
+                    {"move_threshold_m", number(x.moveThreshold)},
+                    {"slope_change_deg", number(x.slopeChangeDeg)},
+                    {"slope_drop_limit_deg", number(x.slopeDropLimitDeg)},
+                    {"mass_event", x.massEvent},
+                    {"slope_drop", x.slopeDrop}});
+    o["intervals"] = iv;
+    Json ee = Json::array();
+    for (const auto& x : f.energyEvents)
+      ee.push_back({{"event", x.event},
+                    {"t_start", number(x.tStart)},
+                    {"t_end", number(x.tEnd)},
+                    {"release", number(x.release)},
+                    {"checkable", x.checkable},
+                    {"seen_on_flank", x.seen},
+                    {"moved_down", x.movedDown},
+                    {"slope_change_deg", number(x.slopeChangeDeg)}});
+    o["energy_event_list"] = ee;
+    Json fe = Json::array();
+    for (const auto& x : f.flankEvents)
+      fe.push_back({{"t_start", number(x.tStart)},
+                    {"t_end", number(x.tEnd)},
+                    {"moved_down", x.movedDown},
+                    {"slope_change_deg", number(x.slopeChangeDeg)},
+                    {"mass_event", x.massEvent},
+                    {"slope_drop", x.slopeDrop},
+                    {"in_pour", x.inPour},
+                    {"energy_events", x.energyEvents}});
+    o["flank_event_list"] = fe;
   });
   Json cmp = Json::array();
   for (const auto& c : r.comparison)
@@ -289,12 +358,13 @@ std::string reportMarkdown(const Report& r) {
     m << "\n## Avalanches\n\n";
     if (r.avalanches.ok()) {
       const auto& a = *r.avalanches.value;
-      m << a.events.size() << " avalanches during the pour: runs of the pile kinetic energy above ";
-      if (r.avalancheWindow > 0)
-        m << "a running median + 3 × 1.4826 × MAD over " << num(static_cast<double>(r.avalancheWindow) * r.dt)
-          << " s (typical threshold " << num(a.threshold) << " J, median " << num(a.median) << " J).";
-      else
-        m << num(a.threshold) << " J (median " << num(a.median) << " J + 3 × 1.4826 × MAD " << num(a.mad) << " J).";
+      m << a.events.size() << " avalanches during the pour (" << num(r.pour.ok() ? r.pour.value->tStart : r.tStart)
+        << " to " << num(r.pour.ok() ? r.pour.value->tEnd : r.tEnd) << " s): " << r.avalancheMethod;
+      if (r.avalancheWindow > 0) m << " (typical threshold " << num(a.threshold) << " J, median " << num(a.median) << " J).";
+      else m << " (threshold " << num(a.threshold) << " J, median " << num(a.median) << " J, MAD " << num(a.mad) << " J).";
+      if (a.maxPeakSigmas > 0)
+        m << " The largest excursion above the baseline reaches " << num(a.maxPeakSigmas, 2) << " sigma (at "
+          << num(a.maxPeakTime, 4) << " s; an event needs " << num(r.avalancheDefinition.peakK, 2) << ").";
       if (r.avalancheSizeFit.ok())
         m << " Released energy: power-law tail β = " << num(r.avalancheSizeFit.value->beta) << " "
           << ci(r.avalancheSizeFit.value->betaCI) << " above " << num(r.avalancheSizeFit.value->xmin) << " J.";
@@ -305,6 +375,37 @@ std::string reportMarkdown(const Report& r) {
     }
     fig("avalanche_sizes.png");
     fig("avalanche_durations.png");
+    if (r.flank.ok() || !r.flank.error.empty()) {
+      m << "\n### The avalanches against the frames (flank check)\n\n";
+      if (r.flank.ok()) {
+        const FlankCheck& f = *r.flank.value;
+        m << f.frames.size() << " frames, " << f.measuredIntervals
+          << " intervals of the pour with a pile large enough to fit its slope. Grains moved down the flank by more than "
+             "one grain spacing per interval: median "
+          << num(f.movedMedian) << ", spread from consecutive differences " << num(f.movedSigma)
+          << " (at least the counting noise √baseline is used)"
+          << "; an interval is a flank event above its running median (7 intervals) + 3 sigma (typical threshold "
+          << num(f.movedThreshold) << "), or when the slope drops beyond max(0.5°, 2 SE). "
+          << f.seen << " of " << f.checkable << " checkable energy avalanches fall in a flank-event interval (by chance: "
+          << num(100 * f.chanceSeen, 2) << " % of the intervals are flank events); " << f.missed << " of "
+          << f.flankEventsInPour << " flank events in the pour have no energy avalanche (missed by the energy detector).\n\n";
+        m << "| interval (s) | pile grains compared | moved down | threshold | slope (°) | slope change (°) | flank event | energy avalanches |\n"
+             "|---|---|---|---|---|---|---|---|\n";
+        for (std::size_t j = 0; j < f.intervals.size(); ++j) {
+          const FlankInterval& iv = f.intervals[j];
+          if (!iv.measured) continue;
+          std::size_t n = 0;
+          for (const auto& e : f.energyEvents)
+            for (std::size_t k : e.intervals) n += k == j;
+          m << "| " << num(iv.t0, 4) << "–" << num(iv.t1, 4) << " | " << iv.compared << " | " << iv.movedDown << " | "
+            << num(iv.movedThreshold, 4) << " | " << num(f.frames[j + 1].angleDeg, 3) << " | " << num(iv.slopeChangeDeg, 2) << " | "
+            << (iv.massEvent && iv.slopeDrop ? "grains + slope" : iv.massEvent ? "grains" : iv.slopeDrop ? "slope" : "")
+            << " | " << n << " |\n";
+        }
+      } else {
+        m << "Not available: " << r.flank.error << "\n";
+      }
+    }
   }
   m << "\n## Angle of repose\n\n";
   if (r.angle.ok()) {

@@ -9,6 +9,7 @@
 #include "analysis/report.h"
 #include "analysis/report_figures.h"
 #include "analysis/run_folder.h"
+#include "analysis/run_frames.h"
 #include "plot/render_png.h"
 
 namespace sp {
@@ -60,6 +61,26 @@ int runAnalyzeCommand(const AnalyzeOptions& options) {
     ro.periodTimes = options.periodTimes;
     Report report = buildReport(series ? &*series : nullptr, energyError, grains ? &*grains : nullptr, grainsMessage, ro);
     report.runDir = dir.string();
+
+    // the frames against the detected avalanches (docs/analysis-report.md, "Flank check")
+    if (!options.flankCheck) {
+      report.flank.error = "skipped: not asked for";
+    } else if (!fs::exists(dir / "sandpile.pvd", ec)) {
+      report.flank.error = "skipped: no sandpile.pvd (no frames)";
+    } else if (!report.avalanches.ok()) {
+      report.flank.error = "skipped: no avalanche detection (" + report.avalanches.error + ")";
+    } else {
+      say("flank check: reading the frames listed in " + (dir / "sandpile.pvd").string());
+      try {
+        const double p0 = report.pour.ok() ? report.pour.value->tStart : report.tStart;
+        const double p1 = report.pour.ok() ? report.pour.value->tEnd : report.tEnd;
+        report.flank.value = checkFlankOfRunFolder(dir, report.avalanches.value->events, p0, p1, options.flank);
+      } catch (const std::exception& e) {
+        report.flank.error = e.what();
+      }
+    }
+    if (!report.flank.ok() && report.flank.error.rfind("skipped", 0) != 0)
+      report.messages.push_back("flank check: " + report.flank.error);
 
     const fs::path out = ensureAnalysisDir(dir);
     for (const auto& f : reportFigures(report)) {

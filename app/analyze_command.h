@@ -2,9 +2,13 @@
 // `sandpile analyze DIR [--periods N | --period-times t1,t2,...]`: reads the
 // run folder, runs every analysis of design.md section 4, writes
 // DIR/analysis/report.json, report.md and the PNG figures
-// (docs/analysis-report.md). app/main.cpp wires this into the CLI.
+// (docs/analysis-report.md), and, when the folder has frames
+// (sandpile.pvd), the flank check of the detected avalanches against them.
+// app/main.cpp wires this into the CLI.
 #include <string>
 #include <vector>
+
+#include "analysis/flank_check.h"
 
 namespace sp {
 
@@ -13,6 +17,8 @@ struct AnalyzeOptions {
   int periods = 4;                  // equal parts of the pour
   std::vector<double> periodTimes;  // boundary times (s); >= 2 override `periods`
   bool quiet = false;               // no progress lines on stdout (errors still go to stderr)
+  bool flankCheck = true;           // compare the avalanches with the frames when sandpile.pvd exists
+  analysis::FlankOptions flank;     // its thresholds (the defaults are docs/analysis-report.md's)
 };
 
 // Exit codes: 0 ok (some analyses may be skipped; the report says which),

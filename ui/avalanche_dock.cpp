@@ -34,11 +34,10 @@ int AvalancheDistribution::fitted() const {
 }
 
 namespace {
-// The values sandpile analyze uses (analysis/report.h): a 0.05 s running
-// baseline, threshold median + 3 MAD-sigma; fits need 20 E_k samples or 10
-// avalanche events per period.
-constexpr double kAvalancheWindowS = 0.05;
-constexpr double kAvalancheK = 3.0;
+// Events: analysis::detectPourAvalanches with the default
+// AvalancheDefinition, the function and values `sandpile analyze` uses
+// (analysis/report.cpp); fits need 20 E_k samples or 10 avalanche events per
+// period.
 constexpr std::size_t kMinSamples = 20, kMinEvents = 10;
 
 QString fmt(double v, int prec = 3) { return QString::number(v, 'g', prec); }
@@ -75,26 +74,18 @@ AvalancheDistribution computeAvalancheDistribution(const std::vector<EnergySampl
     const std::vector<Period> periods = equalPeriods(t, std::max(1, nPeriods), pour.tStart, pour.tEnd);
     // Avalanche events over the pour (always detected: the count is shown in both modes).
     std::vector<Avalanche> events;
-    {
-      std::size_t b = 0, e = t.size();
-      while (b < e && t[b] < pour.tStart) ++b;
-      while (e > b && t[e - 1] > pour.tEnd) --e;
-      if (e - b >= 3) {
-        AvalancheOptions o;
-        o.k = kAvalancheK;
-        const double dt = (t.back() - t.front()) / double(t.size() - 1);
-        if (dt > 0) o.window = std::size_t(std::llround(kAvalancheWindowS / dt)) | 1u;
-        try {
-          const std::vector<double> ts(t.begin() + std::ptrdiff_t(b), t.begin() + std::ptrdiff_t(e));
-          const std::vector<double> es(ek.begin() + std::ptrdiff_t(b), ek.begin() + std::ptrdiff_t(e));
-          const AvalancheResult r = detectAvalanches(ts, es, o);
-          events = r.events;
-          d.threshold = r.threshold;
-        } catch (const std::exception&) {
-          if (magnitude == AvalancheMagnitude::EventRelease) throw;
-        }
-      }
-      d.events = events.size();
+    try {
+      const PourAvalanches a = detectPourAvalanches(t, ek, pour.tStart, pour.tEnd, AvalancheDefinition{});
+      events = a.result.events;
+      d.threshold = a.result.threshold;
+      d.definition = describeAvalancheDefinition(a);
+    } catch (const std::exception&) {
+      if (magnitude == AvalancheMagnitude::EventRelease) throw;
+    }
+    d.events = events.size();
+    for (const Avalanche& a : events) {
+      d.eventStarts.push_back(a.tStart);
+      d.eventEnds.push_back(a.tEnd);
     }
     for (std::size_t i = 0; i < periods.size(); ++i) {
       const Period& p = periods[i];
@@ -157,8 +148,8 @@ AvalancheDock::AvalancheDock(Simulation* sim, QWidget* parent) : QDockWidget("Av
   magnitude_->addItem("pile E_k samples (the paper's P(E_k))");
   magnitude_->addItem("energy released per detected avalanche");
   magnitude_->setToolTip("What is counted: every sample of the pile's kinetic energy over the period (the paper's "
-                         "frequency-magnitude distribution), or the energy released by each avalanche event above a "
-                         "running median + 3 MAD-sigma baseline");
+                         "frequency-magnitude distribution), or the energy released by each avalanche event as "
+                         "`sandpile analyze` detects it (running median + 3 MAD-sigma; docs/analysis-report.md)");
   periods_ = new QSpinBox;
   periods_->setObjectName("avalanchePeriods");
   periods_->setRange(1, 8);
@@ -191,6 +182,8 @@ bool AvalancheDock::compute() {
   const auto mode = magnitude_->currentIndex() == 1 ? AvalancheMagnitude::EventRelease : AvalancheMagnitude::PileKineticSamples;
   last_ = computeAvalancheDistribution(s, mode, periods_->value());
   const AvalancheDistribution& d = last_;
+  result_->setToolTip(d.definition.empty() ? QString() : "Avalanche events: " + QString::fromStdString(d.definition) +
+                                                             " (the definition `sandpile analyze` uses)");
   if (!d.error.empty()) {
     const QString why = QString::fromStdString(d.error);
     result_->setText(why.startsWith("too few") ? QString("Too few avalanches for a fit: %1.").arg(why)

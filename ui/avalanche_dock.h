@@ -5,8 +5,10 @@
 // upper-truncated Pareto fit of each period (analysis/truncated_pareto_fit.h:
 // beta of eq. 12 +- its Fisher standard error, E_k,min, E_k,max). The
 // magnitude is either every pile E_k sample (the paper's way) or the energy
-// released by each detected avalanche event (analysis/avalanches.h, running
-// baseline). Computed when asked, on the live run or a replayed one.
+// released by each detected avalanche event (analysis::detectPourAvalanches
+// with the default AvalancheDefinition: the one definition `sandpile analyze`
+// uses, docs/analysis-report.md). Computed when asked, on the live run or a
+// replayed one.
 #include <QDockWidget>
 #include <string>
 #include <vector>
@@ -43,6 +45,8 @@ struct AvalancheDistribution {
   std::string pourMethod;
   std::size_t events = 0;            // detected avalanche events over the pour
   double threshold = 0;              // their threshold (J, median over the pour)
+  std::string definition;            // analysis::describeAvalancheDefinition, as in report.md
+  std::vector<double> eventStarts, eventEnds;  // each event's interval (s), as report.json's events
   std::string error;                 // set when nothing could be computed
   int fitted() const;
 };

@@ -88,6 +88,34 @@ TEST(EnergySeries, OtherMalformations) {
   EXPECT_THROW(parseEnergyCsv(kHeader + "\n" + row(0, 0) + row(1, 0)).normalisedPotential(), AnalysisError);
 }
 
+TEST(Periods, ContinuousFillStartsWithTheFirstGrainOnThePile) {
+  // fill.mode "continuous": the funnel is empty at t = 0, fills to a steady
+  // level while grains are inserted, then drains after the last insertion
+  std::vector<double> t, funnel, stream, pile;
+  for (int i = 0; i <= 1000; ++i) {
+    t.push_back(i * 0.01);
+    funnel.push_back(i < 50 ? 0 : i < 120 ? (i - 50) * 10 : i < 800 ? 700 : std::max(0, 700 - (i - 800) * 10));
+    stream.push_back(i < 90 || i > 880 ? 0 : 40);
+    pile.push_back(i < 110 ? 0 : 10.0 * (i - 110));
+  }
+  const PourInterval p = detectPour(t, funnel, stream, pile);
+  EXPECT_NEAR(p.tStart, 1.11, 1e-9) << p.method;
+  EXPECT_NEAR(p.tEnd, 8.81, 1e-9) << p.method;
+  EXPECT_NE(p.method.find("continuous"), std::string::npos) << p.method;
+  const PourInterval q = detectPour(t, funnel, stream);  // without the pile column: the first insertion
+  EXPECT_NEAR(q.tStart, 0.51, 1e-9) << q.method;
+  EXPECT_NEAR(q.tEnd, 8.81, 1e-9);
+  // still inserting at the end of the series: the pour runs to its end
+  std::vector<double> f2(funnel.begin(), funnel.begin() + 700), s2(stream.begin(), stream.begin() + 700),
+      p2(pile.begin(), pile.begin() + 700), t2(t.begin(), t.begin() + 700);
+  const PourInterval r = detectPour(t2, f2, s2, p2);
+  EXPECT_NEAR(r.tStart, 1.11, 1e-9);
+  EXPECT_NEAR(r.tEnd, t2.back(), 1e-12);
+  // nothing ever inserted: the whole series
+  const std::vector<double> zeros(t.size(), 0.0);
+  EXPECT_EQ(detectPour(t, zeros, zeros, zeros).method, "whole series");
+}
+
 TEST(Periods, EqualPartsOfThePour) {
   std::vector<double> t, funnel, stream, pile;
   for (int i = 0; i <= 1000; ++i) {

@@ -17,6 +17,10 @@
 
 #include "gui_test_util.h"
 #include "ui/avalanche_dock.h"
+#ifdef SANDPILE_HAVE_ANALYSIS
+#include "analysis/avalanches.h"
+#include "analysis/periods.h"
+#endif
 #include "ui/run_dock.h"
 #include "ui/simulation.h"
 
@@ -108,6 +112,33 @@ TEST(GuiAvalanches, DetectedAvalancheReleasesFollowTheLaw) {
     EXPECT_NEAR(p.b, kB, std::max(4 * p.bStdErr, 0.2)) << p.label;
   }
   EXPECT_EQ(inPeriods, 400u);
+}
+
+TEST(GuiAvalanches, TheDockCountsTheEventsSandpileAnalyzeCounts) {
+  // one definition (issue 12): the dock's events are detectPourAvalanches's
+  // with the default AvalancheDefinition over the same pour, as in report.cpp
+  const auto s = burstSamples(60);
+  std::vector<double> t, ek, funnel, stream, pile;
+  for (const EnergySample& e : s) {
+    t.push_back(e.timeS);
+    ek.push_back(e.kineticPileJ[0] + e.kineticPileJ[1] + e.kineticPileJ[2]);
+    funnel.push_back(e.grainsPerRegion[0]);
+    stream.push_back(e.grainsPerRegion[1]);
+    pile.push_back(e.grainsPerRegion[2]);
+  }
+  const analysis::PourInterval pour = analysis::detectPour(t, funnel, stream, pile);
+  const analysis::PourAvalanches a = analysis::detectPourAvalanches(t, ek, pour.tStart, pour.tEnd);
+  const auto d = computeAvalancheDistribution(s, AvalancheMagnitude::EventRelease, 1);
+  ASSERT_TRUE(d.error.empty()) << d.error;
+  ASSERT_EQ(d.events, a.result.events.size());
+  EXPECT_EQ(d.events, 60u);
+  ASSERT_EQ(d.eventStarts.size(), d.events);
+  for (std::size_t k = 0; k < d.events; ++k) {
+    EXPECT_DOUBLE_EQ(d.eventStarts[k], a.result.events[k].tStart);
+    EXPECT_DOUBLE_EQ(d.eventEnds[k], a.result.events[k].tEnd);
+  }
+  EXPECT_DOUBLE_EQ(d.threshold, a.result.threshold);
+  EXPECT_EQ(d.definition, analysis::describeAvalancheDefinition(a));
 }
 
 TEST(GuiAvalanches, TooFewAvalanchesSaySo) {
