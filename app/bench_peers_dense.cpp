@@ -286,7 +286,8 @@ struct DenseRow {
   int threads = 1;
   int spheres = 0;
   long steps = 0;
-  double wallS = 0, sphereStepsPerS = 0, contactsPerSphere = NAN, initialMaxDiffM = NAN, maxDisplacementM = NAN;
+  double wallS = 0, sphereStepsPerS = 0, contactsPerSphere = NAN, initialMaxDiffM = NAN;
+  double maxDisplacementM = NAN, medianDisplacementM = NAN;  // from the state, over warm-up + timed steps
 };
 
 double maxDiff(const std::vector<Vec3d>& a, const std::vector<Vec3d>& b) {
@@ -295,6 +296,16 @@ double maxDiff(const std::vector<Vec3d>& a, const std::vector<Vec3d>& b) {
   for (size_t i = 0; i < a.size(); ++i)
     m = std::max({m, std::abs(a[i].x - b[i].x), std::abs(a[i].y - b[i].y), std::abs(a[i].z - b[i].z)});
   return m;
+}
+
+// Largest and median distance each sphere has moved from the state.
+void setDisplacements(DenseRow& r, const std::vector<Vec3d>& now, const std::vector<Vec3d>& state) {
+  if (now.size() != state.size() || now.empty()) return;
+  std::vector<double> d(now.size());
+  for (size_t i = 0; i < d.size(); ++i) d[i] = length(now[i] - state[i]);
+  std::nth_element(d.begin(), d.begin() + long(d.size() / 2), d.end());
+  r.medianDisplacementM = d[d.size() / 2];
+  r.maxDisplacementM = *std::max_element(d.begin(), d.end());
 }
 
 DenseRow runOursDense(const Scene& s, const DensePileState& st, Precision precision, int threads, const DensePeerOptions& d) {
@@ -331,7 +342,7 @@ DenseRow runOursDense(const Scene& s, const DensePileState& st, Precision precis
   r.sphereStepsPerS = r.wallS > 0 ? double(s1.sphereSteps - s0.sphereSteps) / r.wallS : 0;
   if (r.steps > 0 && r.spheres > 0)
     r.contactsPerSphere = (s1.contactsPerStep * double(s1.steps) - s0.contactsPerStep * double(s0.steps)) / double(r.steps) / r.spheres;
-  if (positionsById(backend->snapshot(), st.positionM.size(), pos)) r.maxDisplacementM = maxDiff(pos, st.positionM);
+  if (positionsById(backend->snapshot(), st.positionM.size(), pos)) setDisplacements(r, pos, st.positionM);
   return r;
 }
 
@@ -416,7 +427,7 @@ DenseRow runPeerDense(const std::string& code, const DensePileState& st, const P
     return r;
   }
   r.initialMaxDiffM = maxDiff(pos, st.positionM);
-  if (readPositions(dir + "/final.csv", pos)) r.maxDisplacementM = maxDiff(pos, st.positionM);
+  if (readPositions(dir + "/final.csv", pos)) setDisplacements(r, pos, st.positionM);
   if (result.value("lost_spheres", 0) > 0) r.failure = std::to_string(result.value("lost_spheres", 0)) + " spheres lost";
   return r;
 }
@@ -598,10 +609,11 @@ bool runDensePeerCase(const PeerBenchOptions& o, nlohmann::json& out, std::strin
      << " with the floor and wall; " << contacts.rattlers << " spheres without any); every code starts at rest from these positions, "
      << "without contact history. Load average " << fmt(loadStart[0], 2) << " at the start, " << fmt(loadEnd[0], 2) << " at the end.\n\n"
      << "| code | precision, threads | sphere-steps/s | per core | ours (double, 1 thread) / this | ours (float, 1 thread) / this | "
-        "timed wall s | contacts per sphere (ours: in the run, walls included) | initial positions max abs diff (m) | max displacement (m) |\n"
+        "timed wall s | contacts per sphere (ours: in the run, walls included) | initial positions max abs diff (m) | displacement median / max (m) |\n"
         "|---|---|---|---|---|---|---|---|---|---|\n";
   csv << "code,version,precision,threads,spheres,warmup_steps,timed_steps,wall_s,sphere_steps_per_s,sphere_steps_per_s_per_core,"
-         "ours_double_over_this,ours_float_over_this,contacts_per_sphere_run,initial_max_abs_diff_m,max_displacement_m,contact_model,failure\n";
+         "ours_double_over_this,ours_float_over_this,contacts_per_sphere_run,initial_max_abs_diff_m,median_displacement_m,max_displacement_m,"
+         "contact_model,failure\n";
   nlohmann::json jd, jrows = nlohmann::json::array();
   for (const DenseRow& r : rows) {
     const double perCore = r.sphereStepsPerS / r.threads;
@@ -609,10 +621,10 @@ bool runDensePeerCase(const PeerBenchOptions& o, nlohmann::json& out, std::strin
     md << "| " << (r.version.empty() ? r.code : r.version) << " | " << r.precision << ", " << r.threads << " | "
        << (r.failure.empty() ? fmt(r.sphereStepsPerS) : "failed: " + r.failure) << " | " << fmt(perCore) << " | " << fmt(rd) << " | "
        << fmt(rf) << " | " << fmt(r.wallS) << " | " << fmt(r.contactsPerSphere) << " | " << fmt(r.initialMaxDiffM) << " | "
-       << fmt(r.maxDisplacementM) << " |\n";
+       << fmt(r.medianDisplacementM) << " / " << fmt(r.maxDisplacementM) << " |\n";
     csv << r.code << ",\"" << r.version << "\"," << r.precision << "," << r.threads << "," << r.spheres << "," << d.warmupSteps << ","
         << r.steps << "," << r.wallS << "," << r.sphereStepsPerS << "," << perCore << "," << rd << "," << rf << "," << r.contactsPerSphere
-        << "," << r.initialMaxDiffM << "," << r.maxDisplacementM << ",\"" << r.contactModel << "\",\"" << r.failure << "\"\n";
+        << "," << r.initialMaxDiffM << "," << r.medianDisplacementM << "," << r.maxDisplacementM << ",\"" << r.contactModel << "\",\"" << r.failure << "\"\n";
     jrows.push_back({{"code", r.code},
                      {"label", r.label},
                      {"version", r.version},
@@ -625,6 +637,7 @@ bool runDensePeerCase(const PeerBenchOptions& o, nlohmann::json& out, std::strin
                      {"sphere_steps_per_s_per_core", perCore},
                      {"contacts_per_sphere_run", num(r.contactsPerSphere)},
                      {"initial_max_abs_diff_m", num(r.initialMaxDiffM)},
+                     {"median_displacement_m", num(r.medianDisplacementM)},
                      {"max_displacement_m", num(r.maxDisplacementM)},
                      {"contact_model", r.contactModel},
                      {"failure", r.failure}});

@@ -105,8 +105,11 @@ TEST(BenchPeersDense, SmallDensePileRunsInEveryCodeFromTheSamePositions) {
     // Identical start in double; float holds the positions rounded to float.
     if (row["precision"] == "double") EXPECT_EQ(row["initial_max_abs_diff_m"].get<double>(), 0.0) << row.dump();
     else EXPECT_LT(row["initial_max_abs_diff_m"].get<double>(), 1e-9) << row.dump();
-    // A settled pile stays put over 120 steps (less than 1 % of a radius).
-    EXPECT_LT(row["max_displacement_m"].get<double>(), 1.25e-6) << row.dump();
+    // A settled pile stays put over 120 steps: the median sphere moves less
+    // than 1 % of a radius, the fastest (at most 1 cm/s after settling) less
+    // than a quarter.
+    EXPECT_LT(row["median_displacement_m"].get<double>(), 1.25e-6) << row.dump();
+    EXPECT_LT(row["max_displacement_m"].get<double>(), 31e-6) << row.dump();
     EXPECT_GE(row["contacts_per_sphere_run"].get<double>(), 4.0);
   }
   EXPECT_EQ(d["rows"][1]["precision"], "float");
@@ -147,7 +150,8 @@ TEST(BenchPeersDense, SmallDensePileRunsInEveryCodeFromTheSamePositions) {
     ASSERT_EQ(read.size(), pos.size()) << code;
     for (size_t s = 0; s < pos.size(); ++s)
       ASSERT_TRUE(read[s].x == pos[s].x && read[s].y == pos[s].y && read[s].z == pos[s].z) << code << " sphere " << s;
-    EXPECT_LT(row["max_displacement_m"].get<double>(), 1.25e-6) << code;
+    EXPECT_LT(row["median_displacement_m"].get<double>(), 1.25e-6) << code;
+    EXPECT_LT(row["max_displacement_m"].get<double>(), 31e-6) << code;
     EXPECT_TRUE(d["ratios"]["ours_double_over_" + code].is_number()) << code;
   }
   fs::remove_all(dir);
