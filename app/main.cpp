@@ -75,10 +75,10 @@ int main(int argc, char** argv) {
   benchCmd->add_option("--cases", bench.only, "run only these cases (and their references), comma separated")->delimiter(',');
   bool listCases = false;
   benchCmd->add_flag("--list", listCases, "list the cases and exit");
-  benchCmd->add_flag("--peers", bench.peers, "also run LIGGGHTS and LAMMPS on the sphere scene (bench/peers/)");
+  benchCmd->add_flag("--peers", bench.peers, "also run LIGGGHTS and LAMMPS on the peer scenes: the settling block and the dense pile (bench/peers/)");
   benchCmd->add_flag("--peers-only", bench.peersOnly, "only the peer comparison, no sweep");
-  benchCmd->add_option("--peer-spheres", bench.peerSpheres, "spheres in the peer scene");
-  benchCmd->add_option("--peer-duration", bench.peerDurationS, "simulated time of the peer scene [s]");
+  benchCmd->add_option("--peer-spheres", bench.peerSpheres, "spheres in the block peer scene");
+  benchCmd->add_option("--peer-duration", bench.peerDurationS, "simulated time of the block peer scene [s]");
   benchCmd->add_option("--peers-dir", bench.peersDir, "folder with run_peer.py (default: the source tree's bench/peers)");
   benchCmd->add_option("--peer-cases", bench.peerCases, "peer cases: block and/or dense, comma separated (default both)")->delimiter(',');
   benchCmd->add_option("--peer-dense-spheres", bench.peerDenseSpheres, "spheres poured for the dense peer case (500..1000000; default 40000)");
