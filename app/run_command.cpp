@@ -344,6 +344,7 @@ int runRunCommand(const RunOptions& o) {
     info["sphere_steps_per_s"] = double(st.sphereSteps - sphereStepsAtStart) / std::max(wall, 1e-9);  // this process's share
     info["contacts_per_step"] = st.contactsPerStep;
     info["removed_grains"] = st.removedGrains;
+    info["neighbour_list_builds"] = st.neighbourListBuilds;  // CPU Verlet-list rebuilds over the whole run (0: grid every step)
     if (continuousFill(l.scene)) {
       // The pour: how much of it went in, and when the last grain did.
       info["insertion"] = {{"rate_grains_per_s", l.scene.fill.insertionRateGrainsPerS},
