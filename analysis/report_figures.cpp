@@ -76,7 +76,7 @@ const std::vector<std::string>& allFigureFiles() {
       "potential_energy.png",  "pile_kinetic_energy.png", "ccdf_periods.png",    "ccdf_overall.png",
       "collapse.png",          "phase_ek_dek.png",        "phase_dek_d2ek.png",  "spectrum_pile.png",
       "spectrum_stream.png",   "spectrum_rotation.png",   "avalanche_sizes.png", "avalanche_durations.png",
-      "pile_profile.png"};
+      "pile_profile.png",      "flank_moved.png",         "flank_slope.png"};
   return files;
 }
 
@@ -351,6 +351,71 @@ std::vector<Figure> reportFigures(const Report& r) {
       };
       mk(sizes, r.avalancheSizeFit, "Avalanche sizes: kinetic energy released", "released energy (J)", "avalanche_sizes.png", "J");
       mk(durations, r.avalancheDurationFit, "Avalanche durations", "duration (s)", "avalanche_durations.png", "s");
+    }
+  }
+  if (r.flank.ok()) {
+    // the flank check: grains moved down the flank per frame interval and the
+    // slope per frame, with the energy avalanches as vertical lines
+    const FlankCheck& f = *r.flank.value;
+    std::vector<sp::plot::VerticalLine> energy;
+    for (const auto& e : f.energyEvents) energy.push_back({0.5 * (e.tStart + e.tEnd), "#CC79A7"});
+    const std::string energyName = energy.empty() ? "" : "energy avalanches (" + std::to_string(energy.size()) + ")";
+    {
+      PlotSpec s;
+      s.title = "Flank check: pile grains moved down the flank by more than one grain spacing per frame interval";
+      s.x.label = "time (s), middle of the frame interval";
+      s.y.label = "grains moved down (1)";
+      Series moved{"moved down", {}, {}, SeriesStyle::Line, "#0072B2", 2.0, 6, true};
+      Series thr{"flank-event threshold (running median + 3 sigma)", {}, {}, SeriesStyle::DashedLine, "#555555", 1.5, 6, true};
+      Series ev{"flank events", {}, {}, SeriesStyle::Scatter, "#D55E00", 2.0, 9, true};
+      for (const auto& iv : f.intervals) {
+        if (!iv.measured) continue;
+        const double tm = 0.5 * (iv.t0 + iv.t1);
+        moved.x.push_back(tm);
+        moved.y.push_back(static_cast<double>(iv.movedDown));
+        if (std::isfinite(iv.movedThreshold)) {
+          thr.x.push_back(tm);
+          thr.y.push_back(iv.movedThreshold);
+        }
+        if (iv.event()) {
+          ev.x.push_back(tm);
+          ev.y.push_back(static_cast<double>(iv.movedDown));
+        }
+      }
+      s.series = {moved, thr};
+      if (!ev.x.empty()) s.series.push_back(ev);
+      s.verticalLines = energy;
+      s.verticalLinesName = energyName;
+      s.y.min = 0;
+      s.legend = LegendPosition::Bottom;
+      figs.push_back({"flank_moved.png", s});
+    }
+    {
+      PlotSpec s;
+      s.title = "Flank check: slope of the pile per frame (angle-of-repose fit)";
+      s.x.label = "time (s)";
+      s.y.label = "slope angle (°)";
+      Series ang{"slope", {}, {}, SeriesStyle::Line, "#0072B2", 2.0, 6, true};
+      Series drops{"slope drops (flank events)", {}, {}, SeriesStyle::Scatter, "#D55E00", 2.0, 9, true};
+      for (std::size_t k = 0; k < f.frames.size(); ++k) {
+        if (!f.frames[k].angleOk) continue;
+        ang.x.push_back(f.frames[k].time);
+        ang.y.push_back(f.frames[k].angleDeg);
+        if (k > 0 && f.intervals[k - 1].slopeDrop) {
+          drops.x.push_back(f.frames[k].time);
+          drops.y.push_back(f.frames[k].angleDeg);
+        }
+      }
+      if (ang.x.size() >= 2) {
+        Series paper{"34° (the paper)", {ang.x.front(), ang.x.back()},
+                     {PaperValues::angleOfReposeDeg, PaperValues::angleOfReposeDeg}, SeriesStyle::DashedLine, "#555555", 1.5, 6, true};
+        s.series = {ang, paper};
+        if (!drops.x.empty()) s.series.push_back(drops);
+        s.verticalLines = energy;
+        s.verticalLinesName = energyName;
+        s.legend = LegendPosition::Bottom;
+        figs.push_back({"flank_slope.png", s});
+      }
     }
   }
   if (r.angle.ok()) {

@@ -402,6 +402,8 @@ std::string reportMarkdown(const Report& r) {
             << (iv.massEvent && iv.slopeDrop ? "grains + slope" : iv.massEvent ? "grains" : iv.slopeDrop ? "slope" : "")
             << " | " << n << " |\n";
         }
+        fig("flank_moved.png");
+        fig("flank_slope.png");
       } else {
         m << "Not available: " << r.flank.error << "\n";
       }

@@ -104,7 +104,18 @@ void validateReport(const json& r) {
   }
   expectSection(r.at("avalanches"), "avalanches");
   if (r.at("avalanches").at("status") == "ok")
-    expectKeys(r.at("avalanches"), "avalanches", {{"threshold", N}, {"count", I}, {"events", A}, {"size_power_law", O}});
+    expectKeys(r.at("avalanches"), "avalanches",
+               {{"method", S}, {"baseline_window_s", N}, {"merge_gap_s", N}, {"min_samples", I}, {"k", N}, {"threshold", N},
+                {"count", I}, {"max_peak_sigmas", N}, {"max_peak_time", N}, {"events", A}, {"size_power_law", O}});
+  if (r.contains("flank_check")) {
+    expectSection(r.at("flank_check"), "flank_check");
+    if (r.at("flank_check").at("status") == "ok")
+      expectKeys(r.at("flank_check"), "flank_check",
+                 {{"method", S}, {"frames", I}, {"measured_intervals", I}, {"moved_threshold", N}, {"energy_events", I},
+                  {"energy_events_checkable", I}, {"energy_events_seen", I}, {"flank_events_in_pour", I},
+                  {"flank_events_missed", I}, {"chance_seen", N}, {"frame_list", A}, {"intervals", A},
+                  {"energy_event_list", A}, {"flank_event_list", A}});
+  }
   expectSection(r.at("angle_of_repose"), "angle_of_repose");
   if (r.at("angle_of_repose").at("status") == "ok")
     expectKeys(r.at("angle_of_repose"), "angle_of_repose", {{"angle_deg", N}, {"angle_stderr_deg", N}, {"sector_spread_deg", N}});
@@ -134,7 +145,12 @@ TEST(AnalyzeCommand, EndToEndOnASyntheticRun) {
       "collapse.png",         "phase_ek_dek.png",        "phase_dek_d2ek.png", "spectrum_pile.png",
       "spectrum_stream.png",  "spectrum_rotation.png",   "avalanche_sizes.png", "avalanche_durations.png",
       "pile_profile.png"};
-  EXPECT_EQ(expected, sp::analysis::allFigureFiles());
+  // and the flank check's, made only from frames (test_flank_check_run.cpp); this folder has none
+  std::vector<std::string> all = expected;
+  all.push_back("flank_moved.png");
+  all.push_back("flank_slope.png");
+  EXPECT_EQ(all, sp::analysis::allFigureFiles());
+  EXPECT_FALSE(fs::exists(out / "flank_moved.png"));
   for (const auto& f : expected) {
     ASSERT_TRUE(fs::exists(out / f)) << f;
     EXPECT_GT(fs::file_size(out / f), 5000u) << f;

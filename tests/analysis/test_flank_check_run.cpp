@@ -143,5 +143,10 @@ TEST(FlankCheckRun, TheReportReadsTheRunsFramesAndAgreesWithItsFiles) {
   std::ifstream md(out / "analysis" / "report.md");
   const std::string mdText((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   EXPECT_NE(mdText.find("flank check"), std::string::npos);
+  for (const char* png : {"flank_moved.png", "flank_slope.png"}) {
+    ASSERT_TRUE(fs::exists(out / "analysis" / png)) << png;
+    EXPECT_GT(fs::file_size(out / "analysis" / png), 5000u) << png;
+    EXPECT_NE(mdText.find(png), std::string::npos) << png;
+  }
   fs::remove_all(dir);
 }
