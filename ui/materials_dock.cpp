@@ -26,7 +26,9 @@ const PairProperties& pair(const Scene& s, int i) { return i == 0 ? s.grainGrain
 
 }  // namespace
 
-MaterialsDock::MaterialsDock(SceneDocument* doc, QWidget* parent) : QDockWidget("Materials & contact", parent), doc_(doc) {
+// No "&" in the title: a tab bar reads it as a mnemonic (an underlined space,
+// and the tab text elided to "Materials _con…").
+MaterialsDock::MaterialsDock(SceneDocument* doc, QWidget* parent) : QDockWidget("Materials and contact", parent), doc_(doc) {
   setObjectName("materialsDock");
   auto* body = new QWidget;
   auto* layout = new QVBoxLayout(body);

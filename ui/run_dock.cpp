@@ -202,7 +202,7 @@ void RunDock::refresh() {
                             .arg(st.insertedGrains > 0 ? QString(", last at %1 s").arg(st.lastInsertionTimeS, 0, 'f', 5) : QString())
                             .arg(st.insertionWaitSteps > 0 ? QString(", %1 steps waited for room").arg(st.insertionWaitSteps) : QString()));
   else if (doc_->scene().fill.mode == FillMode::Continuous && !doc_->scene().hasExplicitGrains)
-    insertion_->setText(QString("%1 grains/s from the funnel top (CPU only)").arg(doc_->scene().fill.insertionRateGrainsPerS, 0, 'g', 6));
+    insertion_->setText(QString("%1 grains/s from the funnel top").arg(doc_->scene().fill.insertionRateGrainsPerS, 0, 'g', 6));
   else
     insertion_->setText("– (gate fill)");
   progress_->setValue(ready && st.durationS > 0 ? int(std::lround(1000 * std::min(1.0, st.timeS / st.durationS))) : 0);

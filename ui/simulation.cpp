@@ -56,10 +56,8 @@ class SimWorker : public QObject {
     scene_ = scene;
     model_ = model;
     if (!model.refusal.empty()) return QString::fromStdString("integration.time_step_s: " + model.refusal);
-    // The GPU backend would start every queued grain at once, on top of
-    // each other (README: not done).
-    if (kind == BackendKind::Gpu && scene.fill.mode == FillMode::Continuous && !scene.hasExplicitGrains)
-      return "fill.mode \"continuous\" is CPU-only for now: the GPU backend does not insert grains yet; choose the CPU backend";
+    // fill.mode "continuous" runs on either backend: both insert the queued
+    // grains by the same rule (solver/insertion.h; docs/gpu.md "Continuous fill").
     if (kind == BackendKind::Gpu) {
 #ifdef SANDPILE_HAVE_GPU
       QString why;
