@@ -33,7 +33,7 @@ EnergyDock::EnergyDock(Simulation* sim, QWidget* parent) : QDockWidget("Energy",
   chart_->setMargins(QMargins(4, 4, 4, 4));
   chart_->legend()->setAlignment(Qt::AlignBottom);
   potential_ = new QLineSeries;
-  potential_->setName("E_p / E_p(0)");
+  potential_->setName("E_p / max E_p");
   potential_->setColor(QColor("#0072b2"));
   kinetic_ = new QLineSeries;
   kinetic_->setName("pile E_k (J)");
@@ -44,7 +44,7 @@ EnergyDock::EnergyDock(Simulation* sim, QWidget* parent) : QDockWidget("Energy",
   x_->setTitleText("time (s)");
   x_->setLabelFormat("%.3g");
   yPot_ = new QValueAxis;
-  yPot_->setTitleText("E_p / E_p(0)");
+  yPot_->setTitleText("E_p / max E_p");
   yPot_->setLabelFormat("%.3g");
   yPot_->setLinePenColor(potential_->color());
   yKin_ = new QValueAxis;
@@ -83,6 +83,8 @@ EnergyDock::EnergyDock(Simulation* sim, QWidget* parent) : QDockWidget("Energy",
 
 int EnergyDock::pointCount() const { return potential_->count(); }
 
+QVector<QPointF> EnergyDock::potentialPoints() const { return potential_->points(); }
+
 void EnergyDock::setReplay(const std::vector<EnergySample>& samples) {
   replay_ = samples;
   dirty_ = true;
@@ -97,7 +99,11 @@ void EnergyDock::redraw() {
   QVector<QPointF> pot, kin;
   pot.reserve(int(n / stride + 2));
   kin.reserve(int(n / stride + 2));
-  const double p0 = n > 0 ? s.front().potentialJ : 0;
+  // Normalised by the largest E_p of the series: for a gate fill that is
+  // E_p(0) (it only falls), for a continuous pour, which starts empty
+  // (E_p(0) = 0), the peak the pour reached.
+  double p0 = 0;
+  for (const EnergySample& e : s) p0 = std::max(p0, e.potentialJ);
   const int c = component_->currentIndex();
   double kMax = 0, pMin = 1, pMax = 1;
   for (size_t i = 0; i < n; i += stride) {

@@ -1,6 +1,6 @@
 #pragma once
 // Energy plot panel (Qt Charts): the live normalised potential energy
-// E_p / E_p(0) (left axis) and the pile's kinetic energy (right axis), total
+// E_p / max E_p (left axis; E_p(0) for a gate fill) and the pile's kinetic energy (right axis), total
 // or one axis, as the run goes. Redrawn at most five times a second.
 #include <QDockWidget>
 #include <QPointF>
@@ -25,6 +25,8 @@ class EnergyDock : public QDockWidget {
   EnergyDock(Simulation* sim, QWidget* parent = nullptr);
   /// Points now in the two series (tests).
   int pointCount() const;
+  /// The normalised potential-energy series as drawn (tests).
+  QVector<QPointF> potentialPoints() const;
   void redraw();
   /// Shows a replayed run's samples instead of the live run's (empty: back to live).
   void setReplay(const std::vector<EnergySample>& samples);

@@ -13,6 +13,7 @@
 #include <optional>
 
 #include "gui_test_util.h"
+#include "ui/energy_dock.h"
 #include "ui/run_dock.h"
 #include "ui/scene_document.h"
 #include "ui/simulation.h"
@@ -74,6 +75,15 @@ TEST(GuiContinuous, RunDockShowsThePourAsItGoesIn) {
   sim->stepBlocking(200);  // 3 ms: all in (the last due at 1.95 ms)
   QTRY_VERIFY_WITH_TIMEOUT(insertion->text().startsWith("40 of 40 inserted, last at 0.00195"), 5000);
   EXPECT_TRUE(regions->text().startsWith("40 total")) << regions->text().toStdString();
+  // The pour starts empty (E_p(0) = 0): the Energy panel's potential energy
+  // is normalised by its peak, so it rises to 1 instead of lying flat at 0.
+  w->energyDock()->redraw();
+  const QVector<QPointF> pot = w->energyDock()->potentialPoints();
+  ASSERT_GT(pot.size(), 2);
+  double peak = 0;
+  for (const QPointF& p : pot) peak = std::max(peak, p.y());
+  EXPECT_NEAR(peak, 1.0, 1e-12);
+  EXPECT_EQ(pot.front().y(), 0.0);  // nothing poured yet at t = 0
 }
 
 // The same scene on the GPU backend (Mesa llvmpipe under Xvfb here): it
