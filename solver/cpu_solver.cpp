@@ -679,6 +679,7 @@ class CpuSolver final : public Backend {
     const unsigned* listStart = listStart_.data();
     const int* listPartner = listPartner_.data();
     const unsigned* partnerSlot = partnerSlot_.data();
+    const unsigned pairCount = unsigned(listPartner_.size());
     PartnerShare* share = pairOnPartner_.data();
     real3* pairSpring = pairSpring_.data();
     real3* pairRolling = pairRolling_.data();
@@ -700,6 +701,15 @@ class CpuSolver final : public Backend {
       Real ratio = 0;
       long localContacts = 0;
       for (unsigned k = listStart[s], e = listStart[s + 1]; k < e; ++k) {
+        // The partners' records and slots are scattered: ask for the ones a
+        // few pairs ahead now, so they are in cache when their turn comes
+        // (the loop waited a quarter of its time on these loads).
+        if (k + kPrefetchPairs < pairCount) {
+          const char* ahead = reinterpret_cast<const char*>(state + listPartner[k + kPrefetchPairs]);
+          __builtin_prefetch(ahead);
+          if constexpr (sizeof(SphereState) > 64) __builtin_prefetch(ahead + 64);
+          __builtin_prefetch(share + partnerSlot[k + kPrefetchPairs], 1);
+        }
         const int sj = listPartner[k];
         const SphereState& sjs = state[sj];
         PartnerShare& out = share[partnerSlot[k]];
@@ -1353,6 +1363,7 @@ class CpuSolver final : public Backend {
   std::vector<real3> parkedSpring_, parkedRolling_;
   std::vector<std::uint32_t> parkedUid_;
   static constexpr int kListChunk = 256;
+  static constexpr unsigned kPrefetchPairs = 6;  // pairForces reads partners' records this far ahead
   // Light per-grain passes go parallel only above this many grains: below,
   // waking the second thread costs more than the pass.
   static constexpr int kParallelGrainPass = 32768;
