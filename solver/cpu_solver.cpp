@@ -89,13 +89,11 @@ class CpuSolver final : public Backend {
     // inertia) share one grain-grain damping coefficient: what dampingFor
     // returns for that reduced mass, taken once instead of per pair.
     {
-      std::vector<Real> masses(mass_.begin(), mass_.end());
-      for (const GrainInit& g : queue_) masses.push_back(Real(g.clump.massKg));
-      uniformMass_ = !masses.empty() && std::all_of(masses.begin(), masses.end(), [&](Real m) { return m == masses.front(); });
-      if (uniformMass_) {
-        const Real m = masses.front();
-        uniformDamping_ = L::dampingFor(laws_[kGrainGrain], m * m / (m + m));
-      }
+      const Real m = !mass_.empty() ? mass_.front() : !queue_.empty() ? Real(queue_.front().clump.massKg) : Real(0);
+      uniformMass_ = !mass_.empty() || !queue_.empty();
+      for (const Real mg : mass_) uniformMass_ = uniformMass_ && mg == m;
+      for (const GrainInit& g : queue_) uniformMass_ = uniformMass_ && Real(g.clump.massKg) == m;
+      if (uniformMass_) uniformDamping_ = L::dampingFor(laws_[kGrainGrain], m * m / (m + m));
     }
     // The grid is sized for every grain the run will hold, queued ones too.
     double maxR = 0;
@@ -684,8 +682,7 @@ class CpuSolver final : public Backend {
     real3* pairSpring = pairSpring_.data();
     real3* pairRolling = pairRolling_.data();
     long contacts = 0;
-    Real maxRatio = 0;
-#pragma omp parallel for num_threads(threads_) schedule(dynamic, 256) reduction(+ : contacts) reduction(max : maxRatio)
+#pragma omp parallel for num_threads(threads_) schedule(dynamic, 256) reduction(+ : contacts)
     for (int s = 0; s < n; ++s) {
       const SphereState& si = state[s];
       const real3 xi(si.position.x, si.position.y, si.position.z);
@@ -772,12 +769,10 @@ class CpuSolver final : public Backend {
         sphereTorque_[s] = t;
         touchesPile_[s] = std::uint8_t(pile);
         overlapRatio_[s] = ratio;
-        maxRatio = std::max(maxRatio, ratio);
         contacts += localContacts;
       }
     }
     pairContacts_ = contacts;
-    pairMaxRatio_ = maxRatio;
   }
 
   // A sleeper (s or sj) is woken when the moving one of the pair comes
@@ -903,18 +898,7 @@ class CpuSolver final : public Backend {
         const real3 d(pj.x - xi.x, pj.y - xi.y, pj.z - xi.z);
         const Real reach = ri + pj.w;
         const Real dist2 = dot(d, d);
-        if (sleeping && asleep_[gj]) {
-          // A sleeper wakes when this sphere, moving, comes within the
-          // wake margin of it (it is arriving, pushing or leaving).
-          const Real near = reach + wakeMargin_;
-          if (dist2 < near * near) {
-            const real3 rel = Vi + cross(Wi, xi - Xi);
-            if (dot(rel, rel) > wake2) {
-#pragma omp atomic write
-              wake_[gj] = std::uint8_t(1);
-            }
-          }
-        }
+        if (sleeping && asleep_[gj]) wakeTest(s, sj, false, reach + wakeMargin_, dist2, wake2);  // this sphere is awake
         if (dist2 >= reach * reach) return;
         const Real dist = std::sqrt(dist2);
         // Coincident centres: any normal will do, as long as i and j
@@ -1020,10 +1004,7 @@ class CpuSolver final : public Backend {
       overlapRatio_[s] = ratio;
       maxRatio = std::max(maxRatio, ratio);
     }
-    if (useLists_) {
-      contacts += pairContacts_;
-      maxRatio = std::max(maxRatio, pairMaxRatio_);
-    }
+    if (useLists_) contacts += pairContacts_;  // the owners' sides (their overlap ratios are in overlapRatio_ already)
     contactSum_ += contacts;
     funnelSkipped_ += skipped;
     stepMaxOverlap_ = double(maxRatio);
@@ -1352,7 +1333,6 @@ class CpuSolver final : public Backend {
   bool uniformMass_ = false;  // every grain of the run (queued ones too) has the same mass
   Real uniformDamping_ = 0;   // then: the grain-grain damping coefficient of every pair
   long pairContacts_ = 0;
-  Real pairMaxRatio_ = 0;
   // persistent contacts (history beside the list entries; wall contacts per
   // sphere and wall part) and the couples of rolling resistance
   static constexpr int kWallFloor = 0, kWallFunnel = 1, kWallGate = 2, kWallParts = 3;
