@@ -141,8 +141,10 @@ AvalancheResult detectAvalanches(std::span<const double> t, std::span<const doub
 PourAvalanches detectPourAvalanches(std::span<const double> t, std::span<const double> e, double tStart, double tEnd,
                                     const AvalancheDefinition& def) {
   if (t.size() != e.size()) throw AnalysisError("avalanches: time and energy differ in length");
-  if (!(def.k > 0) || !(def.peakK >= 0) || !(def.windowS >= 0) || !(def.mergeGapS >= 0))
-    throw AnalysisError("avalanches: the threshold multiple must be positive, the peak multiple, window and merge gap non-negative");
+  if (!(def.k > 0) || !(def.peakK >= 0) || !(def.windowS >= 0) || !(def.mergeGapS >= 0) || !(def.minDurationS >= 0))
+    throw AnalysisError(
+        "avalanches: the threshold multiple must be positive, the peak multiple, window, merge gap and minimum duration "
+        "non-negative");
   PourAvalanches p;
   p.definition = def;
   std::size_t b = 0, en = t.size();
@@ -166,25 +168,36 @@ PourAvalanches detectPourAvalanches(std::span<const double> t, std::span<const d
   o.k = def.k;
   o.peakK = def.peakK;
   o.clipPasses = def.clipPasses;
-  o.minSamples = std::max<std::size_t>(1, def.minSamples);
+  o.minSamples = std::max<std::size_t>(
+      {1, def.minSamples, static_cast<std::size_t>(std::ceil(def.minDurationS / p.dt - 1e-9))});
   if (def.windowS > 0) o.window = static_cast<std::size_t>(std::llround(def.windowS / p.dt)) | 1u;
   // a gap of g samples below the threshold: begin(next) - end(previous) = g
   o.mergeGap = static_cast<std::size_t>(std::floor(def.mergeGapS / p.dt + 1e-9));
   p.window = o.window;
   p.mergeGap = o.mergeGap;
+  p.minSamples = o.minSamples;
   p.result = detectAvalanches(ts, es, o);
   return p;
 }
 
+AvalancheSignal avalancheSignal(std::vector<double> flankKinetic, std::vector<double> pileKinetic, bool haveFlank) {
+  AvalancheSignal s;
+  s.flank = haveFlank;
+  s.energy = haveFlank ? std::move(flankKinetic) : std::move(pileKinetic);
+  s.name = haveFlank ? "the flank's kinetic energy (kinetic_flank: pile grains outside the stream's impact zone)"
+                     : "the pile kinetic energy (this run folder has no kinetic_flank column: written before it existed)";
+  return s;
+}
+
 std::string describeAvalancheDefinition(const PourAvalanches& a) {
   const AvalancheDefinition& d = a.definition;
-  std::string s = "runs of the pile kinetic energy during the pour above ";
+  std::string s = "runs of the signal during the pour above ";
   s += a.window > 0 ? "a running median + " + formatNumber(d.k) + " * 1.4826 * MAD over " +
                           formatNumber(static_cast<double>(a.window) * a.dt) + " s (" + std::to_string(a.window) +
                           " samples)"
                     : "the pour's median + " + formatNumber(d.k) + " * 1.4826 * MAD";
   s += ", whose peak reaches " + formatNumber(d.peakK) + " * 1.4826 * MAD above the median, at least " +
-       std::to_string(d.minSamples) + " samples long; runs separated by at most " +
+       std::to_string(a.minSamples) + " samples (" + formatNumber(static_cast<double>(a.minSamples) * a.dt) + " s) long; runs separated by at most " +
        std::to_string(a.mergeGap) + " samples (" + formatNumber(static_cast<double>(a.mergeGap) * a.dt) +
        " s) below the threshold are one event";
   return s;

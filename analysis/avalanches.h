@@ -57,12 +57,13 @@ AvalancheResult detectAvalanches(std::span<const double> time, std::span<const d
 
 // The one definition of an avalanche that `sandpile analyze` (report.cpp) and
 // the GUI's Avalanches dock both use (docs/analysis-report.md, "Avalanches"):
-// the pile kinetic energy over the pour [tStart, tEnd], a running baseline of
+// the flank's kinetic energy (avalancheSignal below) over the pour [tStart, tEnd], a running baseline of
 // windowS seconds (in samples: windowS / dt rounded, made odd; dt the median
 // sample interval over the pour), threshold median + k * 1.4826 * MAD; runs
 // above it whose peak reaches median + peakK * 1.4826 * MAD, merged when
 // separated by at most mergeGapS seconds (in samples: rounded down), events
-// of at least minSamples samples; the median and MAD are taken again
+// of at least minSamples samples and minDurationS seconds (in samples:
+// rounded up); the median and MAD are taken again
 // (clipPasses times) without the samples above the previous threshold, so
 // that a long event does not raise its own baseline.
 struct AvalancheDefinition {
@@ -70,6 +71,11 @@ struct AvalancheDefinition {
   double peakK = 5.0;          // and its peak above median + peakK sigma
   double windowS = 0.2;        // running baseline (0: the whole pour's median and MAD)
   std::size_t minSamples = 2;
+  // An avalanche is "the build-up and dissipation of energy over a larger
+  // number of consecutive time-steps" (the paper's Discussion): an event
+  // shorter than this is one grain's landing or bounce (0.2-1.8 ms in the
+  // slow-feed pours of docs/calibration.md), not a flank flow.
+  double minDurationS = 0.003;
   double mergeGapS = 0.002;    // a dip below the threshold of at most this long does not split an event
   std::size_t clipPasses = 1;  // the baseline again without the first pass's events (a long event would raise it)
 };
@@ -79,6 +85,7 @@ struct PourAvalanches {
   std::size_t offset = 0;      // index in the full series of the first pour sample
   std::size_t window = 0;      // running window in samples (0: whole pour)
   std::size_t mergeGap = 0;    // samples
+  std::size_t minSamples = 0;  // shortest event in samples (from minSamples and minDurationS)
   double dt = 0;               // median sample interval over the pour (s)
   double tStart = 0, tEnd = 0; // the pour
   AvalancheDefinition definition;
@@ -88,6 +95,18 @@ struct PourAvalanches {
 // axis is not increasing, or the energy is constant over the pour.
 PourAvalanches detectPourAvalanches(std::span<const double> time, std::span<const double> ek, double tStart, double tEnd,
                                     const AvalancheDefinition& def = {});
+
+// The series the definition reads: energy.csv's kinetic_flank (the pile
+// grains outside the stream's impact zone, solver/fill.h ImpactZone), so that
+// the grains still landing from the stream, 50-70 % of the whole pile's E_k in
+// the paper pour, do not hide the flank's flows; a run folder written before
+// that column existed falls back to the whole pile's E_k (flank == false).
+struct AvalancheSignal {
+  std::vector<double> energy;
+  bool flank = false;
+  std::string name;  // what the report and the dock call it
+};
+AvalancheSignal avalancheSignal(std::vector<double> flankKinetic, std::vector<double> pileKinetic, bool haveFlank);
 
 // One sentence naming the definition with its numbers (report and dock).
 std::string describeAvalancheDefinition(const PourAvalanches& a);

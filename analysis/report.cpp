@@ -182,6 +182,13 @@ Report buildReport(const EnergySeries* series, const std::string& energyError, c
     note("sampling interval", e.what());
   }
   r.pileKinetic = s.pileKinetic();
+  {
+    const bool flank = s.has("kinetic_flank");
+    AvalancheSignal sig = avalancheSignal(flank ? s.column("kinetic_flank") : std::vector<double>{}, r.pileKinetic, flank);
+    r.avalancheEnergy = std::move(sig.energy);
+    r.avalancheSignalName = sig.name;
+    r.avalancheFlank = sig.flank;
+  }
   try {
     r.potentialNormalised = s.normalisedPotential();
   } catch (const std::exception& e) {
@@ -320,10 +327,11 @@ Report buildReport(const EnergySeries* series, const std::string& energyError, c
 
   // ---- avalanches over the pour, against a running baseline
   r.avalanches = attempt<AvalancheResult>([&] {
-    const PourAvalanches p = detectPourAvalanches(r.time, r.pileKinetic, tp0, tp1, opt.avalanche);
+    const PourAvalanches p = detectPourAvalanches(r.time, r.avalancheEnergy, tp0, tp1, opt.avalanche);
     r.avalancheOffset = p.offset;
     r.avalancheWindow = p.window;
-    r.avalancheMethod = describeAvalancheDefinition(p);
+    r.avalancheMinSamples = p.minSamples;
+    r.avalancheMethod = "signal: " + r.avalancheSignalName + "; " + describeAvalancheDefinition(p);
     r.avalancheMergeGapS = static_cast<double>(p.mergeGap) * p.dt;
     r.avalancheDefinition = p.definition;
     return p.result;

@@ -89,6 +89,11 @@ struct Report {
 
   // series for the figures (full resolution)
   std::vector<double> time, potentialNormalised, pileKinetic;
+  // what the avalanche definition reads (analysis/avalanches.h, avalancheSignal):
+  // the flank's E_k, or the pile's for a folder without kinetic_flank
+  std::vector<double> avalancheEnergy;
+  std::string avalancheSignalName;
+  bool avalancheFlank = false;
   Outcome<PourInterval> pour;
   std::string periodMethod;
   std::vector<PeriodResult> periods;
@@ -107,6 +112,7 @@ struct Report {
   Outcome<AvalancheResult> avalanches;
   std::size_t avalancheOffset = 0;  // sample index where the avalanche analysis starts (the pour)
   std::size_t avalancheWindow = 0;  // samples
+  std::size_t avalancheMinSamples = 0;  // the shortest event, samples
   std::string avalancheMethod;      // describeAvalancheDefinition
   double avalancheMergeGapS = 0;    // merge gap in s (samples * dt)
   AvalancheDefinition avalancheDefinition;

@@ -136,7 +136,17 @@ std::vector<Figure> reportFigures(const Report& r) {
       line.name = "E_k (pile, x + y + z)";
       line.width = 1.2;
       envelope(r.time, r.pileKinetic, 4000, line.x, line.y);
+      if (r.avalancheFlank) line.color = "#999999";
       s.series.push_back(line);
+      const std::vector<double>& signal = r.avalancheEnergy.size() == r.time.size() ? r.avalancheEnergy : r.pileKinetic;
+      if (r.avalancheFlank) {
+        // the avalanche definition reads the flank alone (the landers left out)
+        Series flank;
+        flank.name = "E_k (flank: outside the impact zone)";
+        flank.width = 1.2;
+        envelope(r.time, signal, 4000, flank.x, flank.y);
+        s.series.push_back(flank);
+      }
       if (r.avalanches.ok() && !r.time.empty()) {
         const auto& a = *r.avalanches.value;
         Series th;
@@ -162,9 +172,9 @@ std::vector<Figure> reportFigures(const Report& r) {
         for (const auto& e : a.events) {
           std::size_t ip = r.avalancheOffset + e.begin;
           for (std::size_t i = r.avalancheOffset + e.begin; i < r.avalancheOffset + e.end; ++i)
-            if (r.pileKinetic[i] > r.pileKinetic[ip]) ip = i;
+            if (signal[i] > signal[ip]) ip = i;
           ev.x.push_back(r.time[ip]);
-          ev.y.push_back(r.pileKinetic[ip]);
+          ev.y.push_back(signal[ip]);
         }
         if (!ev.x.empty()) s.series.push_back(ev);
       }

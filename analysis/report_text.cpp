@@ -154,7 +154,9 @@ std::string reportJson(const Report& r) {
     o["method"] = r.avalancheMethod;
     o["baseline_window_s"] = number(static_cast<double>(r.avalancheWindow) * r.dt);
     o["merge_gap_s"] = number(r.avalancheMergeGapS);
-    o["min_samples"] = r.avalancheDefinition.minSamples;
+    o["min_samples"] = r.avalancheMinSamples;  // from min_samples and min_duration_s at this sampling
+    o["min_duration_s"] = number(r.avalancheDefinition.minDurationS);
+    o["signal"] = r.avalancheFlank ? "kinetic_flank" : "kinetic_pile";
     o["k"] = number(r.avalancheDefinition.k);
     o["median"] = number(a.median);
     o["mad"] = number(a.mad);

@@ -271,6 +271,7 @@ class GpuSolver final : public Backend {
       e.rotationalJ[a] = r[8 + a];
       e.grainsPerRegion[a] = int(std::lround(r[11 + a]));
     }
+    e.kineticFlankJ = r[14];
     e.maxOverlapRatio = double(bitsToFloat(watch_.sampleMaxBits));
     const std::uint32_t zero = 0;
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, buffers_[kWatch]);
@@ -468,6 +469,9 @@ class GpuSolver final : public Backend {
     const GLuint contacts = programs_[kSphereContacts].id();
     glProgramUniform1i(contacts, programs_[kSphereContacts].uniform("uRolling"), rolling_ ? 1 : 0);
     glProgramUniform1i(contacts, programs_[kSphereContacts].uniform("uRollingRows"), rollingSpring_ ? 1 : 0);
+    const ImpactZone zone = impactZone(scene_);
+    glProgramUniform3f(programs_[kEnergyPartial].id(), programs_[kEnergyPartial].uniform("uImpactZone"), float(zone.centreXM),
+                       float(zone.centreYM), float(zone.radiusM));
     uSlotRead_ = programs_[kSphereContacts].uniform("uSlotRead");
     uSlotWrite_ = programs_[kSphereContacts].uniform("uSlotWrite");
     bindAll();

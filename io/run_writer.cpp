@@ -61,7 +61,8 @@ bool removePreviousRun(const fs::path& dir, std::string& error) {
 }  // namespace
 
 bool finiteSample(const EnergySample& s) {
-  bool ok = std::isfinite(s.timeS) && std::isfinite(s.potentialJ) && std::isfinite(s.kineticJ) && std::isfinite(s.maxOverlapRatio);
+  bool ok = std::isfinite(s.timeS) && std::isfinite(s.potentialJ) && std::isfinite(s.kineticJ) && std::isfinite(s.maxOverlapRatio) &&
+            std::isfinite(s.kineticFlankJ);
   for (int k = 0; k < 3; ++k)
     ok = ok && std::isfinite(s.kineticPileJ[k]) && std::isfinite(s.kineticStreamJ[k]) && std::isfinite(s.rotationalJ[k]);
   return ok;
@@ -87,7 +88,7 @@ bool finiteSnapshot(const Snapshot& s) {
 const char* energyCsvHeader() {
   return "time,potential,kinetic,kinetic_pile_x,kinetic_pile_y,kinetic_pile_z,kinetic_stream_x,kinetic_stream_y,"
          "kinetic_stream_z,rotational_x,rotational_y,rotational_z,grains_funnel,grains_stream,grains_pile,"
-         "max_overlap_ratio";
+         "max_overlap_ratio,kinetic_flank";
 }
 
 std::string energyCsvRow(const EnergySample& s) {
@@ -103,6 +104,7 @@ std::string energyCsvRow(const EnergySample& s) {
   for (double v : s.rotationalJ) add(g17(v));
   for (int v : s.grainsPerRegion) add(std::to_string(v));
   add(g17(s.maxOverlapRatio));
+  add(g17(s.kineticFlankJ));
   return row;
 }
 

@@ -19,6 +19,7 @@ struct EnergySample {
   double potentialJ = 0;         // sum m g z of grain centres (z above the floor)
   double kineticJ = 0;           // translational, all grains
   double kineticPileJ[3] = {0, 0, 0};
+  double kineticFlankJ = 0;      // translational, pile grains outside the impact zone (fill.h, ImpactZone)
   double kineticStreamJ[3] = {0, 0, 0};
   double rotationalJ[3] = {0, 0, 0};  // 1/2 omega_a L_a per world axis, all grains
   int grainsPerRegion[3] = {0, 0, 0};

@@ -75,6 +75,7 @@ class CpuSolver final : public Backend {
     substeps_ = model.substeps;
     gravity_ = real3(scene.gravityMps2);
     funnel_ = funnelShapeFor<Real>(scene.funnel);
+    impact_ = impactZone(scene);
     gateOpen_ = !(scene.funnel.enabled && !scene.hasExplicitGrains && scene.fill.mode == FillMode::Gate &&
                   scene.fill.gateOpenTimeS > 0);
     std::vector<GrainInit> present;
@@ -227,6 +228,9 @@ class CpuSolver final : public Backend {
       const double k[3] = {0.5 * m * double(vel_[i].x) * vel_[i].x, 0.5 * m * double(vel_[i].y) * vel_[i].y,
                            0.5 * m * double(vel_[i].z) * vel_[i].z};
       e.kineticJ += k[0] + k[1] + k[2];
+      if (region_[i] == kRegionPile &&
+          L::outsideImpactZone(pos_[i], Real(impact_.centreXM), Real(impact_.centreYM), Real(impact_.radiusM)))
+        e.kineticFlankJ += k[0] + k[1] + k[2];
       for (int a = 0; a < 3; ++a) {
         if (region_[i] == kRegionPile) e.kineticPileJ[a] += k[a];
         if (region_[i] == kRegionStream) e.kineticStreamJ[a] += k[a];
@@ -1290,6 +1294,7 @@ class CpuSolver final : public Backend {
   Real dt_;
   int substeps_ = 1;
   real3 gravity_;
+  ImpactZone impact_;  // the stream's landing zone, left out of kinetic_flank
   FunnelShape funnel_;
   bool gateOpen_ = true;
   Real cellSize_;

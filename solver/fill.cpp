@@ -28,6 +28,16 @@ int regionFromPosition(const Scene& scene, const Vec3d& p) {
   return kRegionStream;
 }
 
+ImpactZone impactZone(const Scene& scene) {
+  ImpactZone z;
+  const Funnel& f = scene.funnel;
+  if (!f.enabled || scene.hasExplicitGrains) return z;
+  z.centreXM = f.centreXM;
+  z.centreYM = f.centreYM;
+  z.radiusM = kImpactZoneOutletRadii * f.outletRadiusM;
+  return z;
+}
+
 // Uniformly random rotation (Shoemake's method).
 static Vec4d randomRotation(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(0.0, 1.0);

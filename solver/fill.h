@@ -68,4 +68,20 @@ double funnelInnerRadiusAt(const Funnel& f, double z);
 /// Region of a grain from its position (pile is sticky and set by contacts).
 int regionFromPosition(const Scene& scene, const Vec3d& p);
 
+/// Where the stream lands on the pile: a vertical cylinder around the funnel
+/// axis. The pile's kinetic energy inside it is dominated by grains still
+/// arriving from the stream (50-70 % of the pile's E_k in the paper pour,
+/// docs/calibration.md), which hides the flank's avalanches; energy.csv's
+/// kinetic_flank sums only the pile grains outside it. Its radius is
+/// kImpactZoneOutletRadii outlet radii: the stream leaves the outlet at most
+/// one outlet radius from the axis and spreads little over the drop, and a
+/// landing grain comes to rest within about as far again. Without a funnel
+/// (explicit grains) the radius is 0: the flank is the whole pile.
+constexpr double kImpactZoneOutletRadii = 2.0;
+struct ImpactZone {
+  double centreXM = 0, centreYM = 0;
+  double radiusM = 0;
+};
+ImpactZone impactZone(const Scene& scene);
+
 }  // namespace sp

@@ -58,10 +58,11 @@ AvalancheDistribution computeAvalancheDistribution(const std::vector<EnergySampl
     d.error = "too few samples (" + std::to_string(samples.size()) + "): run longer";
     return d;
   }
-  std::vector<double> t, ek, funnel, stream, pile;
+  std::vector<double> t, ek, flank, funnel, stream, pile;
   for (const EnergySample& e : samples) {
     t.push_back(e.timeS);
     ek.push_back(e.kineticPileJ[0] + e.kineticPileJ[1] + e.kineticPileJ[2]);
+    flank.push_back(e.kineticFlankJ);
     funnel.push_back(e.grainsPerRegion[0]);
     stream.push_back(e.grainsPerRegion[1]);
     pile.push_back(e.grainsPerRegion[2]);
@@ -75,7 +76,8 @@ AvalancheDistribution computeAvalancheDistribution(const std::vector<EnergySampl
     // Avalanche events over the pour (always detected: the count is shown in both modes).
     std::vector<Avalanche> events;
     try {
-      const PourAvalanches a = detectPourAvalanches(t, ek, pour.tStart, pour.tEnd, AvalancheDefinition{});
+      // the definition's signal: the flank's E_k (the same as analyze reads)
+      const PourAvalanches a = detectPourAvalanches(t, flank, pour.tStart, pour.tEnd, AvalancheDefinition{});
       events = a.result.events;
       d.threshold = a.result.threshold;
       d.definition = describeAvalancheDefinition(a);

@@ -124,6 +124,7 @@ QString ReplayDock::readEnergyCsv(const QString& path, std::vector<EnergySample>
   const int t = col("time"), p = col("potential"), kx = col("kinetic_pile_x"), ky = col("kinetic_pile_y"), kz = col("kinetic_pile_z");
   const int sx = col("kinetic_stream_x"), sy = col("kinetic_stream_y"), sz = col("kinetic_stream_z");
   const int rx = col("rotational_x"), ry = col("rotational_y"), rz = col("rotational_z"), k = col("kinetic");
+  const int kf = col("kinetic_flank");  // absent in folders written before it existed
   if (t < 0 || p < 0 || kx < 0 || ky < 0 || kz < 0)
     return QString("%1: the header lacks time, potential or kinetic_pile_x/y/z").arg(path);
   out.clear();
@@ -155,6 +156,8 @@ QString ReplayDock::readEnergyCsv(const QString& path, std::vector<EnergySample>
     e.rotationalJ[0] = num(rx);
     e.rotationalJ[1] = num(ry);
     e.rotationalJ[2] = num(rz);
+    // no kinetic_flank column: the whole pile, as analysis::avalancheSignal falls back
+    e.kineticFlankJ = kf >= 0 ? num(kf) : e.kineticPileJ[0] + e.kineticPileJ[1] + e.kineticPileJ[2];
     if (!ok) return QString("%1 line %2: a value is not a finite number").arg(path).arg(line);
     out.push_back(e);
   }

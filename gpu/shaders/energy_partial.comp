@@ -1,5 +1,5 @@
 // sample(), first pass: work group k sums the energy terms of design.md
-// section 3 over grains [256 k, 256 k + 256) in double, invocation q term q,
+// section 3 (and kinetic_flank, term 14) over grains [256 k, 256 k + 256) in double, invocation q term q,
 // grain by grain in index order: a fixed order, so every run rounds alike
 // (and no barriers, which are costly on CPU-emulated GPUs).
 SP_GRAIN_POS
@@ -11,6 +11,7 @@ layout(local_size_x = 16) in;
 #define SP_TERMS 16
 #define SP_GRAINS_PER_GROUP 256
 layout(std430, binding = 26) buffer EnergyPartials { double partials[]; };
+uniform vec3 uImpactZone;  // centre x, centre y, radius [m] (solver/fill.h, ImpactZone)
 
 double term(int q, int g) {
   int region = gInfo[g].z;
@@ -28,6 +29,9 @@ double term(int q, int g) {
   double k1 = 0.5LF * m * double(v.y) * double(v.y);
   double k2 = 0.5LF * m * double(v.z) * double(v.z);
   if (q == 1) return k0 + k1 + k2;
+  if (q == 14)
+    return region == SP_REGION_PILE && outsideImpactZone(x, uImpactZone.x, uImpactZone.y, uImpactZone.z) ? k0 + k1 + k2
+                                                                                                       : 0.0LF;
   int wanted = q <= 4 ? SP_REGION_PILE : SP_REGION_STREAM;
   if (region != wanted) return 0.0LF;
   int a = (q - 2) % 3;
@@ -39,7 +43,7 @@ void main() {
   int begin = int(gl_WorkGroupID.x) * SP_GRAINS_PER_GROUP;
   int end = min(begin + SP_GRAINS_PER_GROUP, int(P.grainCount));
   double sum = 0.0LF;
-  if (q < 14)
+  if (q < 15)
     for (int g = begin; g < end; ++g)
       if (grainActive(g)) sum += term(q, g);
   partials[gl_WorkGroupID.x * uint(SP_TERMS) + uint(q)] = sum;

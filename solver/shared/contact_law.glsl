@@ -402,3 +402,13 @@ SP_FN WallHit gateContact(real3 p, real radius, real centreX, real centreY, real
   h.overlap = radius - (p.z - gateZ);
   return h;
 }
+
+// Energy bookkeeping (energy.csv's kinetic_flank): a pile grain counts for
+// the flank when its centre lies outside the stream's impact zone, a vertical
+// cylinder of radius impactRadius around the funnel axis (solver/fill.h,
+// ImpactZone). Radius 0: every pile grain is on the flank.
+SP_FN bool outsideImpactZone(real3 p, real centreX, real centreY, real impactRadius) {
+  real dx = p.x - centreX;
+  real dy = p.y - centreY;
+  return dx * dx + dy * dy > impactRadius * impactRadius;
+}

@@ -17,14 +17,20 @@ struct SyntheticRun {
   double dt = 1e-4, duration = 1.0, pourStart = 0.05, pourEnd = 0.85;
   double angleDeg = 34.0;
   bool constantPile = false;
+  // energy.csv's kinetic_flank (the avalanche signal): flankScale * the
+  // pile's bursts, plus landing spikes of flankLandingJ every 10 ms in the
+  // pile column only (the impact zone); 0: no such column (an older folder)
+  double flankScale = 0, flankLandingJ = 0;
   unsigned seed = 1;
 };
 
 inline void writeEnergyCsv(const std::filesystem::path& file, const SyntheticRun& c) {
   std::ofstream out(file);
+  out.precision(17);
   out << "time,potential,kinetic,kinetic_pile_x,kinetic_pile_y,kinetic_pile_z,kinetic_stream_x,kinetic_stream_y,"
          "kinetic_stream_z,rotational_x,rotational_y,rotational_z,grains_funnel,grains_stream,grains_pile,"
-         "max_overlap_ratio\n";
+         "max_overlap_ratio"
+      << (c.flankScale > 0 ? ",kinetic_flank\n" : "\n");
   const auto n = static_cast<std::size_t>(std::llround(c.duration / c.dt)) + 1;
   std::mt19937_64 rng(c.seed);
   std::normal_distribution<double> g(0, 1);
@@ -55,7 +61,9 @@ inline void writeEnergyCsv(const std::filesystem::path& file, const SyntheticRun
     const double stream = pouring ? 30.0 : 0.0;
     const double pile = n0 - funnel - stream > 0 ? n0 - funnel - stream : 0.0;
     const double potential = p0 * (1 - 0.7 * frac);
-    const double e = c.constantPile ? 1e-7 : ek[i];
+    const double flank = c.flankScale * (c.constantPile ? 1e-7 : ek[i]);
+    const bool landing = c.flankLandingJ > 0 && i % 100 == 50 && pouring;
+    const double e = (c.constantPile ? 1e-7 : ek[i]) + (landing ? c.flankLandingJ : 0.0);
     const double sx = pouring ? 1e-6 * (1 + 0.1 * g(rng)) : 0.0;
     const double sy = pouring ? 1e-6 * (1 + 0.1 * g(rng)) : 0.0;
     const double sz = pouring ? 5e-6 * (1 + 0.1 * g(rng)) : 0.0;
@@ -63,7 +71,9 @@ inline void writeEnergyCsv(const std::filesystem::path& file, const SyntheticRun
     const double kin = e + sx + sy + sz;
     out << t << ',' << potential << ',' << kin << ',' << 0.4 * e << ',' << 0.4 * e << ',' << 0.2 * e << ',' << sx << ','
         << sy << ',' << sz << ',' << rot << ',' << 0.9 * rot << ',' << 1.1 * rot << ',' << funnel << ',' << stream << ','
-        << pile << ',' << 0.01 << '\n';
+        << pile << ',' << 0.01;
+    if (c.flankScale > 0) out << ',' << flank;
+    out << '\n';
   }
 }
 

@@ -105,7 +105,7 @@ void validateReport(const json& r) {
   expectSection(r.at("avalanches"), "avalanches");
   if (r.at("avalanches").at("status") == "ok")
     expectKeys(r.at("avalanches"), "avalanches",
-               {{"method", S}, {"baseline_window_s", N}, {"merge_gap_s", N}, {"min_samples", I}, {"k", N}, {"threshold", N},
+               {{"method", S}, {"baseline_window_s", N}, {"merge_gap_s", N}, {"min_samples", I}, {"min_duration_s", N}, {"signal", S}, {"k", N}, {"threshold", N},
                 {"count", I}, {"max_peak_sigmas", N}, {"max_peak_time", N}, {"events", A}, {"size_power_law", O}});
   if (r.contains("flank_check")) {
     expectSection(r.at("flank_check"), "flank_check");
@@ -190,6 +190,37 @@ TEST(AnalyzeCommand, EndToEndOnASyntheticRun) {
     EXPECT_NE(text.find(s), std::string::npos) << s;
   if (std::getenv("SANDPILE_KEEP_TEST_OUTPUT")) std::printf("kept %s\n", dir.c_str());  // to look at the figures
   else fs::remove_all(dir);
+}
+
+TEST(AnalyzeCommand, AvalanchesReadTheFlankWhenTheRunHasIt) {
+  // The same bursts at half the size on the flank, and a one-sample landing
+  // of 1e-5 J every 10 ms in the pile column only: the avalanche definition
+  // (scale-free: median + k MAD) reads kinetic_flank and finds the bursts of
+  // the folder without the column, not the landings.
+  auto analyze = [](const std::string& name, const SyntheticRun& cfg) {
+    const fs::path dir = freshDir(name);
+    writeEnergyCsv(dir / "energy.csv", cfg);
+    writeFinalGrainsCsv(dir / "final_grains.csv", cfg);
+    sp::AnalyzeOptions o;
+    o.runDir = dir.string();
+    o.quiet = true;
+    EXPECT_EQ(sp::runAnalyzeCommand(o), 0);
+    return readJson(dir / "analysis" / "report.json").at("avalanches");
+  };
+  SyntheticRun plain;
+  const json a = analyze("flank-none", plain);
+  SyntheticRun flank;
+  flank.flankScale = 0.5;
+  flank.flankLandingJ = 1e-5;
+  const json b = analyze("flank-half", flank);
+  ASSERT_EQ(a.at("status"), "ok");
+  ASSERT_EQ(b.at("status"), "ok");
+  EXPECT_NE(a.at("method").get<std::string>().find("no kinetic_flank column"), std::string::npos) << a.at("method");
+  EXPECT_NE(b.at("method").get<std::string>().find("kinetic_flank: pile grains outside"), std::string::npos) << b.at("method");
+  ASSERT_GT(a.at("count").get<std::size_t>(), 10u);
+  ASSERT_EQ(b.at("count"), a.at("count"));
+  for (std::size_t k = 0; k < a.at("events").size(); ++k)
+    EXPECT_DOUBLE_EQ(b.at("events")[k].at("t_start").get<double>(), a.at("events")[k].at("t_start").get<double>());
 }
 
 TEST(AnalyzeCommand, GivenPeriodTimes) {

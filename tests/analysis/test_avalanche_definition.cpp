@@ -145,7 +145,8 @@ TEST(AvalancheDefinition, KnownEventsAreFoundWithTheirTimesAndSizes) {
 TEST(AvalancheDefinition, NoiseAloneGivesNoEvents) {
   // the same noise and slow rise without events, ten seeds: nothing. The
   // 3-sigma threshold alone (no peak test) does find events in it: the noise
-  // is correlated, so it crosses 3 sigma for runs of several samples.
+  // is correlated, so it crosses 3 sigma for runs of several samples (if
+  // shorter events than the 3 ms minimum were allowed).
   std::size_t withoutPeakTest = 0;
   for (unsigned seed = 1; seed <= 10; ++seed) {
     const Series s = makeSeries({}, seed);
@@ -155,6 +156,7 @@ TEST(AvalancheDefinition, NoiseAloneGivesNoEvents) {
     EXPECT_NEAR(p.result.mad * 1.4826, sigmaAt(0.45), 0.25 * sigmaAt(0.45)) << "seed " << seed;
     AvalancheDefinition threeSigma;
     threeSigma.peakK = 0;
+    threeSigma.minDurationS = 0;  // the noise's runs above 3 sigma are shorter than 3 ms: test the peak alone
     withoutPeakTest += detectPourAvalanches(s.t, s.e, kPour0, kPour1, threeSigma).result.events.size();
   }
   EXPECT_GT(withoutPeakTest, 0u);
@@ -180,6 +182,35 @@ TEST(AvalancheDefinition, TheRunningBaselineFollowsTheGrowingPile) {
   EXPECT_LT(global.result.events.size(), bumps.size());
   ASSERT_FALSE(global.result.events.empty());
   EXPECT_GT(global.result.events.front().tStart, 0.3);  // the first events are lost
+}
+
+TEST(AvalancheDefinition, AGrainLandingIsNotAnAvalanche) {
+  // 2 ms at 20 sigma: one grain's landing (0.2-1.8 ms, docs/calibration.md),
+  // shorter than the definition's 3 ms; a 10 ms bump of the same height is an event
+  const std::vector<Bump> bumps = {{0.300, 0.002, 20}, {0.500, 0.010, 20}};
+  const Series s = makeSeries(bumps, 11);
+  const PourAvalanches p = detectPourAvalanches(s.t, s.e, kPour0, kPour1);
+  EXPECT_EQ(p.minSamples, 30u);
+  ASSERT_EQ(p.result.events.size(), 1u);
+  EXPECT_NEAR(p.result.events[0].tStart, 0.5, 0.002);
+  AvalancheDefinition any;
+  any.minDurationS = 0;
+  EXPECT_EQ(detectPourAvalanches(s.t, s.e, kPour0, kPour1, any).result.events.size(), 2u);
+  AvalancheDefinition bad;
+  bad.minDurationS = -1;
+  EXPECT_THROW(detectPourAvalanches(s.t, s.e, kPour0, kPour1, bad), AnalysisError);
+  EXPECT_NE(describeAvalancheDefinition(p).find("30 samples (0.003 s)"), std::string::npos) << describeAvalancheDefinition(p);
+}
+
+TEST(AvalancheDefinition, TheSignalIsTheFlankWhenTheRunHasIt) {
+  const AvalancheSignal flank = avalancheSignal({1, 2, 3}, {4, 5, 6}, true);
+  EXPECT_TRUE(flank.flank);
+  EXPECT_EQ(flank.energy, (std::vector<double>{1, 2, 3}));
+  EXPECT_NE(flank.name.find("kinetic_flank"), std::string::npos);
+  const AvalancheSignal old = avalancheSignal({}, {4, 5, 6}, false);
+  EXPECT_FALSE(old.flank);
+  EXPECT_EQ(old.energy, (std::vector<double>{4, 5, 6}));
+  EXPECT_NE(old.name.find("no kinetic_flank column"), std::string::npos);
 }
 
 TEST(AvalancheDefinition, BadInputIsAClearError) {

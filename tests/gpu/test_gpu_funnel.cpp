@@ -65,7 +65,7 @@ bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 bool sameSample(const EnergySample& a, const EnergySample& b) {
   bool same = sameBits(a.timeS, b.timeS) && sameBits(a.potentialJ, b.potentialJ) && sameBits(a.kineticJ, b.kineticJ) &&
-              sameBits(a.maxOverlapRatio, b.maxOverlapRatio);
+              sameBits(a.maxOverlapRatio, b.maxOverlapRatio) && sameBits(a.kineticFlankJ, b.kineticFlankJ);
   for (int k = 0; k < 3; ++k)
     same = same && sameBits(a.kineticPileJ[k], b.kineticPileJ[k]) && sameBits(a.kineticStreamJ[k], b.kineticStreamJ[k]) &&
            sameBits(a.rotationalJ[k], b.rotationalJ[k]) && a.grainsPerRegion[k] == b.grainsPerRegion[k];

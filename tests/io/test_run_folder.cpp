@@ -166,6 +166,7 @@ TEST(RunFolder, EnergyCsv) {
     e.grainsPerRegion[0] = 10 - i;
     e.grainsPerRegion[2] = i;
     e.maxOverlapRatio = 0.015625;
+    e.kineticFlankJ = 0.25 * i;
     run->appendEnergy(e);
     run->flushEnergy();
   }
@@ -175,11 +176,11 @@ TEST(RunFolder, EnergyCsv) {
   EXPECT_EQ(rows[0],
             "time,potential,kinetic,kinetic_pile_x,kinetic_pile_y,kinetic_pile_z,kinetic_stream_x,kinetic_stream_y,"
             "kinetic_stream_z,rotational_x,rotational_y,rotational_z,grains_funnel,grains_stream,grains_pile,"
-            "max_overlap_ratio");
+            "max_overlap_ratio,kinetic_flank");
   std::vector<std::string> cells;
   std::istringstream row(rows[3]);
   for (std::string c; std::getline(row, c, ',');) cells.push_back(c);
-  ASSERT_EQ(cells.size(), 16u);
+  ASSERT_EQ(cells.size(), 17u);
   EXPECT_EQ(std::stod(cells[0]), 2e-4);
   EXPECT_EQ(std::stod(cells[1]), 0.1 + 0.2) << "full precision";
   EXPECT_EQ(std::stod(cells[2]), 1.0 / 3.0);
@@ -187,6 +188,7 @@ TEST(RunFolder, EnergyCsv) {
   EXPECT_EQ(cells[12], "8");
   EXPECT_EQ(cells[14], "2");
   EXPECT_EQ(std::stod(cells[15]), 0.015625);
+  EXPECT_EQ(std::stod(cells[16]), 0.5);
   fs::remove_all(d);
 }
 

@@ -358,6 +358,42 @@ PileWatch watchPile(bool pour) {
   return w;
 }
 
+TEST(ContinuousFill, FlankKineticEnergyLeavesOutTheImpactZone) {
+  // energy.csv's kinetic_flank (the avalanche signal): the translational E_k
+  // of pile grains farther than kImpactZoneOutletRadii outlet radii from the
+  // funnel axis, recomputed here from the snapshot (grains of one mass: m
+  // from the total E_k).
+  const Scene s = pourScene(20000);
+  const ImpactZone zone = impactZone(s);
+  ASSERT_DOUBLE_EQ(zone.radiusM, kImpactZoneOutletRadii * s.funnel.outletRadiusM);
+  Built b = build(s);
+  int between = 0, checked = 0;
+  for (int k = 0; k < 40; ++k) {
+    b.backend->step(250);
+    const EnergySample e = b.backend->sample();
+    const Snapshot snap = b.backend->snapshot();
+    double v2All = 0, v2Flank = 0;
+    for (size_t g = 0; g < snap.grainVelocityMps.size(); ++g) {
+      const Vec3d& v = snap.grainVelocityMps[g];
+      const double v2 = v.x * v.x + v.y * v.y + v.z * v.z;
+      v2All += v2;
+      const Vec3d& p = snap.grainPositionM[g];
+      if (snap.grainRegion[g] == kRegionPile && std::hypot(p.x - zone.centreXM, p.y - zone.centreYM) > zone.radiusM)
+        v2Flank += v2;
+    }
+    const double pile = e.kineticPileJ[0] + e.kineticPileJ[1] + e.kineticPileJ[2];
+    EXPECT_GE(e.kineticFlankJ, 0.0);
+    EXPECT_LE(e.kineticFlankJ, pile * (1 + 1e-12) + 1e-300);
+    if (v2All <= 0) continue;
+    const double mass = 2 * e.kineticJ / v2All;
+    EXPECT_NEAR(e.kineticFlankJ, 0.5 * mass * v2Flank, 1e-9 * e.kineticJ + 1e-300) << "at t = " << e.timeS;
+    ++checked;
+    if (e.kineticFlankJ > 0 && e.kineticFlankJ < 0.9 * pile) ++between;
+  }
+  EXPECT_GT(checked, 30);
+  EXPECT_GT(between, 0) << "the pile spread beyond the impact zone and part of it stayed inside at some sample";
+}
+
 TEST(ContinuousFill, GrainGrainHistoriesSurviveInsertions) {
   constexpr double kR = 125e-6;
   const PileWatch quiet = watchPile(false), pouring = watchPile(true);

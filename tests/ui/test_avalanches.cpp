@@ -43,6 +43,7 @@ EnergySample sampleAt(std::size_t i, double ek) {
   e.kineticPileJ[0] = 0.2 * ek;
   e.kineticPileJ[1] = 0.3 * ek;
   e.kineticPileJ[2] = 0.5 * ek;
+  e.kineticFlankJ = ek;  // the avalanche definition's signal (no impact zone here)
   e.grainsPerRegion[2] = 100;  // counts that never change: the whole series is the pour
   return e;
 }
@@ -54,18 +55,18 @@ std::vector<EnergySample> paretoSamples(std::size_t n) {
   return s;
 }
 
-// A quiet pile (1e-8 J, 5 % noise) with a two-sample avalanche every 40
-// samples: a jump to A (drawn from eq. 12) then A/2. Released energy ~ A.
+// A quiet pile (1e-8 J, 5 % noise) with a 6 ms avalanche (60 samples,
+// longer than the definition's 5 ms) every 200 samples: a jump to A (drawn
+// from eq. 12) falling linearly to A/2. Released energy ~ A.
 std::vector<EnergySample> burstSamples(std::size_t bursts) {
   std::mt19937_64 rng(7);
   std::normal_distribution<double> noise(0.0, 0.05);
   std::vector<EnergySample> s;
   for (std::size_t k = 0; k < bursts; ++k) {
     const double a = drawTruncatedPareto(rng) * 100.0;  // 1e-5 .. 1e-2 J, far above the quiet level
-    for (std::size_t j = 0; j < 40; ++j) {
+    for (std::size_t j = 0; j < 200; ++j) {
       double ek = 1e-8 * (1.0 + noise(rng));
-      if (j == 20) ek = a;
-      if (j == 21) ek = a / 2;
+      if (j >= 20 && j < 80) ek = a * (1.0 - 0.5 * double(j - 20) / 60.0);
       s.push_back(sampleAt(s.size(), ek));
     }
   }
@@ -121,7 +122,7 @@ TEST(GuiAvalanches, TheDockCountsTheEventsSandpileAnalyzeCounts) {
   std::vector<double> t, ek, funnel, stream, pile;
   for (const EnergySample& e : s) {
     t.push_back(e.timeS);
-    ek.push_back(e.kineticPileJ[0] + e.kineticPileJ[1] + e.kineticPileJ[2]);
+    ek.push_back(e.kineticFlankJ);
     funnel.push_back(e.grainsPerRegion[0]);
     stream.push_back(e.grainsPerRegion[1]);
     pile.push_back(e.grainsPerRegion[2]);
