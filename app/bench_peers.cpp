@@ -191,20 +191,8 @@ Outcome runPeer(const std::string& code, const Scene& s, int divisor, const Peer
     out.failure = code + " failed (see peers/" + code + (divisor > 1 ? "-reference" : "") + ".log)";
     return out;
   }
-  std::ifstream rj(dir + "/result.json");
   nlohmann::json result;
-  try {
-    rj >> result;
-  } catch (const std::exception& e) {
-    out.failure = "result.json: " + std::string(e.what());
-    return out;
-  }
-  out.sphereStepsPerS = result.value("sphere_steps_per_s", 0.0);
-  out.wallS = result.value("wall_s", 0.0);
-  out.steps = result.value("steps", 0L);
-  out.spheres = result.value("spheres", 0);
-  out.version = code + " " + result.value("version", std::string("?"));
-  out.contactModel = result.value("contact_model", std::string("?"));
+  if (!readPeerResult(dir + "/result.json", code, out, result)) return out;
   out.pile = pileBase(s);
   std::vector<std::string> names;
   std::vector<std::vector<double>> cols;

@@ -9,6 +9,7 @@
 //   solver once (cached as a file), then given to every code at rest: W
 //   warm-up steps, T timed steps, history tangential models on
 //   (bench_peers_dense.cpp).
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -73,6 +74,26 @@ DenseContactCount countDenseContacts(const DensePileState& state);
 /// The dense case (runPeerBench calls it): fills `out`, appends its
 /// markdown section to `md`.
 bool runDensePeerCase(const PeerBenchOptions& options, nlohmann::json& out, std::string& md, std::string& error);
+
+/// The timing fields of a peer's result.json (bench/peers/run_peer.py writes
+/// it for both cases) into any row with these members; false, with `failure`
+/// set, when the file is missing or not JSON.
+template <class Row>
+bool readPeerResult(const std::string& path, const std::string& code, Row& row, nlohmann::json& result) {
+  try {
+    std::ifstream(path) >> result;
+  } catch (const std::exception& e) {
+    row.failure = "result.json: " + std::string(e.what());
+    return false;
+  }
+  row.sphereStepsPerS = result.value("sphere_steps_per_s", 0.0);
+  row.wallS = result.value("wall_s", 0.0);
+  row.steps = result.value("steps", 0L);
+  row.spheres = result.value("spheres", 0);
+  row.version = code + " " + result.value("version", std::string("?"));
+  row.contactModel = result.value("contact_model", std::string("?"));
+  return true;
+}
 
 /// A CSV with a header row, as columns by name (bench_peers.cpp).
 bool readPeerCsv(const std::string& path, std::vector<std::string>& names, std::vector<std::vector<double>>& cols);

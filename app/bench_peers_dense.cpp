@@ -409,18 +409,7 @@ DenseRow runPeerDense(const std::string& code, const DensePileState& st, const P
     return r;
   }
   nlohmann::json result;
-  try {
-    std::ifstream(dir + "/result.json") >> result;
-  } catch (const std::exception& e) {
-    r.failure = "result.json: " + std::string(e.what());
-    return r;
-  }
-  r.sphereStepsPerS = result.value("sphere_steps_per_s", 0.0);
-  r.wallS = result.value("wall_s", 0.0);
-  r.steps = result.value("steps", 0L);
-  r.spheres = result.value("spheres", 0);
-  r.version = code + " " + result.value("version", std::string("?"));
-  r.contactModel = result.value("contact_model", std::string("?"));
+  if (!readPeerResult(dir + "/result.json", code, r, result)) return r;
   std::vector<Vec3d> pos;
   if (!readPositions(dir + "/initial.csv", pos)) {
     r.failure = "initial.csv missing or unreadable";

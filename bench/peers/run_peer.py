@@ -414,27 +414,31 @@ def run_dense(args):
         die(4, f"{code}: final dump is step {stepf}, expected {W + T}")
     write_positions_csv(os.path.join(out, "final.csv"), final, ("x", "y", "z", "vx", "vy", "vz"),
                         "x_m,y_m,z_m,vx_mps,vy_mps,vz_mps")
-    result = {
+    result = timing_result(code, log_text, wall_s, nsteps, natoms, float(s["time_step_s"]),
+                           dense_contact_model(code, s, dv, dp), names, len(s["spheres_m"]), len(final), elapsed)
+    result.update({"case": "dense", "warmup_wall_s": float(loops[0][0]), "warmup_steps": W})
+    atomic_write(result_path, json.dumps(result, indent=2) + "\n")
+    return result
+
+
+def timing_result(code, log_text, wall_s, nsteps, natoms, dt, model, names, initial, final, elapsed):
+    """The result.json fields both cases share (app/bench_peers.h readPeerResult reads them)."""
+    return {
         "code": code,
-        "case": "dense",
         "version": code_version(code, log_text),
         "wall_s": wall_s,
-        "warmup_wall_s": float(loops[0][0]),
-        "warmup_steps": W,
         "steps": nsteps,
         "spheres": natoms,
         "sphere_steps_per_s": nsteps * natoms / wall_s if wall_s > 0 else None,
         "threads": 1,
-        "time_step_s": float(s["time_step_s"]),
-        "contact_model": dense_contact_model(code, s, dv, dp),
+        "time_step_s": dt,
+        "contact_model": model,
         "input": names["deck"],
         "log": names["log"],
-        "initial_spheres": len(s["spheres_m"]),
-        "lost_spheres": len(s["spheres_m"]) - len(final),
+        "initial_spheres": initial,
+        "lost_spheres": initial - final,
         "process_wall_s": elapsed,
     }
-    atomic_write(result_path, json.dumps(result, indent=2) + "\n")
-    return result
 
 
 def run_code(code, binary, out, names):
@@ -508,24 +512,9 @@ def run(args):
     ecsv = ["time_s,kinetic_j,potential_j"] + [f"{t!r},{ke!r},{pe!r}" for t, ke, pe in energy]
     atomic_write(os.path.join(out, "energy.csv"), "\n".join(ecsv) + "\n")
 
-    result = {
-        "code": code,
-        "version": code_version(code, log_text),
-        "wall_s": wall_s,
-        "steps": nsteps,
-        "spheres": natoms,
-        "sphere_steps_per_s": nsteps * natoms / wall_s if wall_s > 0 else None,
-        "threads": 1,
-        "time_step_s": dt,
-        "time_step_divisor": K,
-        "sample_steps": sample,
-        "contact_model": contact_model(code, s, dv),
-        "input": names["deck"],
-        "log": names["log"],
-        "initial_spheres": len(s["spheres_m"]),
-        "lost_spheres": len(s["spheres_m"]) - len(rows),
-        "process_wall_s": elapsed,
-    }
+    result = timing_result(code, log_text, wall_s, nsteps, natoms, dt, contact_model(code, s, dv), names,
+                           len(s["spheres_m"]), len(rows), elapsed)
+    result.update({"time_step_divisor": K, "sample_steps": sample})
     atomic_write(result_path, json.dumps(result, indent=2) + "\n")
     return result
 

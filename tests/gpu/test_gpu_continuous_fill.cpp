@@ -160,6 +160,31 @@ TEST(GpuContinuousFill, BatchedInsertionNeverEarlyAtMostOneIntervalLate) {
   EXPECT_EQ(p.gpu->stats().insertionWaitSteps, 0);
 }
 
+// Steps both backends `chunks` times `steps` steps; after each chunk the same
+// grains are in, in the same order (with sameWaits also the same waiting
+// steps and last insertion time), and no sphere is more than chunkLimit m
+// apart. Returns the worst position difference.
+double stepTogether(Pair& p, int chunks, int steps, bool sameWaits, double chunkLimit = 1e300) {
+  double worst = 0;
+  for (int chunk = 1; chunk <= chunks; ++chunk) {
+    p.cpu->step(steps);
+    p.gpu->step(steps);
+    const RunStats c = p.cpu->stats(), g = p.gpu->stats();
+    EXPECT_EQ(g.insertedGrains, c.insertedGrains) << "step " << chunk * steps;
+    if (sameWaits) {
+      EXPECT_EQ(g.insertionWaitSteps, c.insertionWaitSteps) << "step " << chunk * steps;
+      EXPECT_EQ(g.lastInsertionTimeS, c.lastInsertionTimeS) << "step " << chunk * steps;
+    }
+    if (g.insertedGrains != c.insertedGrains) return 1e300;
+    const Snapshot cs = p.cpu->snapshot(), gs = p.gpu->snapshot();
+    EXPECT_EQ(cs.grainId, gs.grainId) << "the same grains in the same order, step " << chunk * steps;
+    const double d = maxPositionDifference(cs, gs);
+    EXPECT_LT(d, chunkLimit) << "step " << chunk * steps;
+    worst = std::max(worst, d);
+  }
+  return worst;
+}
+
 TEST(GpuContinuousFill, CrowdedPourIsTheCpuFloatPourStepForStep) {
   // 1e6 grains/s into a narrow top: 10 due per step, a few dozen fit, grains
   // wait. The draws, the room tests against the read-back spheres, the waits,
@@ -173,18 +198,7 @@ TEST(GpuContinuousFill, CrowdedPourIsTheCpuFloatPourStepForStep) {
   s.savings.neighbourSkinRatio = 0;
   Pair p = buildPair(s);
   ASSERT_TRUE(p.gpu);
-  double worst = 0;
-  for (int chunk = 1; chunk <= 8; ++chunk) {
-    p.cpu->step(50);
-    p.gpu->step(50);
-    const RunStats c = p.cpu->stats(), g = p.gpu->stats();
-    ASSERT_EQ(g.insertedGrains, c.insertedGrains) << "step " << chunk * 50;
-    EXPECT_EQ(g.insertionWaitSteps, c.insertionWaitSteps) << "step " << chunk * 50;
-    EXPECT_EQ(g.lastInsertionTimeS, c.lastInsertionTimeS) << "step " << chunk * 50;
-    const Snapshot cs = p.cpu->snapshot(), gs = p.gpu->snapshot();
-    EXPECT_EQ(cs.grainId, gs.grainId) << "the same grains in the same order, step " << chunk * 50;
-    worst = std::max(worst, maxPositionDifference(cs, gs));
-  }
+  const double worst = stepTogether(p, 8, 50, true);
   const RunStats st = p.gpu->stats();
   std::printf("[ gpu crowd ] 400 steps: %d inserted, %lld waiting steps (CPU float the same), worst position difference "
               "%.3g m, %.1f s\n",
@@ -217,17 +231,7 @@ TEST(GpuContinuousFill, ContactHistoryOfNewSpheresStartsEmpty) {
   s.savings.neighbourSkinRatio = 0;
   Pair p = buildPair(s);
   ASSERT_TRUE(p.gpu);
-  double worst = 0;
-  for (int chunk = 1; chunk <= 6; ++chunk) {
-    p.cpu->step(100);
-    p.gpu->step(100);
-    ASSERT_EQ(p.gpu->stats().insertedGrains, p.cpu->stats().insertedGrains) << "step " << chunk * 100;
-    const Snapshot c = p.cpu->snapshot(), g = p.gpu->snapshot();
-    EXPECT_EQ(c.grainId, g.grainId) << "the same grains in the same order, step " << chunk * 100;
-    const double d = maxPositionDifference(c, g);
-    EXPECT_LT(d, 2e-7) << "step " << chunk * 100;
-    worst = std::max(worst, d);
-  }
+  const double worst = stepTogether(p, 6, 100, false, 2e-7);
   const RunStats st = p.gpu->stats();
   std::printf("[ gpu crowd history ] 600 steps, mindlin + epsd: %d inserted, %.3g contacts/step (CPU %.3g), worst "
               "position difference %.3g m, %lld slot overflows, %.1f s\n",
