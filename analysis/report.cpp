@@ -110,6 +110,25 @@ void addComparison(Report& r) {
   } else {
     row("D, finite-size scaling", "0.56", "n/a", "not available", r.collapse.error);
   }
+  if (r.potentialLine.ok()) {
+    const auto& f = *r.potentialLine.value;
+    const bool ok = f.r2 >= 0.99;
+    row("E_p over the pour", "a straight line (constant throughput); it falls: the funnel was filled at t = 0",
+        std::string(f.slope < 0 ? "falls" : "rises") + " at " + num(f.slope) + " J/s, R² = " + fixed(f.r2, 4),
+        ok ? "agrees" : "differs",
+        "agreement: R² ≥ 0.99 of a line over the pour (a continuous fill inserts the grains over the pour, so its E_p "
+        "rises: the linearity is the paper's point, the sign follows the fill)");
+  } else {
+    row("E_p over the pour", "a straight line (constant throughput)", "n/a", "not available", r.potentialLine.error);
+  }
+  if (r.avalanches.ok()) {
+    const std::size_t n = r.avalanches.value->events.size();
+    row("avalanches during the pour (Fig. 3)", "\"for example five events of large energy dissipation\"",
+        std::to_string(n) + " (largest run " + fixed(r.avalanches.value->maxPeakSigmas, 1) + " σ)", n >= 5 ? "agrees" : "differs",
+        "agreement: at least 5 events by the avalanche definition (docs/analysis-report.md)");
+  } else {
+    row("avalanches during the pour (Fig. 3)", "five events", "n/a", "not available", r.avalanches.error);
+  }
   for (const auto& sr : r.spectra) {
     const std::string q = "spectrum colour, " + sr.name;
     if (sr.slope.ok()) {
@@ -191,8 +210,16 @@ Report buildReport(const EnergySeries* series, const std::string& energyError, c
   }
   try {
     r.potentialNormalised = s.normalisedPotential();
+    r.potentialNormalisedBy = "E_p(t = 0)";
   } catch (const std::exception& e) {
-    note("normalised potential", e.what());
+    const auto& ep = s.column("potential");
+    const double top = ep.empty() ? 0.0 : *std::max_element(ep.begin(), ep.end());
+    if (top > 0 && std::isfinite(top)) {
+      for (double v : ep) r.potentialNormalised.push_back(v / top);
+      r.potentialNormalisedBy = "max E_p";
+    } else {
+      note("normalised potential", e.what());
+    }
   }
 
   // ---- pour and periods
@@ -203,6 +230,17 @@ Report buildReport(const EnergySeries* series, const std::string& energyError, c
   note("pour interval", r.pour.error);
   const double tp0 = r.pour.ok() ? r.pour.value->tStart : r.tStart;
   const double tp1 = r.pour.ok() ? r.pour.value->tEnd : r.tEnd;
+  r.potentialLine = attempt<LineFit>([&] {
+    std::vector<double> t, ep;
+    const auto& all = s.column("potential");
+    for (std::size_t k = 0; k < r.time.size(); ++k)
+      if (r.time[k] >= tp0 && r.time[k] <= tp1) {
+        t.push_back(r.time[k]);
+        ep.push_back(all[k]);
+      }
+    if (t.size() < 3) throw AnalysisError("fewer than 3 samples in the pour");
+    return fitLine(t, ep);
+  });
   try {
     if (opt.periodTimes.size() >= 2) {
       r.periods.clear();

@@ -89,6 +89,13 @@ struct Report {
 
   // series for the figures (full resolution)
   std::vector<double> time, potentialNormalised, pileKinetic;
+  // E_p / E_p(t = 0) for a funnel filled at t = 0 (the paper's case);
+  // E_p / max E_p when E_p(0) = 0 (fill.mode "continuous": the grains are
+  // inserted over the pour), as the GUI's Energy panel draws it
+  std::string potentialNormalisedBy;
+  // a line fitted to E_p over the pour: the paper's "constant grain
+  // throughput leads to a linear decrease in potential energy"
+  Outcome<LineFit> potentialLine;
   // what the avalanche definition reads (analysis/avalanches.h, avalancheSignal):
   // the flank's E_k, or the pile's for a folder without kinetic_flank
   std::vector<double> avalancheEnergy;

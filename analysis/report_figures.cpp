@@ -117,9 +117,9 @@ std::vector<Figure> reportFigures(const Report& r) {
       PlotSpec s;
       s.title = "Normalised potential energy of the system";
       s.x.label = "time (s)";
-      s.y.label = "E_p / E_p(t = 0) (1)";
+      s.y.label = "E_p / " + r.potentialNormalisedBy + " (1)";
       Series line;
-      line.name = "E_p / E_p(0)";
+      line.name = "E_p / " + r.potentialNormalisedBy;
       envelope(r.time, r.potentialNormalised, 4000, line.x, line.y);
       s.series.push_back(line);
       const double ymax = *std::max_element(r.potentialNormalised.begin(), r.potentialNormalised.end());

@@ -81,6 +81,12 @@ std::string reportJson(const Report& r) {
     o["t_end"] = number(p.tEnd);
     o["method"] = p.method;
   });
+  j["potential"] = section(r.potentialLine, [&](Json& o, const LineFit& f) {
+    o["normalised_by"] = r.potentialNormalisedBy;
+    o["pour_slope_j_per_s"] = number(f.slope);
+    o["pour_slope_stderr_j_per_s"] = number(f.slopeStdErr);
+    o["pour_r2"] = number(f.r2);
+  });
   Json periods = Json::array();
   for (const auto& p : r.periods) {
     Json q;

@@ -17,6 +17,8 @@ struct SyntheticRun {
   double dt = 1e-4, duration = 1.0, pourStart = 0.05, pourEnd = 0.85;
   double angleDeg = 34.0;
   bool constantPile = false;
+  // E_p = 0 at t = 0 and rising linearly over the pour (a continuous fill)
+  bool risingPotential = false;
   // energy.csv's kinetic_flank (the avalanche signal): flankScale * the
   // pile's bursts, plus landing spikes of flankLandingJ every 10 ms in the
   // pile column only (the impact zone); 0: no such column (an older folder)
@@ -60,7 +62,7 @@ inline void writeEnergyCsv(const std::filesystem::path& file, const SyntheticRun
     const bool pouring = t > c.pourStart && t < c.pourEnd;
     const double stream = pouring ? 30.0 : 0.0;
     const double pile = n0 - funnel - stream > 0 ? n0 - funnel - stream : 0.0;
-    const double potential = p0 * (1 - 0.7 * frac);
+    const double potential = c.risingPotential ? p0 * frac : p0 * (1 - 0.7 * frac);
     const double flank = c.flankScale * (c.constantPile ? 1e-7 : ek[i]);
     const bool landing = c.flankLandingJ > 0 && i % 100 == 50 && pouring;
     const double e = (c.constantPile ? 1e-7 : ek[i]) + (landing ? c.flankLandingJ : 0.0);

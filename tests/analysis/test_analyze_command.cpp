@@ -180,7 +180,19 @@ TEST(AnalyzeCommand, EndToEndOnASyntheticRun) {
     if (s.at("group") == "rotation") {
       EXPECT_EQ(s.at("colour"), "pink") << s.dump();
     }
-  EXPECT_EQ(r.at("paper_comparison").size(), 1u + 1u + 4u + 1u + 9u);
+  EXPECT_EQ(r.at("paper_comparison").size(), 1u + 1u + 4u + 1u + 1u + 1u + 9u);
+  // the synthetic E_p falls linearly over the pour (the funnel filled at t = 0)
+  ASSERT_EQ(r.at("potential").at("status"), "ok");
+  EXPECT_EQ(r.at("potential").at("normalised_by"), "E_p(t = 0)");
+  EXPECT_LT(r.at("potential").at("pour_slope_j_per_s").get<double>(), 0.0);
+  EXPECT_GT(r.at("potential").at("pour_r2").get<double>(), 0.99);
+  bool avalancheRow = false;
+  for (const auto& c : r.at("paper_comparison"))
+    if (c.at("quantity") == "avalanches during the pour (Fig. 3)") {
+      avalancheRow = true;
+      EXPECT_EQ(c.at("verdict"), "agrees") << c.dump();  // more than 10 events (above)
+    }
+  EXPECT_TRUE(avalancheRow);
   // the markdown reads like a results section and has the paper's values beside ours
   std::ifstream md(out / "report.md");
   std::stringstream ss;
@@ -221,6 +233,27 @@ TEST(AnalyzeCommand, AvalanchesReadTheFlankWhenTheRunHasIt) {
   ASSERT_EQ(b.at("count"), a.at("count"));
   for (std::size_t k = 0; k < a.at("events").size(); ++k)
     EXPECT_DOUBLE_EQ(b.at("events")[k].at("t_start").get<double>(), a.at("events")[k].at("t_start").get<double>());
+}
+
+TEST(AnalyzeCommand, AContinuousFillsPotentialIsNormalisedByItsLargest) {
+  // fill.mode "continuous": E_p(0) = 0 (nothing inserted yet), then a linear
+  // rise while grains go in at a constant rate: E_p / max E_p, and the line's
+  // slope is positive
+  const fs::path dir = freshDir("continuous-potential");
+  SyntheticRun cfg;
+  cfg.risingPotential = true;
+  writeEnergyCsv(dir / "energy.csv", cfg);
+  writeFinalGrainsCsv(dir / "final_grains.csv", cfg);
+  sp::AnalyzeOptions o;
+  o.runDir = dir.string();
+  o.quiet = true;
+  ASSERT_EQ(sp::runAnalyzeCommand(o), 0);
+  const json r = readJson(dir / "analysis" / "report.json");
+  ASSERT_EQ(r.at("potential").at("status"), "ok");
+  EXPECT_EQ(r.at("potential").at("normalised_by"), "max E_p");
+  EXPECT_GT(r.at("potential").at("pour_slope_j_per_s").get<double>(), 0.0);
+  EXPECT_TRUE(fs::exists(dir / "analysis" / "potential_energy.png"));
+  for (const auto& m : r.at("messages")) EXPECT_EQ(m.get<std::string>().find("normalised potential"), std::string::npos) << m;
 }
 
 TEST(AnalyzeCommand, GivenPeriodTimes) {
