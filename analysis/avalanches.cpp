@@ -184,9 +184,13 @@ AvalancheSignal avalancheSignal(std::vector<double> flankKinetic, std::vector<do
   AvalancheSignal s;
   s.flank = haveFlank;
   s.energy = haveFlank ? std::move(flankKinetic) : std::move(pileKinetic);
-  s.name = haveFlank ? "the flank's kinetic energy (kinetic_flank: pile grains outside the stream's impact zone)"
-                     : "the pile kinetic energy (this run folder has no kinetic_flank column: written before it existed)";
+  s.name = avalancheSignalName(haveFlank);
   return s;
+}
+
+std::string avalancheSignalName(bool flank) {
+  return flank ? "the flank's kinetic energy (kinetic_flank: pile grains outside the stream's impact zone)"
+               : "the pile kinetic energy (this run folder has no kinetic_flank column: written before it existed)";
 }
 
 std::string describeAvalancheDefinition(const PourAvalanches& a) {

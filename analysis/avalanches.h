@@ -107,6 +107,7 @@ struct AvalancheSignal {
   std::string name;  // what the report and the dock call it
 };
 AvalancheSignal avalancheSignal(std::vector<double> flankKinetic, std::vector<double> pileKinetic, bool haveFlank);
+std::string avalancheSignalName(bool flank);
 
 // One sentence naming the definition with its numbers (report and dock).
 std::string describeAvalancheDefinition(const PourAvalanches& a);

@@ -187,6 +187,16 @@ int runRunCommand(const RunOptions& o) {
   if (resuming) {
     const std::optional<SolverCheckpoint> checkpoint = io::readCheckpointFile(o.resumeDir + "/checkpoint.bin", error);
     if (!checkpoint) {
+      // A folder the GPU backend wrote has no checkpoint.bin: say so, not just "cannot open".
+      std::string backendName;
+      try {
+        std::ifstream in(o.resumeDir + "/run.json");
+        backendName = nlohmann::json::parse(in).value("backend", std::string());
+      } catch (const std::exception&) {
+      }
+      if (backendName.rfind("gpu", 0) == 0 && !std::filesystem::exists(o.resumeDir + "/checkpoint.bin"))
+        error = o.resumeDir + " was run on the GPU backend (" + backendName +
+                "), which writes no checkpoint.bin: --resume continues CPU runs only (docs/checkpoint-resume.md)";
       std::cerr << "sandpile: --resume: " << error << "\n";
       return kExitBadInput;
     }

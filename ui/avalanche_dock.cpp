@@ -80,7 +80,7 @@ AvalancheDistribution computeAvalancheDistribution(const std::vector<EnergySampl
       const PourAvalanches a = detectPourAvalanches(t, flank, pour.tStart, pour.tEnd, AvalancheDefinition{});
       events = a.result.events;
       d.threshold = a.result.threshold;
-      d.definition = describeAvalancheDefinition(a);
+      d.definition = "signal: " + avalancheSignalName(true) + "; " + describeAvalancheDefinition(a);
     } catch (const std::exception&) {
       if (magnitude == AvalancheMagnitude::EventRelease) throw;
     }

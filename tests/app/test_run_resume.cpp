@@ -165,6 +165,19 @@ TEST(RunResume, BadUsesExitTwoAndChangeNothing) {
     EXPECT_NE(r.output.find("checkpoint.bin"), std::string::npos) << r.output;
   }
   EXPECT_EQ(readAll(dir / "energy.csv"), energy) << "a refused resume must not touch the folder";
+  // A folder the GPU backend wrote (run.json's backend, no checkpoint.bin) is named as such.
+  {
+    fs::remove(dir / "checkpoint.bin");
+    std::string info = readAll(dir / "run.json");
+    const auto at = info.find("\"cpu-double\"");
+    ASSERT_NE(at, std::string::npos) << info;
+    info.replace(at, std::string("\"cpu-double\"").size(), "\"gpu-float\"");
+    std::ofstream(dir / "run.json") << info;
+    const test::Result r = test::run("run --resume " + dir.string());
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("was run on the GPU backend (gpu-float), which writes no checkpoint.bin"), std::string::npos)
+        << r.output;
+  }
   fs::remove_all(root);
 }
 

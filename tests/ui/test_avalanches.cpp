@@ -139,7 +139,7 @@ TEST(GuiAvalanches, TheDockCountsTheEventsSandpileAnalyzeCounts) {
     EXPECT_DOUBLE_EQ(d.eventEnds[k], a.result.events[k].tEnd);
   }
   EXPECT_DOUBLE_EQ(d.threshold, a.result.threshold);
-  EXPECT_EQ(d.definition, analysis::describeAvalancheDefinition(a));
+  EXPECT_EQ(d.definition, "signal: " + analysis::avalancheSignalName(true) + "; " + analysis::describeAvalancheDefinition(a));
 }
 
 TEST(GuiAvalanches, TooFewAvalanchesSaySo) {
