@@ -143,6 +143,7 @@ std::vector<Figure> reportFigures(const Report& r) {
         // the avalanche definition reads the flank alone (the landers left out)
         Series flank;
         flank.name = "E_k (flank: outside the impact zone)";
+        flank.color = "#0072B2";  // not the threshold's orange
         flank.width = 1.2;
         envelope(r.time, signal, 4000, flank.x, flank.y);
         s.series.push_back(flank);

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <set>
@@ -75,6 +76,24 @@ TEST(ExampleScenes, PaperLawAndPaperScaleScenesParseAndFill) {
   EXPECT_EQ(fill.grains.size(), 50000u);
   EXPECT_GE(double(fill.grains.size()) / paper.scene.fill.insertionRateGrainsPerS, 1.5) << "at least 1.5 s of pouring";
   EXPECT_TRUE(validateScene(paper.scene).empty());
+}
+
+TEST(ExampleScenes, SlowFeedExperimentsParseAndFill) {
+  // docs/paper-reproduction.md: continuous pours through a short hopper at
+  // 200 to 1,000 grains/s
+  int seen = 0;
+  for (const auto& e : std::filesystem::directory_iterator(kSource + "/resources/scenes/experiments")) {
+    if (e.path().extension() != ".json") continue;
+    ++seen;
+    const SceneParse p = parseSceneFile(e.path().string());
+    ASSERT_TRUE(p.ok()) << e.path() << "\n" << formatIssues(p.issues);
+    EXPECT_EQ(p.scene.fill.mode, FillMode::Continuous) << e.path();
+    EXPECT_LE(p.scene.fill.insertionRateGrainsPerS, 1000) << e.path();
+    const FillResult fill = buildInitialGrains(p.scene);
+    EXPECT_TRUE(fill.error.empty()) << e.path() << ": " << fill.error;
+    EXPECT_TRUE(validateScene(p.scene).empty()) << e.path();
+  }
+  EXPECT_EQ(seen, 3);
 }
 
 TEST(ExampleScenes, TwoSpheresParses) {
