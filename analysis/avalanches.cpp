@@ -127,6 +127,7 @@ AvalancheResult detectAvalanches(std::span<const double> t, std::span<const doub
     a.peak = e[ip];
     a.release = e[ip] - base[ip];
     a.peakSigmas = peakSigmas;
+    if (a.release < opt.minRelease) continue;
     for (std::size_t i = b; i < en; ++i) {
       const double prev = i > 0 ? e[i - 1] : e[i];
       a.increase += std::max(0.0, e[i] - prev);
@@ -141,10 +142,11 @@ AvalancheResult detectAvalanches(std::span<const double> t, std::span<const doub
 PourAvalanches detectPourAvalanches(std::span<const double> t, std::span<const double> e, double tStart, double tEnd,
                                     const AvalancheDefinition& def) {
   if (t.size() != e.size()) throw AnalysisError("avalanches: time and energy differ in length");
-  if (!(def.k > 0) || !(def.peakK >= 0) || !(def.windowS >= 0) || !(def.mergeGapS >= 0) || !(def.minDurationS >= 0))
+  if (!(def.k > 0) || !(def.peakK >= 0) || !(def.windowS >= 0) || !(def.mergeGapS >= 0) || !(def.minDurationS >= 0) ||
+      !(def.minReleaseJ >= 0))
     throw AnalysisError(
-        "avalanches: the threshold multiple must be positive, the peak multiple, window, merge gap and minimum duration "
-        "non-negative");
+        "avalanches: the threshold multiple must be positive, the peak multiple, window, merge gap, minimum duration "
+        "and minimum release non-negative");
   PourAvalanches p;
   p.definition = def;
   std::size_t b = 0, en = t.size();
@@ -168,6 +170,7 @@ PourAvalanches detectPourAvalanches(std::span<const double> t, std::span<const d
   o.k = def.k;
   o.peakK = def.peakK;
   o.clipPasses = def.clipPasses;
+  o.minRelease = def.minReleaseJ;
   o.minSamples = std::max<std::size_t>(
       {1, def.minSamples, static_cast<std::size_t>(std::ceil(def.minDurationS / p.dt - 1e-9))});
   if (def.windowS > 0) o.window = static_cast<std::size_t>(std::llround(def.windowS / p.dt)) | 1u;
@@ -204,6 +207,9 @@ std::string describeAvalancheDefinition(const PourAvalanches& a) {
        std::to_string(a.minSamples) + " samples (" + formatNumber(static_cast<double>(a.minSamples) * a.dt) + " s) long; runs separated by at most " +
        std::to_string(a.mergeGap) + " samples (" + formatNumber(static_cast<double>(a.mergeGap) * a.dt) +
        " s) below the threshold are one event";
+  if (d.minReleaseJ > 0)
+    s += "; an event releases at least " + formatNumber(d.minReleaseJ) + " J (" + formatNumber(kAvalancheMinGrainLandings) +
+         " grains' landing energy m g h)";
   return s;
 }
 

@@ -28,6 +28,7 @@ struct AvalancheOptions {
   std::size_t window = 0;      // running baseline over this many samples (0: whole series)
   double peakK = 0;            // keep an event only if its peak exceeds median + peakK * sigma (0: no such test)
   std::size_t clipPasses = 0;  // passes that recompute the baseline without the samples above the threshold
+  double minRelease = 0;       // events releasing less (peak - baseline, J) are dropped
 };
 
 struct Avalanche {
@@ -76,9 +77,17 @@ struct AvalancheDefinition {
   // shorter than this is one grain's landing or bounce (0.2-1.8 ms in the
   // slow-feed pours of docs/calibration.md), not a flank flow.
   double minDurationS = 0.003;
+  // An avalanche moves many grains: it must release at least this much
+  // energy (J; 0: no floor). `sandpile analyze` and the dock set it to
+  // kAvalancheMinGrainLandings grain landing energies m g h of the run's
+  // scene (solver/fill.h grainLandingEnergyJ): at slow feed the noise is so
+  // small that one grain running out over the flank passes the sigma tests.
+  double minReleaseJ = 0;
   double mergeGapS = 0.002;    // a dip below the threshold of at most this long does not split an event
   std::size_t clipPasses = 1;  // the baseline again without the first pass's events (a long event would raise it)
 };
+
+constexpr double kAvalancheMinGrainLandings = 10;
 
 struct PourAvalanches {
   AvalancheResult result;      // event indices relative to `offset`, times absolute

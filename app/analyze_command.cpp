@@ -10,6 +10,8 @@
 #include "analysis/report_figures.h"
 #include "analysis/run_folder.h"
 #include "analysis/run_frames.h"
+#include "io/scene_json.h"
+#include "solver/fill.h"
 #include "plot/render_png.h"
 
 namespace sp {
@@ -59,8 +61,21 @@ int runAnalyzeCommand(const AnalyzeOptions& options) {
     ReportOptions ro;
     ro.periods = options.periods;
     ro.periodTimes = options.periodTimes;
+    // the avalanche size floor: grains' landing energies of the run's own scene
+    double landingJ = 0;
+    std::string landingNote;
+    if (fs::exists(dir / "scene.json", ec)) {
+      const io::SceneParse scene = io::parseSceneFile((dir / "scene.json").string());
+      if (scene.ok()) landingJ = grainLandingEnergyJ(scene.scene);
+      else landingNote = (dir / "scene.json").string() + " does not parse: no avalanche size floor";
+    } else {
+      landingNote = "no scene.json: no avalanche size floor (grains' landing energy unknown)";
+    }
+    ro.avalanche.minReleaseJ = analysis::kAvalancheMinGrainLandings * landingJ;
     Report report = buildReport(series ? &*series : nullptr, energyError, grains ? &*grains : nullptr, grainsMessage, ro);
     report.runDir = dir.string();
+    report.grainLandingEnergyJ = landingJ;
+    if (!landingNote.empty()) report.messages.push_back(landingNote);
 
     // the frames against the detected avalanches (docs/analysis-report.md, "Flank check")
     if (!options.flankCheck) {

@@ -38,6 +38,15 @@ ImpactZone impactZone(const Scene& scene) {
   return z;
 }
 
+double grainLandingEnergyJ(const Scene& scene) {
+  const Funnel& f = scene.funnel;
+  if (!f.enabled || scene.hasExplicitGrains) return 0;
+  std::mt19937_64 rng(scene.seed);
+  const ClumpGeometry c = makeClump(scene.shape, scene.shape.kind, scene.grainMaterial.densityKgPerM3, rng);
+  const Vec3d& g = scene.gravityMps2;
+  return c.massKg * std::sqrt(g.x * g.x + g.y * g.y + g.z * g.z) * f.outletHeightM;
+}
+
 // Uniformly random rotation (Shoemake's method).
 static Vec4d randomRotation(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(0.0, 1.0);

@@ -44,12 +44,13 @@ QString fmt(double v, int prec = 3) { return QString::number(v, 'g', prec); }
 }  // namespace
 
 AvalancheDistribution computeAvalancheDistribution(const std::vector<EnergySample>& samples, AvalancheMagnitude magnitude,
-                                                   int nPeriods) {
+                                                   int nPeriods, double landingEnergyJ) {
   AvalancheDistribution d;
 #ifndef SANDPILE_HAVE_ANALYSIS
   (void)samples;
   (void)magnitude;
   (void)nPeriods;
+  (void)landingEnergyJ;
   d.error = "the analysis module (analysis/) is not part of this build";
   return d;
 #else
@@ -77,7 +78,9 @@ AvalancheDistribution computeAvalancheDistribution(const std::vector<EnergySampl
     std::vector<Avalanche> events;
     try {
       // the definition's signal: the flank's E_k (the same as analyze reads)
-      const PourAvalanches a = detectPourAvalanches(t, flank, pour.tStart, pour.tEnd, AvalancheDefinition{});
+      AvalancheDefinition def;
+      def.minReleaseJ = kAvalancheMinGrainLandings * landingEnergyJ;
+      const PourAvalanches a = detectPourAvalanches(t, flank, pour.tStart, pour.tEnd, def);
       events = a.result.events;
       d.threshold = a.result.threshold;
       d.definition = "signal: " + avalancheSignalName(true) + "; " + describeAvalancheDefinition(a);
@@ -182,7 +185,7 @@ AvalancheDock::AvalancheDock(Simulation* sim, QWidget* parent) : QDockWidget("Av
 bool AvalancheDock::compute() {
   const auto& s = replay_.empty() ? sim_->samples() : replay_;
   const auto mode = magnitude_->currentIndex() == 1 ? AvalancheMagnitude::EventRelease : AvalancheMagnitude::PileKineticSamples;
-  last_ = computeAvalancheDistribution(s, mode, periods_->value());
+  last_ = computeAvalancheDistribution(s, mode, periods_->value(), replay_.empty() ? sim_->landingEnergyJ() : replayLandingJ_);
   const AvalancheDistribution& d = last_;
   result_->setToolTip(d.definition.empty() ? QString() : "Avalanche events: " + QString::fromStdString(d.definition) +
                                                              " (the definition `sandpile analyze` uses)");

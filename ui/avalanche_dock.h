@@ -52,8 +52,10 @@ struct AvalancheDistribution {
 };
 
 /// The analysis behind the panel, on plain samples (tests call it directly).
+// landingEnergyJ: one grain's landing energy m g h of the scene (solver/fill.h);
+// events must release kAvalancheMinGrainLandings of them, as in `sandpile analyze`.
 AvalancheDistribution computeAvalancheDistribution(const std::vector<EnergySample>& samples, AvalancheMagnitude magnitude,
-                                                   int periods);
+                                                   int periods, double landingEnergyJ = 0);
 
 class AvalancheDock : public QDockWidget {
   Q_OBJECT
@@ -66,7 +68,12 @@ class AvalancheDock : public QDockWidget {
   QSpinBox* periods() const { return periods_; }
   QChart* chart() const { return chart_; }
   const AvalancheDistribution& last() const { return last_; }
-  void setReplay(const std::vector<EnergySample>& samples) { replay_ = samples; }
+  /// A replayed run folder's samples and its scene's grain landing energy
+  /// (J; 0 when the folder has no scene.json): the size floor of its events.
+  void setReplay(const std::vector<EnergySample>& samples, double landingEnergyJ = 0) {
+    replay_ = samples;
+    replayLandingJ_ = landingEnergyJ;
+  }
 
  private:
   void plot(const AvalancheDistribution& d);
@@ -78,6 +85,7 @@ class AvalancheDock : public QDockWidget {
   QChartView* view_;
   QLabel* result_;
   std::vector<EnergySample> replay_;
+  double replayLandingJ_ = 0;
   AvalancheDistribution last_;
 };
 

@@ -74,7 +74,7 @@ MainWindow::MainWindow(const MainWindowOptions& options, QWidget* parent) : QMai
   connect(replay_, &ReplayDock::energyReady, this, [this](const std::vector<EnergySample>& e) {
     energy_->setReplay(e);
     spectra_->setReplay(e);
-    avalanches_->setReplay(e);
+    avalanches_->setReplay(e, replay_->landingEnergyJ());
   });
   connect(replay_, &ReplayDock::liveRequested, this, [this] {
     replaying_ = false;

@@ -18,6 +18,7 @@
 
 #include "io/run_reader.h"
 #include "io/scene_json.h"
+#include "solver/fill.h"
 #include "ui/grain_data.h"
 
 namespace sp::ui {
@@ -91,10 +92,12 @@ QString ReplayDock::openRun(const QString& dir) {
   if (!io::readVtuFrame(frames.front().path.toStdString(), error)) return QString::fromStdString(error);
   const QString scenePath = d.filePath("scene.json");
   std::optional<io::TriangleMesh> geometry;
+  double landing = 0;  // no scene.json: unknown, no avalanche size floor
   if (QFileInfo::exists(scenePath)) {
     io::SceneParse parse = io::parseSceneFile(scenePath.toStdString());
     if (!parse.ok()) return QString("%1: %2").arg(scenePath, QString::fromStdString(io::formatIssues(parse.issues)));
     geometry = io::sceneGeometryMesh(parse.scene);
+    landing = grainLandingEnergyJ(parse.scene);
   }
   std::vector<EnergySample> energy;
   const QString energyPath = d.filePath("energy.csv");
@@ -105,6 +108,7 @@ QString ReplayDock::openRun(const QString& dir) {
   if (geometry) emit geometryReady(*geometry);
   frames_ = std::move(frames);
   dir_ = dir;
+  landingEnergyJ_ = landing;
   emit energyReady(energy);
   info_->setText(QString("%1: %2 frames, %3 s to %4 s").arg(dir).arg(frames_.size()).arg(frames_.front().time).arg(frames_.back().time));
   slider_->blockSignals(true);

@@ -34,6 +34,8 @@ class ReplayDock : public QDockWidget {
   /// Reads an energy.csv (the columns of io/run_writer.h); returns an error naming the line, or empty.
   static QString readEnergyCsv(const QString& path, std::vector<EnergySample>& out);
   bool active() const { return !frames_.empty(); }
+  /// The open folder's grain landing energy m g h from its scene.json (J; 0 without one).
+  double landingEnergyJ() const { return landingEnergyJ_; }
   QSlider* slider() const { return slider_; }
 
  signals:
@@ -51,6 +53,7 @@ class ReplayDock : public QDockWidget {
   };
   std::vector<Frame> frames_;
   QString dir_;
+  double landingEnergyJ_ = 0;
   QLabel* info_;
   QLabel* time_;
   QSlider* slider_;

@@ -14,6 +14,7 @@
 
 #include "io/run_writer.h"
 #include "io/scene_json.h"
+#include "solver/fill.h"
 #include "solver/run_loop.h"
 #ifdef SANDPILE_HAVE_GPU
 #include "gpu/gpu_solver.h"
@@ -358,6 +359,7 @@ QString Simulation::reset(const Scene& scene, const std::vector<GrainInit>& grai
                           BackendKind kind, int threads) {
   worker_->running = false;
   worker_->abandon = true;  // setup clears it
+  landingEnergyJ_ = grainLandingEnergyJ(scene);
   scratch_ = std::make_unique<QTemporaryDir>();
   if (!scratch_->isValid()) return "cannot make a temporary folder for the run: " + scratch_->errorString();
   const QString dir = scratch_->filePath("run");

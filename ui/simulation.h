@@ -77,6 +77,8 @@ class Simulation : public QObject {
   bool running() const { return status_.running; }
   const RunStatus& status() const { return status_; }
   const std::vector<EnergySample>& samples() const { return samples_; }
+  /// The current scene's grain landing energy m g h (solver/fill.h), J.
+  double landingEnergyJ() const { return landingEnergyJ_; }
   std::shared_ptr<const Snapshot> snapshot() const { return snapshot_; }
 
   /// Writes the run so far (scene.json, run.json, energy.csv, sandpile.pvd,
@@ -99,6 +101,7 @@ class Simulation : public QObject {
   QThread thread_;
   SimWorker* worker_ = nullptr;
   RunStatus status_;
+  double landingEnergyJ_ = 0;
   std::vector<EnergySample> samples_;
   std::shared_ptr<const Snapshot> snapshot_;
   std::unique_ptr<QTemporaryDir> scratch_;

@@ -9,6 +9,8 @@
 
 #include "analysis/report_figures.h"
 #include "app/analyze_command.h"
+#include "io/scene_json.h"
+#include "solver/fill.h"
 #include "synthetic_run.h"
 
 namespace fs = std::filesystem;
@@ -233,6 +235,39 @@ TEST(AnalyzeCommand, AvalanchesReadTheFlankWhenTheRunHasIt) {
   ASSERT_EQ(b.at("count"), a.at("count"));
   for (std::size_t k = 0; k < a.at("events").size(); ++k)
     EXPECT_DOUBLE_EQ(b.at("events")[k].at("t_start").get<double>(), a.at("events")[k].at("t_start").get<double>());
+}
+
+TEST(AnalyzeCommand, TheAvalancheSizeFloorIsTenGrainLandingsOfTheRunsScene) {
+  // With the run's scene.json the events must release at least 10 m g h;
+  // without it there is no floor and the report says so.
+  SyntheticRun cfg;
+  auto analyze = [&](const std::string& name, bool withScene) {
+    const fs::path dir = freshDir(name);
+    writeEnergyCsv(dir / "energy.csv", cfg);
+    writeFinalGrainsCsv(dir / "final_grains.csv", cfg);
+    if (withScene) std::ofstream(dir / "scene.json") << sp::io::defaultSceneText();
+    sp::AnalyzeOptions o;
+    o.runDir = dir.string();
+    o.quiet = true;
+    EXPECT_EQ(sp::runAnalyzeCommand(o), 0);
+    return readJson(dir / "analysis" / "report.json");
+  };
+  const json none = analyze("floor-none", false), with = analyze("floor-scene", true);
+  const json& a = none.at("avalanches");
+  const json& b = with.at("avalanches");
+  EXPECT_EQ(a.at("min_release_j").get<double>(), 0.0);
+  bool said = false;
+  for (const auto& m : none.at("messages")) said = said || m.get<std::string>().find("no scene.json") != std::string::npos;
+  EXPECT_TRUE(said);
+  const double landing = sp::grainLandingEnergyJ(sp::io::defaultScene());
+  EXPECT_GT(landing, 0.0);
+  EXPECT_DOUBLE_EQ(b.at("grain_landing_energy_j").get<double>(), landing);
+  EXPECT_DOUBLE_EQ(b.at("min_release_j").get<double>(), 10 * landing);
+  std::size_t above = 0;
+  for (const auto& e : a.at("events")) above += e.at("release").get<double>() >= 10 * landing ? 1 : 0;
+  EXPECT_EQ(b.at("count").get<std::size_t>(), above);
+  EXPECT_LT(b.at("count").get<std::size_t>(), a.at("count").get<std::size_t>()) << "the floor should drop some synthetic events";
+  for (const auto& e : b.at("events")) EXPECT_GE(e.at("release").get<double>(), 10 * landing);
 }
 
 TEST(AnalyzeCommand, AContinuousFillsPotentialIsNormalisedByItsLargest) {

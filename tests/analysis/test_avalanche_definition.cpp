@@ -202,6 +202,23 @@ TEST(AvalancheDefinition, AGrainLandingIsNotAnAvalanche) {
   EXPECT_NE(describeAvalancheDefinition(p).find("30 samples (0.003 s)"), std::string::npos) << describeAvalancheDefinition(p);
 }
 
+TEST(AvalancheDefinition, EventsBelowTheSizeFloorAreDropped) {
+  // two 10 ms bumps of 10 and 30 sigma: a floor between their releases keeps the larger only
+  const std::vector<Bump> bumps = {{0.300, 0.010, 10}, {0.500, 0.010, 30}};
+  const Series s = makeSeries(bumps, 13);
+  const PourAvalanches all = detectPourAvalanches(s.t, s.e, kPour0, kPour1);
+  ASSERT_EQ(all.result.events.size(), 2u);
+  AvalancheDefinition floor;
+  floor.minReleaseJ = 0.5 * (all.result.events[0].release + all.result.events[1].release);
+  const PourAvalanches big = detectPourAvalanches(s.t, s.e, kPour0, kPour1, floor);
+  ASSERT_EQ(big.result.events.size(), 1u);
+  EXPECT_DOUBLE_EQ(big.result.events[0].tStart, all.result.events[1].tStart);
+  EXPECT_NE(describeAvalancheDefinition(big).find("grains' landing energy"), std::string::npos);
+  EXPECT_EQ(describeAvalancheDefinition(all).find("landing energy"), std::string::npos);
+  floor.minReleaseJ = -1;
+  EXPECT_THROW(detectPourAvalanches(s.t, s.e, kPour0, kPour1, floor), AnalysisError);
+}
+
 TEST(AvalancheDefinition, TheSignalIsTheFlankWhenTheRunHasIt) {
   const AvalancheSignal flank = avalancheSignal({1, 2, 3}, {4, 5, 6}, true);
   EXPECT_TRUE(flank.flank);

@@ -93,7 +93,7 @@ TEST(ExampleScenes, SlowFeedExperimentsParseAndFill) {
     EXPECT_TRUE(fill.error.empty()) << e.path() << ": " << fill.error;
     EXPECT_TRUE(validateScene(p.scene).empty()) << e.path();
   }
-  EXPECT_EQ(seen, 3);
+  EXPECT_EQ(seen, 4);
 }
 
 TEST(ExampleScenes, TwoSpheresParses) {

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <numbers>
 #include <set>
 
 #include "scene_builders.h"
@@ -392,6 +393,18 @@ TEST(ContinuousFill, FlankKineticEnergyLeavesOutTheImpactZone) {
   }
   EXPECT_GT(checked, 30);
   EXPECT_GT(between, 0) << "the pile spread beyond the impact zone and part of it stayed inside at some sample";
+}
+
+TEST(ContinuousFill, GrainLandingEnergyIsMassTimesGravityTimesOutletHeight) {
+  // the avalanche size floor's unit (analysis/avalanches.h): m g h
+  Scene s = pourScene(20000);
+  const double r = 0.5 * s.shape.sphereDiameterM;
+  const double mass = 4 * s.grainMaterial.densityKgPerM3 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  EXPECT_NEAR(grainLandingEnergyJ(s), mass * 9.81 * s.funnel.outletHeightM, 1e-9 * mass * 9.81 * s.funnel.outletHeightM);
+  s.funnel.outletHeightM *= 2;
+  EXPECT_NEAR(grainLandingEnergyJ(s), 2 * mass * 9.81 * 0.5 * s.funnel.outletHeightM, 1e-9 * mass * 9.81 * s.funnel.outletHeightM);
+  s.funnel.enabled = false;
+  EXPECT_EQ(grainLandingEnergyJ(s), 0.0);
 }
 
 TEST(ContinuousFill, GrainGrainHistoriesSurviveInsertions) {
