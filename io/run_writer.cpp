@@ -145,7 +145,12 @@ std::optional<RunFolder> RunFolder::resume(const std::string& dir, double timeS,
   std::ifstream energy(energyPath);
   std::string line;
   if (!energy || !std::getline(energy, line) || line != energyCsvHeader()) {
-    error = energyPath + ": missing, or not the header of a sandpile energy.csv";
+    const std::string header = energyCsvHeader();
+    if (!line.empty() && header.rfind(line + ",", 0) == 0)  // the columns of an older version, then ours
+      error = energyPath + ": written by an older sandpile (this version adds the columns " + header.substr(line.size() + 1) +
+              "): --resume continues only folders this version wrote; run the scene again";
+    else
+      error = energyPath + ": missing, or not the header of a sandpile energy.csv";
     return std::nullopt;
   }
   for (size_t row = 2; std::getline(energy, line); ++row) {

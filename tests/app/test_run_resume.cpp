@@ -165,6 +165,20 @@ TEST(RunResume, BadUsesExitTwoAndChangeNothing) {
     EXPECT_NE(r.output.find("checkpoint.bin"), std::string::npos) << r.output;
   }
   EXPECT_EQ(readAll(dir / "energy.csv"), energy) << "a refused resume must not touch the folder";
+  // A folder an older version wrote (energy.csv without the newer columns) is named as such.
+  {
+    const fs::path older = root / "older";
+    ASSERT_EQ(test::run("run " + scene.string() + " -o " + older.string() + " --quiet --threads 1").code, 0);
+    std::string text = readAll(older / "energy.csv");
+    const auto cut = text.find(",kinetic_flank\n");
+    ASSERT_NE(cut, std::string::npos);
+    text.erase(cut, std::string(",kinetic_flank").size());
+    std::ofstream(older / "energy.csv") << text;
+    const test::Result r = test::run("run --resume " + older.string());
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("written by an older sandpile (this version adds the columns kinetic_flank)"), std::string::npos)
+        << r.output;
+  }
   // A folder the GPU backend wrote (run.json's backend, no checkpoint.bin) is named as such.
   {
     fs::remove(dir / "checkpoint.bin");
