@@ -127,6 +127,24 @@ void validateReport(const json& r) {
 }
 
 std::string section(const json& r, const std::string& key) { return r.at(key).at("status"); }
+
+// A synthetic run folder (energy.csv, final_grains.csv, and scene.json when
+// sceneText is given) through `sandpile analyze`: the folder and its report.json.
+struct Analysed {
+  fs::path dir;
+  json report;
+};
+Analysed analyzeSynthetic(const std::string& name, const SyntheticRun& cfg, const std::string& sceneText = "") {
+  const fs::path dir = freshDir(name);
+  writeEnergyCsv(dir / "energy.csv", cfg);
+  writeFinalGrainsCsv(dir / "final_grains.csv", cfg);
+  if (!sceneText.empty()) std::ofstream(dir / "scene.json") << sceneText;
+  sp::AnalyzeOptions o;
+  o.runDir = dir.string();
+  o.quiet = true;
+  EXPECT_EQ(sp::runAnalyzeCommand(o), 0);
+  return {dir, readJson(dir / "analysis" / "report.json")};
+}
 }  // namespace
 
 TEST(AnalyzeCommand, EndToEndOnASyntheticRun) {
@@ -211,22 +229,12 @@ TEST(AnalyzeCommand, AvalanchesReadTheFlankWhenTheRunHasIt) {
   // of 1e-5 J every 10 ms in the pile column only: the avalanche definition
   // (scale-free: median + k MAD) reads kinetic_flank and finds the bursts of
   // the folder without the column, not the landings.
-  auto analyze = [](const std::string& name, const SyntheticRun& cfg) {
-    const fs::path dir = freshDir(name);
-    writeEnergyCsv(dir / "energy.csv", cfg);
-    writeFinalGrainsCsv(dir / "final_grains.csv", cfg);
-    sp::AnalyzeOptions o;
-    o.runDir = dir.string();
-    o.quiet = true;
-    EXPECT_EQ(sp::runAnalyzeCommand(o), 0);
-    return readJson(dir / "analysis" / "report.json").at("avalanches");
-  };
   SyntheticRun plain;
-  const json a = analyze("flank-none", plain);
+  const json a = analyzeSynthetic("flank-none", plain).report.at("avalanches");
   SyntheticRun flank;
   flank.flankScale = 0.5;
   flank.flankLandingJ = 1e-5;
-  const json b = analyze("flank-half", flank);
+  const json b = analyzeSynthetic("flank-half", flank).report.at("avalanches");
   ASSERT_EQ(a.at("status"), "ok");
   ASSERT_EQ(b.at("status"), "ok");
   EXPECT_NE(a.at("method").get<std::string>().find("no kinetic_flank column"), std::string::npos) << a.at("method");
@@ -241,18 +249,8 @@ TEST(AnalyzeCommand, TheAvalancheSizeFloorIsTenGrainLandingsOfTheRunsScene) {
   // With the run's scene.json the events must release at least 10 m g h;
   // without it there is no floor and the report says so.
   SyntheticRun cfg;
-  auto analyze = [&](const std::string& name, bool withScene) {
-    const fs::path dir = freshDir(name);
-    writeEnergyCsv(dir / "energy.csv", cfg);
-    writeFinalGrainsCsv(dir / "final_grains.csv", cfg);
-    if (withScene) std::ofstream(dir / "scene.json") << sp::io::defaultSceneText();
-    sp::AnalyzeOptions o;
-    o.runDir = dir.string();
-    o.quiet = true;
-    EXPECT_EQ(sp::runAnalyzeCommand(o), 0);
-    return readJson(dir / "analysis" / "report.json");
-  };
-  const json none = analyze("floor-none", false), with = analyze("floor-scene", true);
+  const json none = analyzeSynthetic("floor-none", cfg).report;
+  const json with = analyzeSynthetic("floor-scene", cfg, sp::io::defaultSceneText()).report;
   const json& a = none.at("avalanches");
   const json& b = with.at("avalanches");
   EXPECT_EQ(a.at("min_release_j").get<double>(), 0.0);
@@ -274,20 +272,14 @@ TEST(AnalyzeCommand, AContinuousFillsPotentialIsNormalisedByItsLargest) {
   // fill.mode "continuous": E_p(0) = 0 (nothing inserted yet), then a linear
   // rise while grains go in at a constant rate: E_p / max E_p, and the line's
   // slope is positive
-  const fs::path dir = freshDir("continuous-potential");
   SyntheticRun cfg;
   cfg.risingPotential = true;
-  writeEnergyCsv(dir / "energy.csv", cfg);
-  writeFinalGrainsCsv(dir / "final_grains.csv", cfg);
-  sp::AnalyzeOptions o;
-  o.runDir = dir.string();
-  o.quiet = true;
-  ASSERT_EQ(sp::runAnalyzeCommand(o), 0);
-  const json r = readJson(dir / "analysis" / "report.json");
+  const Analysed a = analyzeSynthetic("continuous-potential", cfg);
+  const json& r = a.report;
   ASSERT_EQ(r.at("potential").at("status"), "ok");
   EXPECT_EQ(r.at("potential").at("normalised_by"), "max E_p");
   EXPECT_GT(r.at("potential").at("pour_slope_j_per_s").get<double>(), 0.0);
-  EXPECT_TRUE(fs::exists(dir / "analysis" / "potential_energy.png"));
+  EXPECT_TRUE(fs::exists(a.dir / "analysis" / "potential_energy.png"));
   for (const auto& m : r.at("messages")) EXPECT_EQ(m.get<std::string>().find("normalised potential"), std::string::npos) << m;
 }
 
