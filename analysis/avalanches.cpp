@@ -143,10 +143,10 @@ PourAvalanches detectPourAvalanches(std::span<const double> t, std::span<const d
                                     const AvalancheDefinition& def) {
   if (t.size() != e.size()) throw AnalysisError("avalanches: time and energy differ in length");
   if (!(def.k > 0) || !(def.peakK >= 0) || !(def.windowS >= 0) || !(def.mergeGapS >= 0) || !(def.minDurationS >= 0) ||
-      !(def.minReleaseJ >= 0))
+      !(def.grainLandingEnergyJ >= 0) || !(def.minGrainLandings >= 0))
     throw AnalysisError(
         "avalanches: the threshold multiple must be positive, the peak multiple, window, merge gap, minimum duration "
-        "and minimum release non-negative");
+        "grain landing energy and minimum landings non-negative");
   PourAvalanches p;
   p.definition = def;
   std::size_t b = 0, en = t.size();
@@ -170,7 +170,7 @@ PourAvalanches detectPourAvalanches(std::span<const double> t, std::span<const d
   o.k = def.k;
   o.peakK = def.peakK;
   o.clipPasses = def.clipPasses;
-  o.minRelease = def.minReleaseJ;
+  o.minRelease = def.minReleaseJ();
   o.minSamples = std::max<std::size_t>(
       {1, def.minSamples, static_cast<std::size_t>(std::ceil(def.minDurationS / p.dt - 1e-9))});
   if (def.windowS > 0) o.window = static_cast<std::size_t>(std::llround(def.windowS / p.dt)) | 1u;
@@ -207,9 +207,9 @@ std::string describeAvalancheDefinition(const PourAvalanches& a) {
        std::to_string(a.minSamples) + " samples (" + formatNumber(static_cast<double>(a.minSamples) * a.dt) + " s) long; runs separated by at most " +
        std::to_string(a.mergeGap) + " samples (" + formatNumber(static_cast<double>(a.mergeGap) * a.dt) +
        " s) below the threshold are one event";
-  if (d.minReleaseJ > 0)
-    s += "; an event releases at least " + formatNumber(d.minReleaseJ) + " J (" + formatNumber(kAvalancheMinGrainLandings) +
-         " grains' landing energy m g h)";
+  if (d.minReleaseJ() > 0)
+    s += "; an event releases at least " + formatNumber(d.minReleaseJ()) + " J (" + formatNumber(d.minGrainLandings) +
+         " grains' landing energy m g h = " + formatNumber(d.grainLandingEnergyJ) + " J)";
   return s;
 }
 

@@ -77,17 +77,17 @@ struct AvalancheDefinition {
   // shorter than this is one grain's landing or bounce (0.2-1.8 ms in the
   // slow-feed pours of docs/calibration.md), not a flank flow.
   double minDurationS = 0.003;
-  // An avalanche moves many grains: it must release at least this much
-  // energy (J; 0: no floor). `sandpile analyze` and the dock set it to
-  // kAvalancheMinGrainLandings grain landing energies m g h of the run's
-  // scene (solver/fill.h grainLandingEnergyJ): at slow feed the noise is so
-  // small that one grain running out over the flank passes the sigma tests.
-  double minReleaseJ = 0;
+  // An avalanche moves many grains: it must release at least minGrainLandings
+  // times one grain's landing energy m g h of the run's scene (J; solver/fill.h
+  // grainLandingEnergyJ, which `sandpile analyze` and the dock set; 0: unknown,
+  // no floor). At slow feed the noise is so small that one grain running out
+  // over the flank passes the sigma tests.
+  double grainLandingEnergyJ = 0;
+  double minGrainLandings = 10;
+  double minReleaseJ() const { return minGrainLandings * grainLandingEnergyJ; }
   double mergeGapS = 0.002;    // a dip below the threshold of at most this long does not split an event
   std::size_t clipPasses = 1;  // the baseline again without the first pass's events (a long event would raise it)
 };
-
-constexpr double kAvalancheMinGrainLandings = 10;
 
 struct PourAvalanches {
   AvalancheResult result;      // event indices relative to `offset`, times absolute

@@ -120,7 +120,6 @@ struct Report {
   std::size_t avalancheOffset = 0;  // sample index where the avalanche analysis starts (the pour)
   std::size_t avalancheWindow = 0;  // samples
   std::size_t avalancheMinSamples = 0;  // the shortest event, samples
-  double grainLandingEnergyJ = 0;       // m g h of the run's scene (0: unknown); the size floor is a multiple of it
   std::string avalancheMethod;      // describeAvalancheDefinition
   double avalancheMergeGapS = 0;    // merge gap in s (samples * dt)
   AvalancheDefinition avalancheDefinition;

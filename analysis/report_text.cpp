@@ -162,8 +162,8 @@ std::string reportJson(const Report& r) {
     o["merge_gap_s"] = number(r.avalancheMergeGapS);
     o["min_samples"] = r.avalancheMinSamples;  // from min_samples and min_duration_s at this sampling
     o["min_duration_s"] = number(r.avalancheDefinition.minDurationS);
-    o["min_release_j"] = number(r.avalancheDefinition.minReleaseJ);
-    o["grain_landing_energy_j"] = number(r.grainLandingEnergyJ);
+    o["min_release_j"] = number(r.avalancheDefinition.minReleaseJ());
+    o["grain_landing_energy_j"] = number(r.avalancheDefinition.grainLandingEnergyJ);
     o["signal"] = r.avalancheFlank ? "kinetic_flank" : "kinetic_pile";
     o["k"] = number(r.avalancheDefinition.k);
     o["median"] = number(a.median);

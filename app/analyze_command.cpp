@@ -71,10 +71,9 @@ int runAnalyzeCommand(const AnalyzeOptions& options) {
     } else {
       landingNote = "no scene.json: no avalanche size floor (grains' landing energy unknown)";
     }
-    ro.avalanche.minReleaseJ = analysis::kAvalancheMinGrainLandings * landingJ;
+    ro.avalanche.grainLandingEnergyJ = landingJ;
     Report report = buildReport(series ? &*series : nullptr, energyError, grains ? &*grains : nullptr, grainsMessage, ro);
     report.runDir = dir.string();
-    report.grainLandingEnergyJ = landingJ;
     if (!landingNote.empty()) report.messages.push_back(landingNote);
 
     // the frames against the detected avalanches (docs/analysis-report.md, "Flank check")

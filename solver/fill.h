@@ -87,7 +87,7 @@ ImpactZone impactZone(const Scene& scene);
 /// One grain's landing energy m g h [J], h the funnel outlet's height above
 /// the floor: about the kinetic energy one grain brings to the pile from the
 /// stream, the energy scale of a single grain's event (analysis/avalanches.h
-/// sets the avalanche size floor at kAvalancheMinGrainLandings of them). 0
+/// sets the avalanche size floor at AvalancheDefinition::minGrainLandings of them). 0
 /// without a funnel (explicit grains).
 double grainLandingEnergyJ(const Scene& scene);
 

@@ -79,7 +79,7 @@ AvalancheDistribution computeAvalancheDistribution(const std::vector<EnergySampl
     try {
       // the definition's signal: the flank's E_k (the same as analyze reads)
       AvalancheDefinition def;
-      def.minReleaseJ = kAvalancheMinGrainLandings * landingEnergyJ;
+      def.grainLandingEnergyJ = landingEnergyJ;
       const PourAvalanches a = detectPourAvalanches(t, flank, pour.tStart, pour.tEnd, def);
       events = a.result.events;
       d.threshold = a.result.threshold;

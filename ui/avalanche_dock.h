@@ -53,7 +53,7 @@ struct AvalancheDistribution {
 
 /// The analysis behind the panel, on plain samples (tests call it directly).
 // landingEnergyJ: one grain's landing energy m g h of the scene (solver/fill.h);
-// events must release kAvalancheMinGrainLandings of them, as in `sandpile analyze`.
+// events must release AvalancheDefinition::minGrainLandings of them, as in `sandpile analyze`.
 AvalancheDistribution computeAvalancheDistribution(const std::vector<EnergySample>& samples, AvalancheMagnitude magnitude,
                                                    int periods, double landingEnergyJ = 0);
 

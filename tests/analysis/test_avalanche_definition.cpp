@@ -209,13 +209,13 @@ TEST(AvalancheDefinition, EventsBelowTheSizeFloorAreDropped) {
   const PourAvalanches all = detectPourAvalanches(s.t, s.e, kPour0, kPour1);
   ASSERT_EQ(all.result.events.size(), 2u);
   AvalancheDefinition floor;
-  floor.minReleaseJ = 0.5 * (all.result.events[0].release + all.result.events[1].release);
+  floor.grainLandingEnergyJ = 0.5 * (all.result.events[0].release + all.result.events[1].release) / floor.minGrainLandings;
   const PourAvalanches big = detectPourAvalanches(s.t, s.e, kPour0, kPour1, floor);
   ASSERT_EQ(big.result.events.size(), 1u);
   EXPECT_DOUBLE_EQ(big.result.events[0].tStart, all.result.events[1].tStart);
   EXPECT_NE(describeAvalancheDefinition(big).find("grains' landing energy"), std::string::npos);
   EXPECT_EQ(describeAvalancheDefinition(all).find("landing energy"), std::string::npos);
-  floor.minReleaseJ = -1;
+  floor.grainLandingEnergyJ = -1;
   EXPECT_THROW(detectPourAvalanches(s.t, s.e, kPour0, kPour1, floor), AnalysisError);
 }
 
