@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "solver/scene.h"
 #include "solver/vec.h"
 
 namespace sp {
@@ -60,6 +61,11 @@ struct DensePileState {
 /// Reads a state file written by the dense case; false and `error` (what is
 /// wrong, with the file name) when it is not one.
 bool readDensePileState(const std::string& path, DensePileState& state, std::string& error);
+
+/// Our scene of the dense case at the bench's friction and restitution:
+/// the state's spheres at rest in its cylinder (bench/dense_benchmark.cpp
+/// times the same scene).
+Scene densePeerScene(const DensePileState& state);
 
 /// Contacts of a state by geometry (centre distance < 2 R; a wall contact
 /// when a sphere reaches the floor or the cylinder): mean contacts per sphere,

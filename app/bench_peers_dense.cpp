@@ -432,6 +432,10 @@ nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlo
 
 }  // namespace
 
+Scene densePeerScene(const DensePileState& state) {
+  return denseScene(state.positionM, state.cylinderRadiusM, kFriction, kRestitution);
+}
+
 bool readDensePileState(const std::string& path, DensePileState& st, std::string& error) {
   nlohmann::json j;
   try {
@@ -561,7 +565,7 @@ bool runDensePeerCase(const PeerBenchOptions& o, nlohmann::json& out, std::strin
 
   const std::string sceneFile = o.outputDir + "/dense/peer_scene.json";
   if (!io::writeFileAtomically(sceneFile, peerDenseSceneJson(st, d).dump() + "\n", error)) return false;
-  const Scene s = denseScene(st.positionM, st.cylinderRadiusM, kFriction, kRestitution);
+  const Scene s = densePeerScene(st);
 
   std::vector<DenseRow> rows;
   const std::string steps = std::to_string(d.warmupSteps) + " + " + std::to_string(d.timedSteps) + " steps";

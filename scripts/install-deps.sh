@@ -10,7 +10,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libvtk9-dev
   qt6-base-dev qt6-charts-dev libqt6opengl6-dev libgl-dev
-  libeigen3-dev libfftw3-dev
+  libeigen3-dev libfftw3-dev libxsimd-dev
   libepoxy-dev libegl-dev libgl1-mesa-dri libegl-mesa0 mesa-utils
   nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev

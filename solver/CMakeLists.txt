@@ -2,6 +2,21 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 sandpile_add_library(sandpile_solver
   SOURCES clump.cpp contact_model.cpp fill.cpp insertion.cpp resolve_model.cpp cpu_solver.cpp flow_monitor.cpp contact_law_check.cpp run_loop.cpp
   DEPS Eigen3::Eigen OpenMP::OpenMP_CXX)
+
+# The batched pair stage (solver/simd): xsimd (header-only), one unit per
+# instruction set, chosen at run time; none of them is built with FMA
+# contraction, so each lane rounds as the scalar loop does (bit-identical).
+# (Only its headers: Debian's xsimd CMake target drags in -lxtl, which it
+# does not need.)
+find_path(XSIMD_INCLUDE_DIR xsimd/xsimd.hpp REQUIRED)
+target_sources(sandpile_solver PRIVATE simd/pair_kernel.cpp)
+target_include_directories(sandpile_solver SYSTEM PUBLIC ${XSIMD_INCLUDE_DIR})
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  target_sources(sandpile_solver PRIVATE simd/pair_kernel_sse2.cpp simd/pair_kernel_avx2.cpp)
+  target_compile_definitions(sandpile_solver PRIVATE SANDPILE_SIMD_X86=1)
+  set_source_files_properties(simd/pair_kernel_sse2.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
+  set_source_files_properties(simd/pair_kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off;-fno-math-errno")
+endif()
 # The shared contact law must not convert floating-point values implicitly
 # (a missing built-in would bind to C's int abs(int)): contact_law_check.cpp
 # instantiates all of it with the warning made an error.

@@ -39,6 +39,7 @@
 #include "solver/contact_law.h"
 #include "solver/insertion.h"
 #include "solver/kernel_params.h"
+#include "solver/simd/pair_kernel.h"
 
 namespace sp {
 namespace {
@@ -94,7 +95,11 @@ class CpuSolver final : public Backend {
       uniformMass_ = !mass_.empty() || !queue_.empty();
       for (const Real mg : mass_) uniformMass_ = uniformMass_ && mg == m;
       for (const GrainInit& g : queue_) uniformMass_ = uniformMass_ && Real(g.clump.massKg) == m;
-      if (uniformMass_) uniformDamping_ = L::dampingFor(laws_[kGrainGrain], m * m / (m + m));
+      if (uniformMass_) {
+        uniformDamping_ = L::dampingFor(laws_[kGrainGrain], m * m / (m + m));
+        // a wall has infinite mass: the reduced mass is the grain's
+        for (int k = 0; k < kPairKinds; ++k) uniformWallDamping_[k] = L::dampingFor(laws_[k], m);
+      }
     }
     // The grid is sized for every grain the run will hold, queued ones too.
     double maxR = 0;
@@ -198,7 +203,9 @@ class CpuSolver final : public Backend {
   int sphereCount() const override { return int(spherePos_.size()); }
   const Diagnostic& diagnostic() const override { return diag_; }
   std::string name() const override { return sizeof(Real) == 4 ? "cpu-float" : "cpu-double"; }
-  std::string device() const override { return "CPU, " + std::to_string(threads_) + " OpenMP thread(s)"; }
+  std::string device() const override {
+    return "CPU, " + std::to_string(threads_) + " OpenMP thread(s), pair stage " + (batchedPairApplies() ? pairStageIsa_ : "scalar");
+  }
   RunStats stats() const override {
     RunStats s;
     s.steps = steps_;
@@ -669,6 +676,12 @@ class CpuSolver final : public Backend {
   // sphere (updateSpheres), so a partner costs one cache-line read. Pairs
   // of two sleepers are skipped; a sleeper next to a moving sphere is woken.
   void pairForces() {
+    // The batched stage computes the same thing (bit for bit) where it
+    // applies: one damping coefficient, no sleepers (it has no wake test).
+    if (batchedPairApplies()) {
+      pairForcesBatched();
+      return;
+    }
     const int n = int(spherePos_.size());
     const bool rolling = rolling_, pairPath = pairPath_;
     const Real wake2 = sleepSpeed_ * sleepSpeed_;
@@ -776,6 +789,35 @@ class CpuSolver final : public Backend {
         contacts += localContacts;
       }
     }
+    pairContacts_ = contacts;
+  }
+
+  bool batchedPairApplies() const { return batchedPairStage_ && uniformMass_ && !scene_.savings.sleep; }
+
+  void pairForcesBatched() {
+    const int n = int(spherePos_.size());
+    simd::PairStageArgs<Real> args;
+    args.state = sphereState_.data();
+    args.listStart = listStart_.data();
+    args.listPartner = listPartner_.data();
+    args.partnerSlot = partnerSlot_.data();
+    args.share = pairOnPartner_.data();
+    args.pairSpring = pairSpring_.data();
+    args.pairRolling = pairRolling_.data();
+    args.sphereForce = sphereForce_.data();
+    args.sphereTorque = sphereTorque_.data();
+    args.touchesPile = touchesPile_.data();
+    args.overlapRatio = overlapRatio_.data();
+    args.law = laws_[kGrainGrain];
+    args.damping = uniformDamping_;
+    args.dt = dt_;
+    args.history = pairPath_;
+    args.rolling = rolling_;
+    const simd::PairStage<Real> stage = batchedPairStage_;
+    const int chunks = (n + kPairStageOwners - 1) / kPairStageOwners;
+    long contacts = 0;
+#pragma omp parallel for num_threads(threads_) schedule(dynamic, 1) reduction(+ : contacts)
+    for (int c = 0; c < chunks; ++c) contacts += stage(args, c * kPairStageOwners, std::min(n, (c + 1) * kPairStageOwners));
     pairContacts_ = contacts;
   }
 
@@ -949,7 +991,7 @@ class CpuSolver final : public Backend {
       }
       contacts += localContacts;
       // Walls (static, so the partner's velocity is zero).
-      const auto wall = [&](const typename L::WallHit& hit, const PairLaw& law, int part) {
+      const auto wall = [&](const typename L::WallHit& hit, const PairLaw& law, int kind, int part) {
         const size_t slot = size_t(s) * kWallParts + size_t(part);
         if (!(hit.overlap > Real(0))) {
           if (pairPath) {  // an open contact forgets its history
@@ -959,6 +1001,8 @@ class CpuSolver final : public Backend {
           return false;
         }
         const real3 normal = -hit.normal;  // sphere -> wall
+        // (dampingFor calls pow for a grain's mass against the law's reference)
+        const Real damping = uniformMass_ ? uniformWallDamping_[kind] : L::dampingFor(law, mi);
         const real3 c = xi + normal * (ri - Real(0.5) * hit.overlap);
         const real3 vci = Vi + cross(Wi, c - Xi);
         real3 F;
@@ -966,13 +1010,13 @@ class CpuSolver final : public Backend {
           typename L::ContactHistory h;
           h.spring = wallSpring_[slot];
           h.rollingSpring = wallRolling_[slot];
-          const typename L::ContactResult r = L::contactWithHistory(law, L::dampingFor(law, mi), normal, hit.overlap, -vci, Wi, h, dt);
+          const typename L::ContactResult r = L::contactWithHistory(law, damping, normal, hit.overlap, -vci, Wi, h, dt);
           F = r.force;
           t += r.couple;
           wallSpring_[slot] = r.history.spring;
           wallRolling_[slot] = r.history.rollingSpring;
         } else {
-          F = L::contactForce(law, L::dampingFor(law, mi), normal, hit.overlap, -vci);
+          F = L::contactForce(law, damping, normal, hit.overlap, -vci);
         }
         f += F;
         t += cross(c - Xi, F);
@@ -980,7 +1024,7 @@ class CpuSolver final : public Backend {
         ++contacts;
         return true;
       };
-      if (wall(L::floorContact(xi, ri), lawGF, kWallFloor)) pile = 1;
+      if (wall(L::floorContact(xi, ri), lawGF, kGrainFloor, kWallFloor)) pile = 1;
       if (culling) {
         // The funnel is fixed: a sphere that has moved less than the gap it
         // had when last tested cannot have reached it.
@@ -989,15 +1033,15 @@ class CpuSolver final : public Backend {
           ++skipped;
         } else {
           const typename L::WallHit hit = L::funnelContact(funnel_, xi, ri);
-          wall(hit, lawGW, kWallFunnel);
+          wall(hit, lawGW, kGrainFunnel, kWallFunnel);
           wallCheckPos_[s] = xi;
           wallGap_[s] = -hit.overlap * Real(0.999);  // a hair under the gap: rounding never lets a contact through
         }
       } else if (funnel_.enabled) {
-        wall(L::funnelContact(funnel_, xi, ri), lawGW, kWallFunnel);
+        wall(L::funnelContact(funnel_, xi, ri), lawGW, kGrainFunnel, kWallFunnel);
       }
       if (gateClosed) {
-        wall(L::gateContact(xi, ri, funnel_.centreX, funnel_.centreY, gateZ, gateR), lawGW, kWallGate);
+        wall(L::gateContact(xi, ri, funnel_.centreX, funnel_.centreY, gateZ, gateR), lawGW, kGrainFunnel, kWallGate);
       } else if (pairPath) {
         wallSpring_[size_t(s) * kWallParts + kWallGate] = real3(Real(0));  // the gate has gone
         wallRolling_[size_t(s) * kWallParts + kWallGate] = real3(Real(0));
@@ -1320,23 +1364,13 @@ class CpuSolver final : public Backend {
   // What a pair leaves for its partner sphere (pairForces -> sphereContacts):
   // the force on it, the torque of that force about its grain's centre, the
   // overlap ratio (0: not in contact) and whether the owner is in the pile.
-  struct PartnerShare {
-    real3 force;
-    Real ratio;
-    real3 torque;
-    int ownerPile;
-    real3 couple;  // rolling resistance: the couple on the partner
-  };
+  using PartnerShare = simd::PartnerShare<Real>;
   std::vector<PartnerShare> pairOnPartner_;
-  struct SphereState {
-    real4 position;  // centre, radius
-    real4 velocity;  // grain velocity, grain mass
-    real4 spin;      // grain angular velocity, 1 if asleep
-    real4 centre;    // grain centre, 1 if in the pile
-  };
+  using SphereState = simd::SphereState<Real>;
   std::vector<SphereState> sphereState_;
   bool uniformMass_ = false;  // every grain of the run (queued ones too) has the same mass
   Real uniformDamping_ = 0;   // then: the grain-grain damping coefficient of every pair
+  Real uniformWallDamping_[kPairKinds] = {};  // and of every wall contact, per law (the floor's and funnel's)
   long pairContacts_ = 0;
   // persistent contacts (history beside the list entries; wall contacts per
   // sphere and wall part) and the couples of rolling resistance
@@ -1348,6 +1382,11 @@ class CpuSolver final : public Backend {
   std::vector<real3> parkedSpring_, parkedRolling_;
   std::vector<std::uint32_t> parkedUid_;
   static constexpr int kListChunk = 256;
+  // The batched pair stage of this CPU (nullptr: the scalar loop) and the
+  // owners one call of it takes (the scalar loop's dynamic chunk).
+  const char* pairStageIsa_ = "scalar";
+  simd::PairStage<Real> batchedPairStage_ = simd::bestPairStage<Real>(&pairStageIsa_);
+  static constexpr int kPairStageOwners = 256;
   static constexpr unsigned kPrefetchPairs = 6;  // pairForces reads partners' records this far ahead
   // Light per-grain passes go parallel only above this many grains: below,
   // waking the second thread costs more than the pass.

@@ -44,20 +44,29 @@ struct PairLaw {
   real rollingRegularisation;  // constant-torque: below this rolling spin [rad/s] the torque is proportional to it
 };
 
+// Per-contact values are lanes: one contact in GLSL and in the scalar C++
+// (lane = real, lmask = bool), several contacts at once in the SIMD pair
+// kernel (solver/simd: lane = a batch of reals, lmask its comparison). The
+// law's coefficients stay real, the same PairLaw for every lane. So a
+// branch on the law is an `if`, and a branch on a contact's own values is
+// ifElse(mask, then, otherwise): both sides are computed and each lane
+// takes its own, with the same operations in the same order as the branch
+// would run (the SIMD kernel is bit-identical to the scalar loop).
+
 // What a contact keeps from one step to the next (design.md: the tangential
 // spring zeta [m] and the epsd rolling spring torque [N m], both as seen from
 // sphere i; the pair seen from j has both negated).
 struct ContactHistory {
-  real3 spring;
-  real3 rollingSpring;
+  lane3 spring;
+  lane3 rollingSpring;
 };
 
 // The force and couple on i of one contact, and the history to keep.
 struct ContactResult {
-  real3 force;        // on i, at the contact point
-  real3 couple;       // pure torque on i (rolling resistance); j gets -couple
+  lane3 force;        // on i, at the contact point
+  lane3 couple;       // pure torque on i (rolling resistance); j gets -couple
   ContactHistory history;
-  real normalForce;   // f_n >= 0 [N] (for statistics)
+  lane normalForce;   // f_n >= 0 [N] (for statistics)
 };
 
 SP_FN bool lawHasHistory(PairLaw law) {
@@ -68,14 +77,16 @@ SP_FN bool lawHasHistory(PairLaw law) {
 // x^e for the exponents that matter, without pow() in the common cases;
 // root = sqrt(x), computed once per contact and shared by every power of
 // the overlap the law needs (Hertz, Kuwabara-Kono, Mindlin, the stiffness).
-SP_FN real powerOfWithRoot(real x, real root, real e) {
+SP_FN lane powerOfWithRoot(lane x, lane root, real e) {
   if (e == real(1.5)) return x * root;
   if (e == real(0.5)) return root;
   if (e == real(1.0)) return x;
   if (e == real(0.25)) return sqrt(root);
-  if (e == real(0.0)) return real(1.0);
-  return pow(x, e);
+  if (e == real(0.0)) return lane(1.0);
+  return pow(x, lane(e));
 }
+// powerOf, normalStiffness, tangentialStiffnessAt: one value (lane = real
+// only), for dampingFor and the host's checks.
 SP_FN real powerOf(real x, real e) {
   return powerOfWithRoot(x, sqrt(x), e);
 }
@@ -91,40 +102,40 @@ SP_FN real dampingFor(PairLaw law, real reducedMass) {
 
 // Normal force magnitude (positive = repulsive), given the normal dashpot
 // gamma_n = k_alpha overlap^alpha.
-SP_FN real normalForceWithDashpot(PairLaw law, real overlap, real overlapRoot, real normalDashpot, real normalVelocity) {
-  real elastic = law.elasticStiffness * powerOfWithRoot(overlap, overlapRoot, law.elasticExponent);
-  real damping = normalDashpot * normalVelocity;
-  real fn = elastic - damping;
-  if (law.clampAttraction != 0) fn = max(fn, real(0.0));
+SP_FN lane normalForceWithDashpot(PairLaw law, lane overlap, lane overlapRoot, lane normalDashpot, lane normalVelocity) {
+  lane elastic = law.elasticStiffness * powerOfWithRoot(overlap, overlapRoot, law.elasticExponent);
+  lane damping = normalDashpot * normalVelocity;
+  lane fn = elastic - damping;
+  if (law.clampAttraction != 0) fn = max(fn, lane(0.0));
   return fn;
 }
-SP_FN real normalForceMagnitude(PairLaw law, real dampingCoefficient, real overlap, real normalVelocity) {
-  real root = sqrt(overlap);
-  real dashpot = dampingCoefficient * powerOfWithRoot(overlap, root, law.dampingExponent);
+SP_FN lane normalForceMagnitude(PairLaw law, real dampingCoefficient, lane overlap, lane normalVelocity) {
+  lane root = sqrt(overlap);
+  lane dashpot = dampingCoefficient * powerOfWithRoot(overlap, root, law.dampingExponent);
   return normalForceWithDashpot(law, overlap, root, dashpot, normalVelocity);
 }
 
 // Regularised Coulomb friction on i: min(mu f_n, k_t |V|) along V, where V is
 // the tangential velocity of j relative to i at the contact point.
-SP_FN real3 tangentialForce(PairLaw law, real normalForce, real3 slipVelocity) {
-  real slip = length(slipVelocity);
-  if (law.tangentialModel != kTangentialRegularisedCoulomb || !(slip > real(0.0))) return real3(real(0.0));
-  real magnitude = min(law.friction * normalForce, law.tangentialViscosity * slip);
-  return slipVelocity * (magnitude / slip);
+SP_FN lane3 tangentialForce(PairLaw law, lane normalForce, lane3 slipVelocity) {
+  if (law.tangentialModel != kTangentialRegularisedCoulomb) return lane3(lane(0.0));
+  lane slip = length(slipVelocity);
+  lane magnitude = min(law.friction * normalForce, law.tangentialViscosity * slip);
+  return ifElse(slip > lane(0.0), slipVelocity * (magnitude / slip), lane3(lane(0.0)));
 }
 
 // Total contact force on i, given the unit normal N (i -> partner), the
 // overlap and the partner's velocity relative to i at the contact point
 // (the history-free laws: regularised Coulomb or frictionless).
-SP_FN real3 contactForce(PairLaw law, real dampingCoefficient, real3 normal, real overlap, real3 relativeVelocity) {
-  real normalVelocity = dot(relativeVelocity, normal);
-  real fn = normalForceMagnitude(law, dampingCoefficient, overlap, normalVelocity);
-  real3 slip = relativeVelocity - normal * normalVelocity;
+SP_FN lane3 contactForce(PairLaw law, real dampingCoefficient, lane3 normal, lane overlap, lane3 relativeVelocity) {
+  lane normalVelocity = dot(relativeVelocity, normal);
+  lane fn = normalForceMagnitude(law, dampingCoefficient, overlap, normalVelocity);
+  lane3 slip = relativeVelocity - normal * normalVelocity;
   return tangentialForce(law, fn, slip) - normal * fn;
 }
 
 // Normal contact stiffness dF_n/d(overlap) [N/m]: beta k_beta overlap^(beta-1).
-SP_FN real normalStiffnessWithRoot(PairLaw law, real overlap, real overlapRoot) {
+SP_FN lane normalStiffnessWithRoot(PairLaw law, lane overlap, lane overlapRoot) {
   return law.elasticExponent * law.elasticStiffness * powerOfWithRoot(overlap, overlapRoot, law.elasticExponent - real(1.0));
 }
 SP_FN real normalStiffness(PairLaw law, real overlap) {
@@ -132,7 +143,7 @@ SP_FN real normalStiffness(PairLaw law, real overlap) {
 }
 
 // Tangential spring stiffness k_t [N/m] of the history models.
-SP_FN real tangentialStiffnessWithRoot(PairLaw law, real overlap, real overlapRoot) {
+SP_FN lane tangentialStiffnessWithRoot(PairLaw law, lane overlap, lane overlapRoot) {
   if (law.tangentialModel == kTangentialMindlin) return law.tangentialStiffness * overlapRoot;
   return law.tangentialStiffness * normalStiffnessWithRoot(law, overlap, overlapRoot);
 }
@@ -142,13 +153,13 @@ SP_FN real tangentialStiffnessAt(PairLaw law, real overlap) {
 
 // A history vector carried into the current tangent plane: its component
 // along N is removed and its length kept (the contact frame has turned).
-SP_FN real3 rotateIntoTangentPlane(real3 v, real3 normal) {
-  real len2 = dot(v, v);
-  if (!(len2 > real(0.0))) return v;
-  real3 t = v - normal * dot(v, normal);
-  real tlen2 = dot(t, t);
-  if (!(tlen2 > real(0.0))) return real3(real(0.0));
-  return t * sqrt(len2 / tlen2);
+// A zero vector stays zero; one along N (no tangent part left) is dropped.
+SP_FN lane3 rotateIntoTangentPlane(lane3 v, lane3 normal) {
+  lane len2 = dot(v, v);
+  lane3 t = v - normal * dot(v, normal);
+  lane tlen2 = dot(t, t);
+  lane3 turned = ifElse(tlen2 > lane(0.0), t * sqrt(len2 / tlen2), lane3(lane(0.0)));
+  return ifElse(len2 > lane(0.0), turned, v);
 }
 
 // Tangential spring with history (mindlin, linear-spring): zeta is carried
@@ -157,26 +168,24 @@ SP_FN real3 rotateIntoTangentPlane(real3 v, real3 normal) {
 // what that force implies (it slips; LAMMPS's convention).
 // gamma_t = eta_t gamma_n sqrt(k_t / k_n): the same damping ratio as the
 // normal direction (gamma_n = k_alpha overlap^alpha is the normal dashpot).
-SP_FN ContactResult tangentialSpringStep(PairLaw law, real fn, real normalDashpot, real overlap, real overlapRoot, real3 normal,
-                                         real3 slip, real3 spring, real dt) {
+SP_FN ContactResult tangentialSpringStep(PairLaw law, lane fn, lane normalDashpot, lane overlap, lane overlapRoot, lane3 normal,
+                                         lane3 slip, lane3 spring, real dt) {
   ContactResult r;
-  r.couple = real3(real(0.0));
-  r.history.rollingSpring = real3(real(0.0));
+  r.couple = lane3(lane(0.0));
+  r.history.rollingSpring = lane3(lane(0.0));
   r.normalForce = fn;
-  real kt = tangentialStiffnessWithRoot(law, overlap, overlapRoot);
-  real kn = normalStiffnessWithRoot(law, overlap, overlapRoot);
-  real gammaT = kn > real(0.0) ? law.tangentialDampingRatio * normalDashpot * sqrt(kt / kn) : real(0.0);
-  real3 zeta = rotateIntoTangentPlane(spring, normal) + slip * dt;
-  real3 F = zeta * kt + slip * gammaT;
-  real limit = law.friction * fn;
-  real F2 = dot(F, F);
-  if (F2 > limit * limit) {
-    real Fmag = sqrt(F2);
-    F = F * (limit / Fmag);
-    zeta = kt > real(0.0) ? (F - slip * gammaT) * (real(1.0) / kt) : real3(real(0.0));
-  }
-  r.force = F;
-  r.history.spring = zeta;
+  lane kt = tangentialStiffnessWithRoot(law, overlap, overlapRoot);
+  lane kn = normalStiffnessWithRoot(law, overlap, overlapRoot);
+  lane gammaT = ifElse(kn > lane(0.0), law.tangentialDampingRatio * normalDashpot * sqrt(kt / kn), lane(0.0));
+  lane3 zeta = rotateIntoTangentPlane(spring, normal) + slip * lane(dt);
+  lane3 F = zeta * kt + slip * gammaT;
+  lane limit = law.friction * fn;
+  lane F2 = dot(F, F);
+  lmask sliding = F2 > limit * limit;
+  lane3 capped = F * (limit / sqrt(F2));
+  lane3 slidSpring = ifElse(kt > lane(0.0), (capped - slip * gammaT) * (lane(1.0) / kt), lane3(lane(0.0)));
+  r.force = ifElse(sliding, capped, F);
+  r.history.spring = ifElse(sliding, slidSpring, zeta);
   return r;
 }
 
@@ -186,54 +195,49 @@ SP_FN ContactResult tangentialSpringStep(PairLaw law, real fn, real normalDashpo
 // flip the torque every step); epsd: a rolling spring k_r = 2.25 mu_r^2 R*^2 k_n
 // with history, capped at mu_r R* f_n, and a dashpot while it is elastic.
 struct RollingResult {
-  real3 couple;  // on i
-  real3 spring;  // epsd spring torque to keep [N m]
+  lane3 couple;  // on i
+  lane3 spring;  // epsd spring torque to keep [N m]
 };
-SP_FN RollingResult rollingCouple(PairLaw law, real fn, real overlap, real overlapRoot, real3 normal, real3 relativeSpin,
-                                  real3 spring, real dt) {
+SP_FN RollingResult rollingCouple(PairLaw law, lane fn, lane overlap, lane overlapRoot, lane3 normal, lane3 relativeSpin,
+                                  lane3 spring, real dt) {
   RollingResult r;
-  r.couple = real3(real(0.0));
-  r.spring = real3(real(0.0));
-  real3 wr = relativeSpin - normal * dot(relativeSpin, normal);
-  real limit = law.rollingFriction * law.effectiveRadius * fn;
+  r.couple = lane3(lane(0.0));
+  r.spring = lane3(lane(0.0));
+  if (law.rollingModel != kRollingConstantTorque && law.rollingModel != kRollingEpsd) return r;
+  lane3 wr = relativeSpin - normal * dot(relativeSpin, normal);
+  lane limit = law.rollingFriction * law.effectiveRadius * fn;
   if (law.rollingModel == kRollingConstantTorque) {
-    real w = length(wr);
-    if (w > real(0.0)) r.couple = wr * (-limit / max(w, law.rollingRegularisation));
+    lane w = length(wr);
+    r.couple = ifElse(w > lane(0.0), wr * (-limit / max(w, lane(law.rollingRegularisation))), lane3(lane(0.0)));
     return r;
   }
-  if (law.rollingModel == kRollingEpsd) {
-    real kr = law.rollingStiffnessFactor * normalStiffnessWithRoot(law, overlap, overlapRoot);
-    real3 M = rotateIntoTangentPlane(spring, normal) - wr * (kr * dt);
-    real M2 = dot(M, M);
-    if (M2 > limit * limit) {
-      M = M * (limit / sqrt(M2));
-      r.spring = M;
-      r.couple = M;  // fully mobilised: no dashpot (Ai et al. 2011, model C)
-      return r;
-    }
-    r.spring = M;
-    real damper = law.rollingDampingRatio * real(2.0) * sqrt(law.rollingInertia * kr);
-    r.couple = M - wr * damper;
-  }
+  lane kr = law.rollingStiffnessFactor * normalStiffnessWithRoot(law, overlap, overlapRoot);
+  lane3 M = rotateIntoTangentPlane(spring, normal) - wr * (kr * lane(dt));
+  lane M2 = dot(M, M);
+  lmask mobilised = M2 > limit * limit;
+  lane3 capped = M * (limit / sqrt(M2));
+  lane damper = law.rollingDampingRatio * real(2.0) * sqrt(law.rollingInertia * kr);
+  r.spring = ifElse(mobilised, capped, M);
+  r.couple = ifElse(mobilised, capped, M - wr * damper);  // fully mobilised: no dashpot (Ai et al. 2011, model C)
   return r;
 }
 
 // One contact of any sub-model combination: normal force, tangential force
 // and rolling couple on i, and the history to keep. relativeVelocity is j's
 // velocity relative to i at the contact point, relativeSpin omega_i - omega_j.
-SP_FN ContactResult contactWithHistory(PairLaw law, real dampingCoefficient, real3 normal, real overlap, real3 relativeVelocity,
-                                       real3 relativeSpin, ContactHistory history, real dt) {
-  real normalVelocity = dot(relativeVelocity, normal);
-  real root = sqrt(overlap);
-  real normalDashpot = dampingCoefficient * powerOfWithRoot(overlap, root, law.dampingExponent);
-  real fn = normalForceWithDashpot(law, overlap, root, normalDashpot, normalVelocity);
-  real3 slip = relativeVelocity - normal * normalVelocity;
+SP_FN ContactResult contactWithHistory(PairLaw law, real dampingCoefficient, lane3 normal, lane overlap, lane3 relativeVelocity,
+                                       lane3 relativeSpin, ContactHistory history, real dt) {
+  lane normalVelocity = dot(relativeVelocity, normal);
+  lane root = sqrt(overlap);
+  lane normalDashpot = dampingCoefficient * powerOfWithRoot(overlap, root, law.dampingExponent);
+  lane fn = normalForceWithDashpot(law, overlap, root, normalDashpot, normalVelocity);
+  lane3 slip = relativeVelocity - normal * normalVelocity;
   ContactResult r;
   if (law.tangentialModel == kTangentialMindlin || law.tangentialModel == kTangentialLinearSpring) {
     r = tangentialSpringStep(law, fn, normalDashpot, overlap, root, normal, slip, history.spring, dt);
   } else {
     r.force = tangentialForce(law, fn, slip);
-    r.history.spring = real3(real(0.0));
+    r.history.spring = lane3(lane(0.0));
   }
   r.force = r.force - normal * fn;
   r.normalForce = fn;

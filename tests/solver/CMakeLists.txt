@@ -46,3 +46,9 @@ sandpile_add_test(test_checkpoint
   SOURCES test_checkpoint.cpp
   DEPS sandpile_io
   LABELS solver TIMEOUT 600)
+
+# Issue 13: the batched (SIMD) pair stage is the scalar pair loop, bit for bit.
+sandpile_add_test(test_pair_stage
+  SOURCES test_pair_stage.cpp
+  DEPS sandpile_solver
+  LABELS solver TIMEOUT 600)

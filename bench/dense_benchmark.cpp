@@ -1,0 +1,72 @@
+// Sphere-steps per second of the CPU backend on the dense peer pile of
+// `sandpile bench --peers` (40,000 spheres poured and settled in a cylinder,
+// Hertz + mindlin, dt 10 us): the workload the peer ratio is measured on,
+// here one configuration at a time so that a change can be measured (and
+// profiled) without running the peers.
+// The state comes from the file named by SANDPILE_DENSE_STATE (default
+// bench-results/peers/dense_state.json, which `sandpile bench --peers`
+// writes). Arguments: precision (0 double, 1 float), threads.
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <string>
+
+#include "app/bench_peers.h"
+#include "solver/backend.h"
+#include "solver/fill.h"
+
+namespace {
+
+constexpr int kWarmupSteps = 200;  // the first steps load the contacts' springs
+
+const sp::DensePileState* denseState(std::string& error) {
+  static sp::DensePileState state;
+  static std::string readError;
+  static bool read = false;
+  if (!read) {
+    read = true;
+    const char* env = std::getenv("SANDPILE_DENSE_STATE");
+    const std::string path = env && *env ? env : "bench-results/peers/dense_state.json";
+    if (!sp::readDensePileState(path, state, readError))
+      readError += " (set SANDPILE_DENSE_STATE to a dense_state.json written by `sandpile bench --peers`)";
+  }
+  error = readError;
+  return readError.empty() ? &state : nullptr;
+}
+
+void BM_CpuDensePile(benchmark::State& state) {
+  std::string error;
+  const sp::DensePileState* pile = denseState(error);
+  if (!pile) {
+    state.SkipWithError(error.c_str());
+    return;
+  }
+  const auto precision = state.range(0) ? sp::Precision::Float : sp::Precision::Double;
+  const int threads = int(state.range(1));
+  const sp::Scene scene = sp::densePeerScene(*pile);
+  const sp::FillResult fill = sp::buildInitialGrains(scene);
+  const sp::ResolvedModel model = sp::resolveModel(scene, fill.grains);
+  auto backend = sp::makeCpuBackend(scene, fill.grains, model, precision, threads);
+  backend->step(kWarmupSteps);
+  if (backend->diagnostic().failed) {
+    state.SkipWithError(backend->diagnostic().message().c_str());
+    return;
+  }
+  const std::int64_t before = backend->stats().sphereSteps;
+  for (auto _ : state) backend->step(20);
+  const double sphereSteps = double(backend->stats().sphereSteps - before);
+  state.counters["sphere_steps_per_s"] = benchmark::Counter(sphereSteps, benchmark::Counter::kIsRate);
+  state.counters["contacts_per_step"] = backend->stats().contactsPerStep;
+  state.SetLabel(backend->name() + " dense pile " + std::to_string(backend->sphereCount()) + " spheres");
+}
+
+BENCHMARK(BM_CpuDensePile)
+    ->ArgNames({"float", "threads"})
+    ->ArgsProduct({{0, 1}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(5.0);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,67 @@
+// Run-time choice of the batched pair stage (pair_kernel.h).
+#include "solver/simd/pair_kernel.h"
+
+#include <cstdlib>
+#include <cstring>
+
+#if defined(SANDPILE_SIMD_X86)
+#include <xsimd/config/xsimd_cpuid.hpp>
+#endif
+
+namespace sp::simd {
+
+#if defined(SANDPILE_SIMD_X86)
+long pairStageAvx2Double(const PairStageArgs<double>&, int, int);
+long pairStageAvx2Float(const PairStageArgs<float>&, int, int);
+long pairStageSse2Double(const PairStageArgs<double>&, int, int);
+long pairStageSse2Float(const PairStageArgs<float>&, int, int);
+#endif
+
+namespace {
+
+// SANDPILE_SIMD: unset or "auto" the best this CPU has, "off" the scalar
+// loop, or one instruction set by name (for tests and benchmarks).
+const char* requested() {
+  const char* v = std::getenv("SANDPILE_SIMD");
+  return v && *v ? v : "auto";
+}
+
+}  // namespace
+
+template <class Real>
+PairStage<Real> pairStageFor(const char* isa) {
+#if defined(SANDPILE_SIMD_X86)
+  constexpr bool isDouble = sizeof(Real) == 8;
+  if (std::strcmp(isa, "avx2") == 0 && xsimd::available_architectures().avx2) {
+    if constexpr (isDouble) return &pairStageAvx2Double; else return &pairStageAvx2Float;
+  }
+  if (std::strcmp(isa, "sse2") == 0) {
+    if constexpr (isDouble) return &pairStageSse2Double; else return &pairStageSse2Float;
+  }
+#else
+  (void)isa;
+#endif
+  return nullptr;
+}
+
+template <class Real>
+PairStage<Real> bestPairStage(const char** isa) {
+  if (isa) *isa = "scalar";
+  const char* want = requested();
+  if (std::strcmp(want, "off") == 0) return nullptr;
+  for (const char* candidate : {"avx2", "sse2"}) {
+    if (std::strcmp(want, "auto") != 0 && std::strcmp(want, candidate) != 0) continue;
+    if (PairStage<Real> stage = pairStageFor<Real>(candidate)) {
+      if (isa) *isa = candidate;
+      return stage;
+    }
+  }
+  return nullptr;
+}
+
+template PairStage<double> pairStageFor<double>(const char*);
+template PairStage<float> pairStageFor<float>(const char*);
+template PairStage<double> bestPairStage<double>(const char**);
+template PairStage<float> bestPairStage<float>(const char**);
+
+}  // namespace sp::simd

@@ -1,0 +1,72 @@
+#pragma once
+// The grain-grain pair stage of the CPU backend with Verlet lists, several
+// listed pairs at a time in SIMD lanes (xsimd; the instruction set is chosen
+// at run time: AVX2 where the CPU has it, else SSE2). It computes what
+// CpuSolver's scalar pair loop computes, bit for bit: the law is the shared
+// text (solver/shared/contact_law.glsl) on lanes, built without FMA
+// contraction, and the owner's sums are added in list order, lane by lane.
+//
+// Used when the run allows it (pairKernelFor): grains of one mass (one
+// damping coefficient) and no sleeping sets; otherwise the scalar loop runs.
+#include <cstdint>
+
+#include "solver/contact_law.h"
+
+namespace sp::simd {
+
+/// Packed kinematics of one sphere, what the pair stage reads of both
+/// spheres of a pair (CpuSolver::updateSpheres writes it).
+template <class Real>
+struct SphereState {
+  Vec4<Real> position;  // centre, radius
+  Vec4<Real> velocity;  // grain velocity, grain mass
+  Vec4<Real> spin;      // grain angular velocity, 1 if asleep
+  Vec4<Real> centre;    // grain centre, 1 if in the pile
+};
+
+/// The partner's side of one listed pair, in the partner's slot.
+template <class Real>
+struct PartnerShare {
+  Vec3<Real> force;
+  Real ratio;  // overlap / min radius; 0: not in contact
+  Vec3<Real> torque;
+  int ownerPile;
+  Vec3<Real> couple;  // rolling resistance: the couple on the partner
+};
+
+template <class Real>
+struct PairStageArgs {
+  const SphereState<Real>* state = nullptr;
+  const unsigned* listStart = nullptr;  // CSR: the pairs of owner s are listStart[s] .. listStart[s+1]-1
+  const int* listPartner = nullptr;
+  const unsigned* partnerSlot = nullptr;  // pair -> slot in share
+  PartnerShare<Real>* share = nullptr;
+  Vec3<Real>* pairSpring = nullptr;   // history (when history is set)
+  Vec3<Real>* pairRolling = nullptr;
+  Vec3<Real>* sphereForce = nullptr;  // the owner's sums (every owner of the range is written)
+  Vec3<Real>* sphereTorque = nullptr;
+  std::uint8_t* touchesPile = nullptr;
+  Real* overlapRatio = nullptr;
+  typename Law<Real>::PairLaw law{};
+  Real damping = 0;  // the grain-grain damping coefficient (grains of one mass)
+  Real dt = 0;
+  bool history = false;  // contactWithHistory (tangential springs, rolling); else contactForce
+  bool rolling = false;  // add the rolling couples
+};
+
+/// Runs the pairs of owners [ownerBegin, ownerEnd); returns the contacts.
+template <class Real>
+using PairStage = long (*)(const PairStageArgs<Real>& args, int ownerBegin, int ownerEnd);
+
+/// The best batched pair stage this CPU runs, or nullptr (not x86-64); isa
+/// names it ("avx2", "sse2", else "scalar"). The environment variable
+/// SANDPILE_SIMD picks one: off (the scalar loop), sse2, avx2, auto (default).
+template <class Real>
+PairStage<Real> bestPairStage(const char** isa = nullptr);
+
+/// For tests and benchmarks: the stage of one instruction set, nullptr when
+/// this CPU or build lacks it.
+template <class Real>
+PairStage<Real> pairStageFor(const char* isa);
+
+}  // namespace sp::simd

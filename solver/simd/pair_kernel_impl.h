@@ -1,0 +1,191 @@
+#pragma once
+// The batched pair stage (pair_kernel.h), written once for every
+// instruction set: each pair_kernel_<isa>.cpp includes this and instantiates
+// it for its xsimd architecture.
+//
+// The listed pairs of a range of owners are taken W at a time in list order
+// (a batch may span owners). Each lane gathers its two spheres' packed
+// records and the pair's history, the shared law runs on the lanes, and the
+// results go back lane by lane in list order: the partner's share to its
+// slot, the history beside the list entry, and the owner's force, torque
+// and flags summed exactly as the scalar loop sums them.
+#include <algorithm>
+#include <bit>
+#include <type_traits>
+
+#include "solver/simd/lanes.h"
+#include "solver/simd/pair_kernel.h"
+
+namespace sp::simd {
+
+// The four reals at `offset` of each lane's packed record (a Vec4: position,
+// velocity, spin or centre), one lane each: a gather per component.
+template <class Real, class Arch>
+struct RecordLoader {
+  using lane = xsimd::batch<Real, Arch>;
+  template <class Index>
+  static void load(const Real* records, const Index* at, int offset, lane& x, lane& y, lane& z, lane& w) {
+    const auto index = xsimd::batch<Index, Arch>::load_aligned(at);
+    x = lane::gather(records + offset, index);
+    y = lane::gather(records + offset + 1, index);
+    z = lane::gather(records + offset + 2, index);
+    w = lane::gather(records + offset + 3, index);
+  }
+};
+
+
+template <class Real, class Arch>
+long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd) {
+  using Lanes = BatchLanes<Real, Arch>;
+  using L = Law<Real, Lanes>;
+  using lane = typename L::lane;
+  using lane3 = typename L::lane3;
+  using mask = typename L::lmask;
+  using real3 = Vec3<Real>;
+  constexpr int W = Lanes::kWidth;
+  using Index = std::conditional_t<sizeof(Real) == 8, std::int64_t, std::int32_t>;
+  using index = xsimd::batch<Index, Arch>;
+  static_assert(index::size == W, "one index lane per value lane");
+  constexpr Index kStride = Index(sizeof(SphereState<Real>) / sizeof(Real));
+  static_assert(sizeof(typename L::PairLaw) == sizeof(a.law), "the same PairLaw layout on lanes");
+  const typename L::PairLaw law = std::bit_cast<typename L::PairLaw>(a.law);
+  const Real* records = reinterpret_cast<const Real*>(a.state);
+  const Real damping = a.damping, dt = a.dt;
+  const bool history = a.history, rolling = a.rolling;
+
+  const unsigned kBegin = a.listStart[ownerBegin], kEnd = a.listStart[ownerEnd];
+  // The owner whose sums are open, and its sums (the scalar loop's f, t, pile, ratio).
+  int current = ownerBegin;
+  real3 f(Real(0)), t(Real(0));
+  int pile = 0;
+  Real ratio = 0;
+  long contacts = 0;
+  const auto closeOwner = [&]() {
+    a.sphereForce[current] = f;
+    a.sphereTorque[current] = t;
+    a.touchesPile[current] = std::uint8_t(pile);
+    a.overlapRatio[current] = ratio;
+    f = real3(Real(0));
+    t = real3(Real(0));
+    pile = 0;
+    ratio = 0;
+    ++current;
+  };
+  int owner = ownerBegin;  // owner of the pair being placed in a lane
+  for (unsigned k0 = kBegin; k0 < kEnd; k0 += unsigned(W)) {
+    const int count = int(std::min<unsigned>(unsigned(W), kEnd - k0));
+    alignas(64) Index ownerAt[W], partnerAt[W], springAt[W];
+    int ownerOf[W];
+    for (int l = 0; l < W; ++l) {
+      const unsigned k = k0 + unsigned(std::min(l, count - 1));  // spare lanes repeat the last pair
+      while (a.listStart[owner + 1] <= k) ++owner;
+      ownerOf[l] = owner;
+      ownerAt[l] = Index(owner) * kStride;
+      partnerAt[l] = Index(a.listPartner[k]) * kStride;
+      springAt[l] = Index(k - k0) * 3;
+    }
+    // The next batch's partner records and slots, while this one computes.
+    for (int l = 0; l < W; ++l) {
+      const unsigned ahead = k0 + unsigned(W + l);
+      if (ahead < kEnd) {
+        __builtin_prefetch(a.state + a.listPartner[ahead]);
+        if constexpr (sizeof(SphereState<Real>) > 64) __builtin_prefetch(reinterpret_cast<const char*>(a.state + a.listPartner[ahead]) + 64);
+        __builtin_prefetch(a.share + a.partnerSlot[ahead], 1);
+      }
+    }
+    using Loader = RecordLoader<Real, Arch>;
+    lane3 xi, xj, Xi, Xj, Vi, Vj, Wi, Wj;
+    lane ri, rj, unused;
+    Loader::load(records, ownerAt, 0, xi.x, xi.y, xi.z, ri);
+    Loader::load(records, partnerAt, 0, xj.x, xj.y, xj.z, rj);
+    const lane3 d(xj.x - xi.x, xj.y - xi.y, xj.z - xi.z);
+    const lane reach = ri + rj;
+    const lane dist2 = L::dot(d, d);
+    const mask touching = !(dist2 >= reach * reach);
+    alignas(64) Real touchingLane[W];
+    Lanes::select(touching, lane(Real(1)), lane(Real(0))).store_aligned(touchingLane);
+
+    // Rows: the owner's force, torque and couple (0-8), the partner's (9-17),
+    // the overlap ratio (18), the springs to keep (19-24).
+    alignas(64) Real out[25][W];
+    if (xsimd::any(touching)) {
+      const lane dist = Lanes::sqrt(dist2);
+      const lane3 normal = L::ifElse(dist > lane(Real(0)), d / dist, lane3(lane(Real(0)), lane(Real(0)), lane(Real(1))));  // owner < partner
+      const lane overlap = reach - dist;
+      const lane3 c = xi + normal * (ri - Real(0.5) * overlap);
+      Loader::load(records, ownerAt, 4, Vi.x, Vi.y, Vi.z, unused);
+      Loader::load(records, ownerAt, 8, Wi.x, Wi.y, Wi.z, unused);
+      Loader::load(records, ownerAt, 12, Xi.x, Xi.y, Xi.z, unused);
+      Loader::load(records, partnerAt, 4, Vj.x, Vj.y, Vj.z, unused);
+      Loader::load(records, partnerAt, 8, Wj.x, Wj.y, Wj.z, unused);
+      Loader::load(records, partnerAt, 12, Xj.x, Xj.y, Xj.z, unused);
+      const lane3 vci = Vi + L::cross(Wi, c - Xi);
+      const lane3 vcj = Vj + L::cross(Wj, c - Xj);
+      lane3 F, couple(lane(Real(0)));
+      if (history) {
+        const index is = index::load_aligned(springAt);
+        const Real* spring = &a.pairSpring[k0].x;
+        const Real* roll = &a.pairRolling[k0].x;
+        typename L::ContactHistory h;
+        h.spring = lane3(lane::gather(spring, is), lane::gather(spring + 1, is), lane::gather(spring + 2, is));
+        h.rollingSpring = lane3(lane::gather(roll, is), lane::gather(roll + 1, is), lane::gather(roll + 2, is));
+        const typename L::ContactResult r = L::contactWithHistory(law, damping, normal, overlap, vcj - vci, Wi - Wj, h, dt);
+        F = r.force;
+        couple = r.couple;
+        r.history.spring.x.store_aligned(out[19]);
+        r.history.spring.y.store_aligned(out[20]);
+        r.history.spring.z.store_aligned(out[21]);
+        r.history.rollingSpring.x.store_aligned(out[22]);
+        r.history.rollingSpring.y.store_aligned(out[23]);
+        r.history.rollingSpring.z.store_aligned(out[24]);
+      } else {
+        F = L::contactForce(law, damping, normal, overlap, vcj - vci);
+      }
+      const lane pairRatio = overlap / Lanes::min(ri, rj);
+      const lane3 torque = L::cross(c - Xi, F);
+      const lane3 Fj = F * lane(Real(-1));
+      const lane3 torqueJ = L::cross(c - Xj, Fj);
+      const lane3 coupleJ = couple * lane(Real(-1));
+      const lane3* parts[6] = {&F, &torque, &couple, &Fj, &torqueJ, &coupleJ};
+      for (int p = 0; p < 6; ++p) {
+        parts[p]->x.store_aligned(out[3 * p]);
+        parts[p]->y.store_aligned(out[3 * p + 1]);
+        parts[p]->z.store_aligned(out[3 * p + 2]);
+      }
+      pairRatio.store_aligned(out[18]);
+    }
+    for (int l = 0; l < count; ++l) {
+      const unsigned k = k0 + unsigned(l);
+      while (current < ownerOf[l]) closeOwner();
+      PartnerShare<Real>& share = a.share[a.partnerSlot[k]];
+      if (!(touchingLane[l] > Real(0))) {
+        share.ratio = Real(0);
+        if (history) {  // an open contact forgets its history
+          a.pairSpring[k] = real3(Real(0));
+          a.pairRolling[k] = real3(Real(0));
+        }
+        continue;
+      }
+      const auto v = [&](int row) { return real3(out[row][l], out[row + 1][l], out[row + 2][l]); };
+      share.force = v(9);
+      share.torque = v(12);
+      share.ratio = out[18][l];
+      share.ownerPile = a.state[ownerOf[l]].centre.w != Real(0) ? 1 : 0;
+      if (rolling) share.couple = v(15);
+      if (history) {
+        a.pairSpring[k] = v(19);
+        a.pairRolling[k] = v(22);
+      }
+      f += v(0);
+      t += v(3);
+      if (rolling) t += v(6);
+      pile |= a.state[a.listPartner[k]].centre.w != Real(0) ? 1 : 0;
+      ratio = std::max(ratio, out[18][l]);
+      ++contacts;
+    }
+  }
+  while (current < ownerEnd) closeOwner();
+  return contacts;
+}
+
+}  // namespace sp::simd
