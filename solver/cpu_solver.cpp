@@ -529,6 +529,11 @@ class CpuSolver final : public Backend {
       for (unsigned k = listStart_[size_t(s)]; k < listStart_[size_t(s) + 1]; ++k)
         partnerSlot_[k] = cursor_[size_t(listPartner_[k])]++;
     pairOnPartner_.resize(listPartner_.size());
+    // The owner of each listed pair, for the batched stage (its lanes span owners).
+    pairOwner_.resize(listPartner_.size());
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (int s = 0; s < n; ++s)
+      for (unsigned k = listStart_[size_t(s)]; k < listStart_[size_t(s) + 1]; ++k) pairOwner_[k] = s;
     if (pairPath_) restoreHistory();
     listPos_ = spherePos_;
     ++listBuilds_;
@@ -800,6 +805,7 @@ class CpuSolver final : public Backend {
     args.state = sphereState_.data();
     args.listStart = listStart_.data();
     args.listPartner = listPartner_.data();
+    args.pairOwner = pairOwner_.data();
     args.partnerSlot = partnerSlot_.data();
     args.share = pairOnPartner_.data();
     args.pairSpring = pairSpring_.data();
@@ -1365,6 +1371,7 @@ class CpuSolver final : public Backend {
   // the force on it, the torque of that force about its grain's centre, the
   // overlap ratio (0: not in contact) and whether the owner is in the pile.
   using PartnerShare = simd::PartnerShare<Real>;
+  std::vector<int> pairOwner_;  // list entry -> its owner (the lower-numbered sphere)
   std::vector<PartnerShare> pairOnPartner_;
   using SphereState = simd::SphereState<Real>;
   std::vector<SphereState> sphereState_;

@@ -39,6 +39,7 @@ struct PairStageArgs {
   const SphereState<Real>* state = nullptr;
   const unsigned* listStart = nullptr;  // CSR: the pairs of owner s are listStart[s] .. listStart[s+1]-1
   const int* listPartner = nullptr;
+  const int* pairOwner = nullptr;  // pair -> its owner
   const unsigned* partnerSlot = nullptr;  // pair -> slot in share
   PartnerShare<Real>* share = nullptr;
   Vec3<Real>* pairSpring = nullptr;   // history (when history is set)

@@ -43,6 +43,7 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
   using mask = typename L::lmask;
   using real3 = Vec3<Real>;
   constexpr int W = Lanes::kWidth;
+  constexpr int kPrefetchBatches = 3;
   using Index = std::conditional_t<sizeof(Real) == 8, std::int64_t, std::int32_t>;
   using index = xsimd::batch<Index, Arch>;
   static_assert(index::size == W, "one index lane per value lane");
@@ -71,22 +72,20 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
     ratio = 0;
     ++current;
   };
-  int owner = ownerBegin;  // owner of the pair being placed in a lane
   for (unsigned k0 = kBegin; k0 < kEnd; k0 += unsigned(W)) {
     const int count = int(std::min<unsigned>(unsigned(W), kEnd - k0));
     alignas(64) Index ownerAt[W], partnerAt[W], springAt[W];
     int ownerOf[W];
     for (int l = 0; l < W; ++l) {
       const unsigned k = k0 + unsigned(std::min(l, count - 1));  // spare lanes repeat the last pair
-      while (a.listStart[owner + 1] <= k) ++owner;
-      ownerOf[l] = owner;
-      ownerAt[l] = Index(owner) * kStride;
+      ownerOf[l] = a.pairOwner[k];
+      ownerAt[l] = Index(ownerOf[l]) * kStride;
       partnerAt[l] = Index(a.listPartner[k]) * kStride;
       springAt[l] = Index(k - k0) * 3;
     }
     // The next batch's partner records and slots, while this one computes.
     for (int l = 0; l < W; ++l) {
-      const unsigned ahead = k0 + unsigned(W + l);
+      const unsigned ahead = k0 + unsigned(kPrefetchBatches * W + l);
       if (ahead < kEnd) {
         __builtin_prefetch(a.state + a.listPartner[ahead]);
         if constexpr (sizeof(SphereState<Real>) > 64) __builtin_prefetch(reinterpret_cast<const char*>(a.state + a.listPartner[ahead]) + 64);
