@@ -18,21 +18,69 @@
 
 namespace sp::simd {
 
-// The four reals at `offset` of each lane's packed record (a Vec4: position,
-// velocity, spin or centre), one lane each: a gather per component.
+// Lanes from the packed records and the pairs' histories. xsimd 8's
+// generic gather takes each index and each element through memory (a store
+// and a reload per element: 4-5x the loads), so the lanes are filled from
+// plain index arrays instead: scalar loads into an aligned buffer, one
+// vector load of it (RecordLoader), or, where four reals are one register
+// (doubles on AVX2), whole Vec4 loads and a 4 x 4 transpose.
 template <class Real, class Arch>
 struct RecordLoader {
   using lane = xsimd::batch<Real, Arch>;
+  static constexpr int W = int(lane::size);
+  // The Vec4 at `offset` of each lane's record (position, velocity, spin or
+  // centre), one component per lane batch.
   template <class Index>
   static void load(const Real* records, const Index* at, int offset, lane& x, lane& y, lane& z, lane& w) {
-    const auto index = xsimd::batch<Index, Arch>::load_aligned(at);
-    x = lane::gather(records + offset, index);
-    y = lane::gather(records + offset + 1, index);
-    z = lane::gather(records + offset + 2, index);
-    w = lane::gather(records + offset + 3, index);
+    alignas(64) Real buffer[4][W];
+    for (int l = 0; l < W; ++l) {
+      const Real* r = records + at[l] + offset;
+      buffer[0][l] = r[0];
+      buffer[1][l] = r[1];
+      buffer[2][l] = r[2];
+      buffer[3][l] = r[3];
+    }
+    x = lane::load_aligned(buffer[0]);
+    y = lane::load_aligned(buffer[1]);
+    z = lane::load_aligned(buffer[2]);
+    w = lane::load_aligned(buffer[3]);
   }
 };
 
+#if XSIMD_WITH_AVX2
+template <>
+struct RecordLoader<double, xsimd::avx2> {
+  using lane = xsimd::batch<double, xsimd::avx2>;
+  template <class Index>
+  static void load(const double* records, const Index* at, int offset, lane& x, lane& y, lane& z, lane& w) {
+    const __m256d r0 = _mm256_loadu_pd(records + at[0] + offset), r1 = _mm256_loadu_pd(records + at[1] + offset);
+    const __m256d r2 = _mm256_loadu_pd(records + at[2] + offset), r3 = _mm256_loadu_pd(records + at[3] + offset);
+    const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);  // x0 x1 z0 z1, y0 y1 w0 w1
+    const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+    x = _mm256_permute2f128_pd(t0, t2, 0x20);
+    y = _mm256_permute2f128_pd(t1, t3, 0x20);
+    z = _mm256_permute2f128_pd(t0, t2, 0x31);
+    w = _mm256_permute2f128_pd(t1, t3, 0x31);
+  }
+};
+#endif
+
+// The Vec3s of `count` consecutive entries from `first` (the histories of
+// a batch's pairs), one component per lane batch; spare lanes repeat the
+// last entry.
+template <class Real, class Arch>
+void loadVec3s(const Vec3<Real>* first, int count, Vec3<xsimd::batch<Real, Arch>>& v) {
+  using lane = xsimd::batch<Real, Arch>;
+  constexpr int W = int(lane::size);
+  alignas(64) Real buffer[3][W];
+  for (int l = 0; l < W; ++l) {
+    const Vec3<Real>& e = first[std::min(l, count - 1)];
+    buffer[0][l] = e.x;
+    buffer[1][l] = e.y;
+    buffer[2][l] = e.z;
+  }
+  v = Vec3<lane>(lane::load_aligned(buffer[0]), lane::load_aligned(buffer[1]), lane::load_aligned(buffer[2]));
+}
 
 template <class Real, class Arch>
 long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd) {
@@ -44,9 +92,7 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
   using real3 = Vec3<Real>;
   constexpr int W = Lanes::kWidth;
   constexpr int kPrefetchBatches = 3;
-  using Index = std::conditional_t<sizeof(Real) == 8, std::int64_t, std::int32_t>;
-  using index = xsimd::batch<Index, Arch>;
-  static_assert(index::size == W, "one index lane per value lane");
+  using Index = std::ptrdiff_t;  // a record's first real
   constexpr Index kStride = Index(sizeof(SphereState<Real>) / sizeof(Real));
   static_assert(sizeof(typename L::PairLaw) == sizeof(a.law), "the same PairLaw layout on lanes");
   const typename L::PairLaw law = std::bit_cast<typename L::PairLaw>(a.law);
@@ -74,14 +120,13 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
   };
   for (unsigned k0 = kBegin; k0 < kEnd; k0 += unsigned(W)) {
     const int count = int(std::min<unsigned>(unsigned(W), kEnd - k0));
-    alignas(64) Index ownerAt[W], partnerAt[W], springAt[W];
+    Index ownerAt[W], partnerAt[W];
     int ownerOf[W];
     for (int l = 0; l < W; ++l) {
       const unsigned k = k0 + unsigned(std::min(l, count - 1));  // spare lanes repeat the last pair
       ownerOf[l] = a.pairOwner[k];
       ownerAt[l] = Index(ownerOf[l]) * kStride;
       partnerAt[l] = Index(a.listPartner[k]) * kStride;
-      springAt[l] = Index(k - k0) * 3;
     }
     // The next batch's partner records and slots, while this one computes.
     for (int l = 0; l < W; ++l) {
@@ -122,12 +167,9 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
       const lane3 vcj = Vj + L::cross(Wj, c - Xj);
       lane3 F, couple(lane(Real(0)));
       if (history) {
-        const index is = index::load_aligned(springAt);
-        const Real* spring = &a.pairSpring[k0].x;
-        const Real* roll = &a.pairRolling[k0].x;
         typename L::ContactHistory h;
-        h.spring = lane3(lane::gather(spring, is), lane::gather(spring + 1, is), lane::gather(spring + 2, is));
-        h.rollingSpring = lane3(lane::gather(roll, is), lane::gather(roll + 1, is), lane::gather(roll + 2, is));
+        loadVec3s<Real, Arch>(a.pairSpring + k0, count, h.spring);
+        loadVec3s<Real, Arch>(a.pairRolling + k0, count, h.rollingSpring);
         const typename L::ContactResult r = L::contactWithHistory(law, damping, normal, overlap, vcj - vci, Wi - Wj, h, dt);
         F = r.force;
         couple = r.couple;
