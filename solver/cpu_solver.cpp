@@ -742,8 +742,8 @@ class CpuSolver final : public Backend {
         if (iAsleep != jAsleep) wakeTest(s, sj, iAsleep, reach + wakeMargin, dist2, wake2);
         if (dist2 >= reach * reach) {
           if (pairPath) {  // an open contact forgets its history
-            pairSpring[k] = real3(Real(0));
-            pairRolling[k] = real3(Real(0));
+            simd::forgetHistory(pairSpring[k]);
+            simd::forgetHistory(pairRolling[k]);
           }
           continue;
         }
@@ -1001,8 +1001,8 @@ class CpuSolver final : public Backend {
         const size_t slot = size_t(s) * kWallParts + size_t(part);
         if (!(hit.overlap > Real(0))) {
           if (pairPath) {  // an open contact forgets its history
-            wallSpring_[slot] = real3(Real(0));
-            wallRolling_[slot] = real3(Real(0));
+            simd::forgetHistory(wallSpring_[slot]);
+            simd::forgetHistory(wallRolling_[slot]);
           }
           return false;
         }
@@ -1049,8 +1049,8 @@ class CpuSolver final : public Backend {
       if (gateClosed) {
         wall(L::gateContact(xi, ri, funnel_.centreX, funnel_.centreY, gateZ, gateR), lawGW, kGrainFunnel, kWallGate);
       } else if (pairPath) {
-        wallSpring_[size_t(s) * kWallParts + kWallGate] = real3(Real(0));  // the gate has gone
-        wallRolling_[size_t(s) * kWallParts + kWallGate] = real3(Real(0));
+        simd::forgetHistory(wallSpring_[size_t(s) * kWallParts + kWallGate]);  // the gate has gone
+        simd::forgetHistory(wallRolling_[size_t(s) * kWallParts + kWallGate]);
       }
       sphereForce_[s] = f;
       sphereTorque_[s] = t;

@@ -9,6 +9,7 @@
 // Used when the run allows it (pairKernelFor): grains of one mass (one
 // damping coefficient) and no sleeping sets; otherwise the scalar loop runs.
 #include <cstdint>
+#include <cstring>
 
 #include "solver/contact_law.h"
 
@@ -33,6 +34,17 @@ struct PartnerShare {
   int ownerPile;
   Vec3<Real> couple;  // rolling resistance: the couple on the partner
 };
+
+/// Sets a history vector to +0 (an open contact forgets it). Most open
+/// slots are +0 already: testing first leaves their cache lines clean
+/// instead of rewriting every one of them every step (the floor's, the
+/// funnel's and the gate's slot of every sphere). Compares the bits, so a
+/// -0 is still rewritten and the result is the same as the plain store.
+template <class Real>
+inline void forgetHistory(Vec3<Real>& v) {
+  static constexpr Vec3<Real> kZero{};
+  if (std::memcmp(&v, &kZero, sizeof v) != 0) v = kZero;
+}
 
 template <class Real>
 struct PairStageArgs {

@@ -202,8 +202,8 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
       if (!(touchingLane[l] > Real(0))) {
         share.ratio = Real(0);
         if (history) {  // an open contact forgets its history
-          a.pairSpring[k] = real3(Real(0));
-          a.pairRolling[k] = real3(Real(0));
+          forgetHistory(a.pairSpring[k]);
+          forgetHistory(a.pairRolling[k]);
         }
         continue;
       }
