@@ -3,12 +3,15 @@
 // instruction set: each pair_kernel_<isa>.cpp includes this and instantiates
 // it for its xsimd architecture.
 //
-// The listed pairs of a range of owners are taken W at a time in list order
-// (a batch may span owners). Each lane gathers its two spheres' packed
-// records and the pair's history, the shared law runs on the lanes, and the
-// results go back lane by lane in list order: the partner's share to its
-// slot, the history beside the list entry, and the owner's force, torque
-// and flags summed exactly as the scalar loop sums them.
+// The listed pairs of a range of owners are taken a block at a time: a
+// first pass over the block's positions finds the pairs in contact (the
+// others forget their history at once), then the touching pairs go W at a
+// time in list order (a batch may span owners). Each lane gathers its two
+// spheres' packed records and the pair's history, the shared law runs on
+// the lanes, and the results go back lane by lane in list order: the
+// partner's share to its slot, the history beside the list entry, and the
+// owner's force, torque and flags summed exactly as the scalar loop sums
+// them.
 #include <algorithm>
 #include <bit>
 #include <type_traits>
@@ -65,16 +68,15 @@ struct RecordLoader<double, xsimd::avx2> {
 };
 #endif
 
-// The Vec3s of `count` consecutive entries from `first` (the histories of
-// a batch's pairs), one component per lane batch; spare lanes repeat the
-// last entry.
+// The Vec3s base[at[0]], ..., base[at[count-1]] (the histories of a
+// batch's pairs), one component per lane batch; spare lanes repeat the last.
 template <class Real, class Arch>
-void loadVec3s(const Vec3<Real>* first, int count, Vec3<xsimd::batch<Real, Arch>>& v) {
+void loadVec3s(const Vec3<Real>* base, const unsigned* at, int count, Vec3<xsimd::batch<Real, Arch>>& v) {
   using lane = xsimd::batch<Real, Arch>;
   constexpr int W = int(lane::size);
   alignas(64) Real buffer[3][W];
   for (int l = 0; l < W; ++l) {
-    const Vec3<Real>& e = first[std::min(l, count - 1)];
+    const Vec3<Real>& e = base[at[std::min(l, count - 1)]];
     buffer[0][l] = e.x;
     buffer[1][l] = e.y;
     buffer[2][l] = e.z;
@@ -118,42 +120,74 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
     ratio = 0;
     ++current;
   };
-  for (unsigned k0 = kBegin; k0 < kEnd; k0 += unsigned(W)) {
-    const int count = int(std::min<unsigned>(unsigned(W), kEnd - k0));
-    Index ownerAt[W], partnerAt[W];
-    int ownerOf[W];
-    for (int l = 0; l < W; ++l) {
-      const unsigned k = k0 + unsigned(std::min(l, count - 1));  // spare lanes repeat the last pair
-      ownerOf[l] = a.pairOwner[k];
-      ownerAt[l] = Index(ownerOf[l]) * kStride;
-      partnerAt[l] = Index(a.listPartner[k]) * kStride;
-    }
-    // The next batch's partner records and slots, while this one computes.
-    for (int l = 0; l < W; ++l) {
-      const unsigned ahead = k0 + unsigned(kPrefetchBatches * W + l);
-      if (ahead < kEnd) {
-        __builtin_prefetch(a.state + a.listPartner[ahead]);
-        if constexpr (sizeof(SphereState<Real>) > 64) __builtin_prefetch(reinterpret_cast<const char*>(a.state + a.listPartner[ahead]) + 64);
-        __builtin_prefetch(a.share + a.partnerSlot[ahead], 1);
+  using Loader = RecordLoader<Real, Arch>;
+  // The pairs are taken a block at a time in two passes: the first finds
+  // which listed pairs touch (positions only; a third of a dense pile's
+  // listed pairs are within the skin but apart) and lets the others forget,
+  // the second runs the law on the touching ones only, W at a time, in list
+  // order.
+  constexpr int kBlock = 256;
+  unsigned touchingPairs[kBlock];
+  for (unsigned b0 = kBegin; b0 < kEnd; b0 += unsigned(kBlock)) {
+    const unsigned b1 = std::min(kEnd, b0 + unsigned(kBlock));
+    int m = 0;
+    for (unsigned k0 = b0; k0 < b1; k0 += unsigned(W)) {
+      const int count = int(std::min<unsigned>(unsigned(W), b1 - k0));
+      Index ownerAt[W], partnerAt[W];
+      for (int l = 0; l < W; ++l) {
+        const unsigned k = k0 + unsigned(std::min(l, count - 1));  // spare lanes repeat the last pair
+        ownerAt[l] = Index(a.pairOwner[k]) * kStride;
+        partnerAt[l] = Index(a.listPartner[k]) * kStride;
+      }
+      // Partner records and slots a few batches ahead (the second pass reads them too).
+      for (int l = 0; l < W; ++l) {
+        const unsigned ahead = k0 + unsigned(kPrefetchBatches * W + l);
+        if (ahead < kEnd) {
+          __builtin_prefetch(a.state + a.listPartner[ahead]);
+          if constexpr (sizeof(SphereState<Real>) > 64) __builtin_prefetch(reinterpret_cast<const char*>(a.state + a.listPartner[ahead]) + 64);
+          __builtin_prefetch(a.share + a.partnerSlot[ahead], 1);
+        }
+      }
+      lane3 xi, xj;
+      lane ri, rj;
+      Loader::load(records, ownerAt, 0, xi.x, xi.y, xi.z, ri);
+      Loader::load(records, partnerAt, 0, xj.x, xj.y, xj.z, rj);
+      const lane3 d(xj.x - xi.x, xj.y - xi.y, xj.z - xi.z);
+      const lane reach = ri + rj;
+      const mask touching = !(L::dot(d, d) >= reach * reach);
+      alignas(64) Real touchingLane[W];
+      Lanes::select(touching, lane(Real(1)), lane(Real(0))).store_aligned(touchingLane);
+      for (int l = 0; l < count; ++l) {
+        const unsigned k = k0 + unsigned(l);
+        if (touchingLane[l] > Real(0)) {
+          touchingPairs[m++] = k;
+          continue;
+        }
+        a.share[a.partnerSlot[k]].ratio = Real(0);
+        if (history) {  // an open contact forgets its history
+          forgetHistory(a.pairSpring[k]);
+          forgetHistory(a.pairRolling[k]);
+        }
       }
     }
-    using Loader = RecordLoader<Real, Arch>;
-    lane3 xi, xj, Xi, Xj, Vi, Vj, Wi, Wj;
-    lane ri, rj, unused;
-    Loader::load(records, ownerAt, 0, xi.x, xi.y, xi.z, ri);
-    Loader::load(records, partnerAt, 0, xj.x, xj.y, xj.z, rj);
-    const lane3 d(xj.x - xi.x, xj.y - xi.y, xj.z - xi.z);
-    const lane reach = ri + rj;
-    const lane dist2 = L::dot(d, d);
-    const mask touching = !(dist2 >= reach * reach);
-    alignas(64) Real touchingLane[W];
-    Lanes::select(touching, lane(Real(1)), lane(Real(0))).store_aligned(touchingLane);
-
-    // Rows: the owner's force, torque and couple (0-8), the partner's (9-17),
-    // the overlap ratio (18), the springs to keep (19-24).
-    alignas(64) Real out[25][W];
-    if (xsimd::any(touching)) {
-      const lane dist = Lanes::sqrt(dist2);
+    for (int q0 = 0; q0 < m; q0 += W) {
+      const unsigned* pairs = touchingPairs + q0;
+      const int count = std::min(W, m - q0);
+      Index ownerAt[W], partnerAt[W];
+      int ownerOf[W];
+      for (int l = 0; l < W; ++l) {
+        const unsigned k = pairs[std::min(l, count - 1)];
+        ownerOf[l] = a.pairOwner[k];
+        ownerAt[l] = Index(ownerOf[l]) * kStride;
+        partnerAt[l] = Index(a.listPartner[k]) * kStride;
+      }
+      lane3 xi, xj, Xi, Xj, Vi, Vj, Wi, Wj;
+      lane ri, rj, unused;
+      Loader::load(records, ownerAt, 0, xi.x, xi.y, xi.z, ri);
+      Loader::load(records, partnerAt, 0, xj.x, xj.y, xj.z, rj);
+      const lane3 d(xj.x - xi.x, xj.y - xi.y, xj.z - xi.z);
+      const lane reach = ri + rj;
+      const lane dist = Lanes::sqrt(L::dot(d, d));
       const lane3 normal = L::ifElse(dist > lane(Real(0)), d / dist, lane3(lane(Real(0)), lane(Real(0)), lane(Real(1))));  // owner < partner
       const lane overlap = reach - dist;
       const lane3 c = xi + normal * (ri - Real(0.5) * overlap);
@@ -165,11 +199,14 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
       Loader::load(records, partnerAt, 12, Xj.x, Xj.y, Xj.z, unused);
       const lane3 vci = Vi + L::cross(Wi, c - Xi);
       const lane3 vcj = Vj + L::cross(Wj, c - Xj);
+      // Rows: the owner's force, torque and couple (0-8), the partner's (9-17),
+      // the overlap ratio (18), the springs to keep (19-24).
+      alignas(64) Real out[25][W];
       lane3 F, couple(lane(Real(0)));
       if (history) {
         typename L::ContactHistory h;
-        loadVec3s<Real, Arch>(a.pairSpring + k0, count, h.spring);
-        loadVec3s<Real, Arch>(a.pairRolling + k0, count, h.rollingSpring);
+        loadVec3s<Real, Arch>(a.pairSpring, pairs, count, h.spring);
+        loadVec3s<Real, Arch>(a.pairRolling, pairs, count, h.rollingSpring);
         const typename L::ContactResult r = L::contactWithHistory(law, damping, normal, overlap, vcj - vci, Wi - Wj, h, dt);
         F = r.force;
         couple = r.couple;
@@ -194,35 +231,27 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
         parts[p]->z.store_aligned(out[3 * p + 2]);
       }
       pairRatio.store_aligned(out[18]);
-    }
-    for (int l = 0; l < count; ++l) {
-      const unsigned k = k0 + unsigned(l);
-      while (current < ownerOf[l]) closeOwner();
-      PartnerShare<Real>& share = a.share[a.partnerSlot[k]];
-      if (!(touchingLane[l] > Real(0))) {
-        share.ratio = Real(0);
-        if (history) {  // an open contact forgets its history
-          forgetHistory(a.pairSpring[k]);
-          forgetHistory(a.pairRolling[k]);
+      for (int l = 0; l < count; ++l) {
+        const unsigned k = pairs[l];
+        while (current < ownerOf[l]) closeOwner();
+        const auto v = [&](int row) { return real3(out[row][l], out[row + 1][l], out[row + 2][l]); };
+        PartnerShare<Real>& share = a.share[a.partnerSlot[k]];
+        share.force = v(9);
+        share.torque = v(12);
+        share.ratio = out[18][l];
+        share.ownerPile = a.state[ownerOf[l]].centre.w != Real(0) ? 1 : 0;
+        if (rolling) share.couple = v(15);
+        if (history) {
+          a.pairSpring[k] = v(19);
+          a.pairRolling[k] = v(22);
         }
-        continue;
+        f += v(0);
+        t += v(3);
+        if (rolling) t += v(6);
+        pile |= a.state[a.listPartner[k]].centre.w != Real(0) ? 1 : 0;
+        ratio = std::max(ratio, out[18][l]);
+        ++contacts;
       }
-      const auto v = [&](int row) { return real3(out[row][l], out[row + 1][l], out[row + 2][l]); };
-      share.force = v(9);
-      share.torque = v(12);
-      share.ratio = out[18][l];
-      share.ownerPile = a.state[ownerOf[l]].centre.w != Real(0) ? 1 : 0;
-      if (rolling) share.couple = v(15);
-      if (history) {
-        a.pairSpring[k] = v(19);
-        a.pairRolling[k] = v(22);
-      }
-      f += v(0);
-      t += v(3);
-      if (rolling) t += v(6);
-      pile |= a.state[a.listPartner[k]].centre.w != Real(0) ? 1 : 0;
-      ratio = std::max(ratio, out[18][l]);
-      ++contacts;
     }
   }
   while (current < ownerEnd) closeOwner();
