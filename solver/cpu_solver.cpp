@@ -68,6 +68,7 @@ class CpuSolver final : public Backend {
     for (int k = 0; k < kPairKinds; ++k) {
       history_ = history_ || L::lawHasHistory(laws_[k]);
       rolling_ = rolling_ || laws_[k].rollingModel != L::kRollingNone;
+      rollingHistory_ = rollingHistory_ || laws_[k].rollingModel == L::kRollingEpsd;  // the only rolling model with a spring
     }
     // Springs and couples need each pair once (the list path); without a
     // skin the lists are rebuilt every step and hold just the contacts.
@@ -593,10 +594,11 @@ class CpuSolver final : public Backend {
     for (int s = 0; s < n; ++s) {
       const std::uint32_t a = parkedUid_[size_t(s)];
       for (unsigned k = parkedStart_[size_t(s)], e = parkedStart_[size_t(s) + 1]; k < e; ++k) {
-        if (dot(parkedSpring_[k], parkedSpring_[k]) == Real(0) && dot(parkedRolling_[k], parkedRolling_[k]) == Real(0)) continue;
+        const real3 spring = parkedSpring_[k].v, rollingSpring = parkedRolling_[k].v;
+        if (dot(spring, spring) == Real(0) && dot(rollingSpring, rollingSpring) == Real(0)) continue;
         const std::uint32_t b = parkedUid_[size_t(parkedPartner_[k])];
         const Real sign = a < b ? Real(1) : Real(-1);
-        carried_.push_back({pairKey(a, b), parkedSpring_[k] * sign, parkedRolling_[k] * sign});
+        carried_.push_back({pairKey(a, b), spring * sign, rollingSpring * sign});
       }
     }
     std::sort(carried_.begin(), carried_.end());
@@ -617,8 +619,8 @@ class CpuSolver final : public Backend {
   // pair that was not in contact).
   void restoreHistory() {
     const size_t m = listPartner_.size();
-    pairSpring_.assign(m, real3(Real(0)));
-    pairRolling_.assign(m, real3(Real(0)));
+    pairSpring_.assign(m, HistoryVector{});
+    pairRolling_.assign(m, HistoryVector{});
     if (!history_ || !carriedPending_) {
       carriedPending_ = false;
       return;
@@ -652,8 +654,8 @@ class CpuSolver final : public Backend {
             const auto it = std::lower_bound(carried_.begin(), carried_.end(), probe);
             if (it == carried_.end() || it->key != probe.key) continue;
             const Real sign = a < b ? Real(1) : Real(-1);
-            pairSpring_[k] = it->spring * sign;
-            pairRolling_[k] = it->rollingSpring * sign;
+            pairSpring_[k].v = it->spring * sign;
+            pairRolling_[k].v = it->rollingSpring * sign;
           }
         }
       }
@@ -665,8 +667,8 @@ class CpuSolver final : public Backend {
   }
 
   void clearHistory() {
-    std::fill(pairSpring_.begin(), pairSpring_.end(), real3(Real(0)));
-    std::fill(pairRolling_.begin(), pairRolling_.end(), real3(Real(0)));
+    std::fill(pairSpring_.begin(), pairSpring_.end(), HistoryVector{});
+    std::fill(pairRolling_.begin(), pairRolling_.end(), HistoryVector{});
     std::fill(wallSpring_.begin(), wallSpring_.end(), real3(Real(0)));
     std::fill(wallRolling_.begin(), wallRolling_.end(), real3(Real(0)));
   }
@@ -701,8 +703,8 @@ class CpuSolver final : public Backend {
     const unsigned* partnerSlot = partnerSlot_.data();
     const unsigned pairCount = unsigned(listPartner_.size());
     PartnerShare* share = pairOnPartner_.data();
-    real3* pairSpring = pairSpring_.data();
-    real3* pairRolling = pairRolling_.data();
+    HistoryVector* pairSpring = pairSpring_.data();
+    HistoryVector* pairRolling = pairRolling_.data();
     long contacts = 0;
 #pragma omp parallel for num_threads(threads_) schedule(dynamic, 256) reduction(+ : contacts)
     for (int s = 0; s < n; ++s) {
@@ -760,27 +762,27 @@ class CpuSolver final : public Backend {
         real3 F, couple(Real(0));
         if (pairPath) {
           typename L::ContactHistory h;
-          h.spring = pairSpring[k];
-          h.rollingSpring = pairRolling[k];
+          h.spring = pairSpring[k].v;
+          h.rollingSpring = pairRolling[k].v;
           const typename L::ContactResult r = L::contactWithHistory(lawGG, damping, normal, overlap, vcj - vci, Wi - Wj, h, dt);
           F = r.force;
           couple = r.couple;
-          pairSpring[k] = r.history.spring;
-          pairRolling[k] = r.history.rollingSpring;
+          pairSpring[k].v = r.history.spring;
+          pairRolling[k].v = r.history.rollingSpring;
         } else {
           F = L::contactForce(lawGG, damping, normal, overlap, vcj - vci);
         }
         const Real pairRatio = overlap / std::min(ri, rj);
         const real3 Fj = F * Real(-1);
+        // Each side's torque and rolling couple are added together before
+        // they join the sphere's sum (the batched stage's order).
         out.force = Fj;
-        out.torque = cross(c - Xj, Fj);
+        out.torque = rolling ? cross(c - Xj, Fj) + couple * Real(-1) : cross(c - Xj, Fj);
         out.ratio = pairRatio;
-        out.ownerPile = iPile ? 1 : 0;
-        if (rolling) out.couple = couple * Real(-1);
+        out.ownerPile = iPile ? Real(1) : Real(0);
         if (!iAsleep) {
           f += F;
-          t += cross(c - Xi, F);
-          if (rolling) t += couple;
+          t += rolling ? cross(c - Xi, F) + couple : cross(c - Xi, F);
           pile |= sjs.centre.w != Real(0) ? 1 : 0;
           ratio = std::max(ratio, pairRatio);
           ++localContacts;
@@ -819,6 +821,7 @@ class CpuSolver final : public Backend {
     args.dt = dt_;
     args.history = pairPath_;
     args.rolling = rolling_;
+    args.rollingHistory = rollingHistory_;
     const simd::PairStage<Real> stage = batchedPairStage_;
     const int chunks = (n + kPairStageOwners - 1) / kPairStageOwners;
     long contacts = 0;
@@ -923,7 +926,7 @@ class CpuSolver final : public Backend {
     const int n = int(awakeSpheres_.size());
     const bool sleeping = scene_.savings.sleep;
     const bool culling = scene_.savings.wallCulling && funnel_.enabled;
-    const bool rolling = rolling_, pairPath = pairPath_;
+    const bool pairPath = pairPath_;
     const Real dt = dt_;
     const Real wake2 = sleepSpeed_ * sleepSpeed_;
     long contacts = 0, skipped = 0;
@@ -983,9 +986,8 @@ class CpuSolver final : public Backend {
           const PartnerShare& in = pairOnPartner_[r];
           if (!(in.ratio > Real(0))) continue;
           f += in.force;
-          t += in.torque;
-          if (rolling) t += in.couple;
-          pile |= in.ownerPile;
+          t += in.torque;  // with the rolling couple
+          pile |= in.ownerPile != Real(0) ? 1 : 0;
           ratio = std::max(ratio, in.ratio);
           ++localContacts;
         }
@@ -1371,6 +1373,7 @@ class CpuSolver final : public Backend {
   // the force on it, the torque of that force about its grain's centre, the
   // overlap ratio (0: not in contact) and whether the owner is in the pile.
   using PartnerShare = simd::PartnerShare<Real>;
+  using HistoryVector = simd::HistoryVector<Real>;  // a pair's spring, padded to four reals
   std::vector<int> pairOwner_;  // list entry -> its owner (the lower-numbered sphere)
   std::vector<PartnerShare> pairOnPartner_;
   using SphereState = simd::SphereState<Real>;
@@ -1382,11 +1385,11 @@ class CpuSolver final : public Backend {
   // persistent contacts (history beside the list entries; wall contacts per
   // sphere and wall part) and the couples of rolling resistance
   static constexpr int kWallFloor = 0, kWallFunnel = 1, kWallGate = 2, kWallParts = 3;
-  bool history_ = false, rolling_ = false, pairPath_ = false, carriedPending_ = false, carriedReady_ = false;
+  bool history_ = false, rolling_ = false, rollingHistory_ = false, pairPath_ = false, carriedPending_ = false, carriedReady_ = false;
   // lists parked by harvestHistory until the next build takes their histories
   std::vector<unsigned> parkedStart_;
   std::vector<int> parkedPartner_;
-  std::vector<real3> parkedSpring_, parkedRolling_;
+  std::vector<HistoryVector> parkedSpring_, parkedRolling_;
   std::vector<std::uint32_t> parkedUid_;
   static constexpr int kListChunk = 256;
   // The batched pair stage of this CPU (nullptr: the scalar loop) and the
@@ -1399,7 +1402,8 @@ class CpuSolver final : public Backend {
   // waking the second thread costs more than the pass.
   static constexpr int kParallelGrainPass = 32768;
   std::vector<std::vector<int>> chunkPartners_;  // buildNeighbourLists' per-chunk buffers
-  std::vector<real3> pairSpring_, pairRolling_, wallSpring_, wallRolling_;
+  std::vector<HistoryVector> pairSpring_, pairRolling_;  // beside the list entries
+  std::vector<real3> wallSpring_, wallRolling_;
   std::vector<CarriedContact> carried_;
   std::vector<real3> listPos_;
   std::int64_t listBuilds_ = 0, wakeUps_ = 0;

@@ -16,23 +16,35 @@
 namespace sp::simd {
 
 /// Packed kinematics of one sphere, what the pair stage reads of both
-/// spheres of a pair (CpuSolver::updateSpheres writes it).
+/// spheres of a pair (CpuSolver::updateSpheres writes it). Aligned to a
+/// cache line, so that a float record is one line and a double one two
+/// (unaligned, three quarters of the float records straddled two lines).
 template <class Real>
-struct SphereState {
+struct alignas(64) SphereState {
   Vec4<Real> position;  // centre, radius
   Vec4<Real> velocity;  // grain velocity, grain mass
   Vec4<Real> spin;      // grain angular velocity, 1 if asleep
   Vec4<Real> centre;    // grain centre, 1 if in the pile
 };
 
-/// The partner's side of one listed pair, in the partner's slot.
+/// The partner's side of one listed pair, in the partner's slot: two
+/// vectors of four reals (the batched stage writes each with one vector
+/// store after a transpose), one cache line for doubles, half a line for
+/// floats.
 template <class Real>
-struct PartnerShare {
+struct alignas(8 * sizeof(Real)) PartnerShare {
   Vec3<Real> force;
   Real ratio;  // overlap / min radius; 0: not in contact
-  Vec3<Real> torque;
-  int ownerPile;
-  Vec3<Real> couple;  // rolling resistance: the couple on the partner
+  Vec3<Real> torque;  // of the force about the partner's grain centre, plus the rolling couple on the partner
+  Real ownerPile;     // 1 if the owner's grain is in the pile, else 0
+};
+
+/// A contact's history vector padded to four reals (the padding stays +0),
+/// so that the batched stage loads and stores it as one aligned vector.
+template <class Real>
+struct alignas(4 * sizeof(Real)) HistoryVector {
+  Vec3<Real> v;
+  Real padding = 0;
 };
 
 /// Sets a history vector to +0 (an open contact forgets it). Most open
@@ -47,6 +59,11 @@ inline void forgetHistory(Vec3<Real>& v) {
 }
 
 template <class Real>
+inline void forgetHistory(HistoryVector<Real>& h) {
+  forgetHistory(h.v);
+}
+
+template <class Real>
 struct PairStageArgs {
   const SphereState<Real>* state = nullptr;
   const unsigned* listStart = nullptr;  // CSR: the pairs of owner s are listStart[s] .. listStart[s+1]-1
@@ -54,8 +71,8 @@ struct PairStageArgs {
   const int* pairOwner = nullptr;  // pair -> its owner
   const unsigned* partnerSlot = nullptr;  // pair -> slot in share
   PartnerShare<Real>* share = nullptr;
-  Vec3<Real>* pairSpring = nullptr;   // history (when history is set)
-  Vec3<Real>* pairRolling = nullptr;
+  HistoryVector<Real>* pairSpring = nullptr;   // history (when history is set)
+  HistoryVector<Real>* pairRolling = nullptr;  // (when rollingHistory is set; else it stays +0)
   Vec3<Real>* sphereForce = nullptr;  // the owner's sums (every owner of the range is written)
   Vec3<Real>* sphereTorque = nullptr;
   std::uint8_t* touchesPile = nullptr;
@@ -65,6 +82,7 @@ struct PairStageArgs {
   Real dt = 0;
   bool history = false;  // contactWithHistory (tangential springs, rolling); else contactForce
   bool rolling = false;  // add the rolling couples
+  bool rollingHistory = false;  // a law keeps a rolling spring (epsd); without, every rolling spring stays +0
 };
 
 /// Runs the pairs of owners [ownerBegin, ownerEnd); returns the contacts.

@@ -25,14 +25,14 @@ namespace sp::simd {
 // generic gather takes each index and each element through memory (a store
 // and a reload per element: 4-5x the loads), so the lanes are filled from
 // plain index arrays instead: scalar loads into an aligned buffer, one
-// vector load of it (RecordLoader), or, where four reals are one register
-// (doubles on AVX2), whole Vec4 loads and a 4 x 4 transpose.
+// vector load of it (RecordLoader), or, on AVX2, whole Vec4 loads and a
+// transpose (4 x 4 for doubles; for floats two records a register, 8 x 4).
 template <class Real, class Arch>
 struct RecordLoader {
   using lane = xsimd::batch<Real, Arch>;
   static constexpr int W = int(lane::size);
-  // The Vec4 at `offset` of each lane's record (position, velocity, spin or
-  // centre), one component per lane batch.
+  // The 4 reals at records + at[l] + offset of each lane l, one component
+  // per lane batch.
   template <class Index>
   static void load(const Real* records, const Index* at, int offset, lane& x, lane& y, lane& z, lane& w) {
     alignas(64) Real buffer[4][W];
@@ -48,16 +48,24 @@ struct RecordLoader {
     z = lane::load_aligned(buffer[2]);
     w = lane::load_aligned(buffer[3]);
   }
+  // The inverse: row l of `rows` is (x[l], y[l], z[l], w[l]).
+  static void rows(const lane& x, const lane& y, const lane& z, const lane& w, Real (*rows)[4]) {
+    alignas(64) Real buffer[4][W];
+    x.store_aligned(buffer[0]);
+    y.store_aligned(buffer[1]);
+    z.store_aligned(buffer[2]);
+    w.store_aligned(buffer[3]);
+    for (int l = 0; l < W; ++l)
+      for (int c = 0; c < 4; ++c) rows[l][c] = buffer[c][l];
+  }
 };
 
 #if XSIMD_WITH_AVX2
 template <>
 struct RecordLoader<double, xsimd::avx2> {
   using lane = xsimd::batch<double, xsimd::avx2>;
-  template <class Index>
-  static void load(const double* records, const Index* at, int offset, lane& x, lane& y, lane& z, lane& w) {
-    const __m256d r0 = _mm256_loadu_pd(records + at[0] + offset), r1 = _mm256_loadu_pd(records + at[1] + offset);
-    const __m256d r2 = _mm256_loadu_pd(records + at[2] + offset), r3 = _mm256_loadu_pd(records + at[3] + offset);
+  // (a 4 x 4 transpose is its own inverse)
+  static void transpose(__m256d r0, __m256d r1, __m256d r2, __m256d r3, __m256d& x, __m256d& y, __m256d& z, __m256d& w) {
     const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);  // x0 x1 z0 z1, y0 y1 w0 w1
     const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
     x = _mm256_permute2f128_pd(t0, t2, 0x20);
@@ -65,23 +73,61 @@ struct RecordLoader<double, xsimd::avx2> {
     z = _mm256_permute2f128_pd(t0, t2, 0x31);
     w = _mm256_permute2f128_pd(t1, t3, 0x31);
   }
+  template <class Index>
+  static void load(const double* records, const Index* at, int offset, lane& x, lane& y, lane& z, lane& w) {
+    __m256d a, b, c, d;
+    transpose(_mm256_loadu_pd(records + at[0] + offset), _mm256_loadu_pd(records + at[1] + offset),
+              _mm256_loadu_pd(records + at[2] + offset), _mm256_loadu_pd(records + at[3] + offset), a, b, c, d);
+    x = a;
+    y = b;
+    z = c;
+    w = d;
+  }
+  static void rows(const lane& x, const lane& y, const lane& z, const lane& w, double (*rows)[4]) {
+    __m256d r0, r1, r2, r3;
+    transpose(x, y, z, w, r0, r1, r2, r3);
+    _mm256_store_pd(rows[0], r0);
+    _mm256_store_pd(rows[1], r1);
+    _mm256_store_pd(rows[2], r2);
+    _mm256_store_pd(rows[3], r3);
+  }
+};
+
+template <>
+struct RecordLoader<float, xsimd::avx2> {
+  using lane = xsimd::batch<float, xsimd::avx2>;
+  // Rows l and l + 4 share a register (low and high half): within each half
+  // it is the 4 x 4 transpose of SSE.
+  template <class Index>
+  static void load(const float* records, const Index* at, int offset, lane& x, lane& y, lane& z, lane& w) {
+    const auto pair = [&](int l) {
+      return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(records + at[l] + offset)), _mm_loadu_ps(records + at[l + 4] + offset), 1);
+    };
+    const __m256 r04 = pair(0), r15 = pair(1), r26 = pair(2), r37 = pair(3);
+    const __m256 t0 = _mm256_unpacklo_ps(r04, r15), t1 = _mm256_unpackhi_ps(r04, r15);  // x0 x1 y0 y1, z0 z1 w0 w1 (| rows 4, 5)
+    const __m256 t2 = _mm256_unpacklo_ps(r26, r37), t3 = _mm256_unpackhi_ps(r26, r37);
+    x = _mm256_shuffle_ps(t0, t2, 0x44);
+    y = _mm256_shuffle_ps(t0, t2, 0xEE);
+    z = _mm256_shuffle_ps(t1, t3, 0x44);
+    w = _mm256_shuffle_ps(t1, t3, 0xEE);
+  }
+  static void rows(const lane& x, const lane& y, const lane& z, const lane& w, float (*rows)[4]) {
+    const __m256 t0 = _mm256_unpacklo_ps(x, y), t1 = _mm256_unpackhi_ps(x, y);  // x0 y0 x1 y1, x2 y2 x3 y3 (| 4-7)
+    const __m256 t2 = _mm256_unpacklo_ps(z, w), t3 = _mm256_unpackhi_ps(z, w);
+    const __m256 r[4] = {_mm256_shuffle_ps(t0, t2, 0x44), _mm256_shuffle_ps(t0, t2, 0xEE), _mm256_shuffle_ps(t1, t3, 0x44),
+                         _mm256_shuffle_ps(t1, t3, 0xEE)};
+    for (int l = 0; l < 4; ++l) {
+      _mm_store_ps(rows[l], _mm256_castps256_ps128(r[l]));
+      _mm_store_ps(rows[l + 4], _mm256_extractf128_ps(r[l], 1));
+    }
+  }
 };
 #endif
 
-// The Vec3s base[at[0]], ..., base[at[count-1]] (the histories of a
-// batch's pairs), one component per lane batch; spare lanes repeat the last.
-template <class Real, class Arch>
-void loadVec3s(const Vec3<Real>* base, const unsigned* at, int count, Vec3<xsimd::batch<Real, Arch>>& v) {
-  using lane = xsimd::batch<Real, Arch>;
-  constexpr int W = int(lane::size);
-  alignas(64) Real buffer[3][W];
-  for (int l = 0; l < W; ++l) {
-    const Vec3<Real>& e = base[at[std::min(l, count - 1)]];
-    buffer[0][l] = e.x;
-    buffer[1][l] = e.y;
-    buffer[2][l] = e.z;
-  }
-  v = Vec3<lane>(lane::load_aligned(buffer[0]), lane::load_aligned(buffer[1]), lane::load_aligned(buffer[2]));
+// Four reals from an aligned row to an aligned destination (one vector move).
+template <class Real>
+inline void copyRow(Real* to, const Real (&row)[4]) {
+  __builtin_memcpy(to, row, 4 * sizeof(Real));
 }
 
 template <class Real, class Arch>
@@ -96,11 +142,15 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
   constexpr int kPrefetchBatches = 3;
   using Index = std::ptrdiff_t;  // a record's first real
   constexpr Index kStride = Index(sizeof(SphereState<Real>) / sizeof(Real));
+  constexpr Index kHistoryStride = Index(sizeof(HistoryVector<Real>) / sizeof(Real));
+  static_assert(kStride == 16 && kHistoryStride == 4, "records of 16 reals, histories of 4");
   static_assert(sizeof(typename L::PairLaw) == sizeof(a.law), "the same PairLaw layout on lanes");
   const typename L::PairLaw law = std::bit_cast<typename L::PairLaw>(a.law);
   const Real* records = reinterpret_cast<const Real*>(a.state);
+  const Real* springs = reinterpret_cast<const Real*>(a.pairSpring);
+  const Real* rollingSprings = reinterpret_cast<const Real*>(a.pairRolling);
   const Real damping = a.damping, dt = a.dt;
-  const bool history = a.history, rolling = a.rolling;
+  const bool history = a.history, rolling = a.rolling, rollingHistory = a.history && a.rollingHistory;
 
   const unsigned kBegin = a.listStart[ownerBegin], kEnd = a.listStart[ownerEnd];
   // The owner whose sums are open, and its sums (the scalar loop's f, t, pile, ratio).
@@ -164,25 +214,24 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
           continue;
         }
         a.share[a.partnerSlot[k]].ratio = Real(0);
-        if (history) {  // an open contact forgets its history
-          forgetHistory(a.pairSpring[k]);
-          forgetHistory(a.pairRolling[k]);
-        }
+        if (history) forgetHistory(a.pairSpring[k]);  // an open contact forgets its history
+        if (rollingHistory) forgetHistory(a.pairRolling[k]);
       }
     }
     for (int q0 = 0; q0 < m; q0 += W) {
       const unsigned* pairs = touchingPairs + q0;
       const int count = std::min(W, m - q0);
-      Index ownerAt[W], partnerAt[W];
+      Index ownerAt[W], partnerAt[W], historyAt[W];
       int ownerOf[W];
       for (int l = 0; l < W; ++l) {
         const unsigned k = pairs[std::min(l, count - 1)];
         ownerOf[l] = a.pairOwner[k];
         ownerAt[l] = Index(ownerOf[l]) * kStride;
         partnerAt[l] = Index(a.listPartner[k]) * kStride;
+        historyAt[l] = Index(k) * kHistoryStride;
       }
       lane3 xi, xj, Xi, Xj, Vi, Vj, Wi, Wj;
-      lane ri, rj, unused;
+      lane ri, rj, pileI, pileJ, unused;
       Loader::load(records, ownerAt, 0, xi.x, xi.y, xi.z, ri);
       Loader::load(records, partnerAt, 0, xj.x, xj.y, xj.z, rj);
       const lane3 d(xj.x - xi.x, xj.y - xi.y, xj.z - xi.z);
@@ -193,63 +242,57 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
       const lane3 c = xi + normal * (ri - Real(0.5) * overlap);
       Loader::load(records, ownerAt, 4, Vi.x, Vi.y, Vi.z, unused);
       Loader::load(records, ownerAt, 8, Wi.x, Wi.y, Wi.z, unused);
-      Loader::load(records, ownerAt, 12, Xi.x, Xi.y, Xi.z, unused);
+      Loader::load(records, ownerAt, 12, Xi.x, Xi.y, Xi.z, pileI);
       Loader::load(records, partnerAt, 4, Vj.x, Vj.y, Vj.z, unused);
       Loader::load(records, partnerAt, 8, Wj.x, Wj.y, Wj.z, unused);
-      Loader::load(records, partnerAt, 12, Xj.x, Xj.y, Xj.z, unused);
+      Loader::load(records, partnerAt, 12, Xj.x, Xj.y, Xj.z, pileJ);
       const lane3 vci = Vi + L::cross(Wi, c - Xi);
       const lane3 vcj = Vj + L::cross(Wj, c - Xj);
-      // Rows: the owner's force, torque and couple (0-8), the partner's (9-17),
-      // the overlap ratio (18), the springs to keep (19-24).
-      alignas(64) Real out[25][W];
+      // Each pair's results as rows of four reals: the owner's force with
+      // the overlap ratio, its torque (and couple) with the partner's pile
+      // flag, the partner's two rows (its share) and the springs to keep.
+      alignas(64) Real ownForce[W][4], ownTorque[W][4], partnerForce[W][4], partnerTorque[W][4], spring[W][4], rollingSpring[W][4];
       lane3 F, couple(lane(Real(0)));
       if (history) {
         typename L::ContactHistory h;
-        loadVec3s<Real, Arch>(a.pairSpring, pairs, count, h.spring);
-        loadVec3s<Real, Arch>(a.pairRolling, pairs, count, h.rollingSpring);
+        Loader::load(springs, historyAt, 0, h.spring.x, h.spring.y, h.spring.z, unused);
+        if (rollingHistory)
+          Loader::load(rollingSprings, historyAt, 0, h.rollingSpring.x, h.rollingSpring.y, h.rollingSpring.z, unused);
+        else
+          h.rollingSpring = lane3(lane(Real(0)));
         const typename L::ContactResult r = L::contactWithHistory(law, damping, normal, overlap, vcj - vci, Wi - Wj, h, dt);
         F = r.force;
         couple = r.couple;
-        r.history.spring.x.store_aligned(out[19]);
-        r.history.spring.y.store_aligned(out[20]);
-        r.history.spring.z.store_aligned(out[21]);
-        r.history.rollingSpring.x.store_aligned(out[22]);
-        r.history.rollingSpring.y.store_aligned(out[23]);
-        r.history.rollingSpring.z.store_aligned(out[24]);
+        Loader::rows(r.history.spring.x, r.history.spring.y, r.history.spring.z, lane(Real(0)), spring);
+        if (rollingHistory)
+          Loader::rows(r.history.rollingSpring.x, r.history.rollingSpring.y, r.history.rollingSpring.z, lane(Real(0)), rollingSpring);
       } else {
         F = L::contactForce(law, damping, normal, overlap, vcj - vci);
       }
       const lane pairRatio = overlap / Lanes::min(ri, rj);
-      const lane3 torque = L::cross(c - Xi, F);
+      lane3 torque = L::cross(c - Xi, F);
       const lane3 Fj = F * lane(Real(-1));
-      const lane3 torqueJ = L::cross(c - Xj, Fj);
-      const lane3 coupleJ = couple * lane(Real(-1));
-      const lane3* parts[6] = {&F, &torque, &couple, &Fj, &torqueJ, &coupleJ};
-      for (int p = 0; p < 6; ++p) {
-        parts[p]->x.store_aligned(out[3 * p]);
-        parts[p]->y.store_aligned(out[3 * p + 1]);
-        parts[p]->z.store_aligned(out[3 * p + 2]);
+      lane3 torqueJ = L::cross(c - Xj, Fj);
+      if (rolling) {
+        torque = torque + couple;
+        torqueJ = torqueJ + couple * lane(Real(-1));
       }
-      pairRatio.store_aligned(out[18]);
+      Loader::rows(F.x, F.y, F.z, pairRatio, ownForce);
+      Loader::rows(torque.x, torque.y, torque.z, pileJ, ownTorque);
+      Loader::rows(Fj.x, Fj.y, Fj.z, pairRatio, partnerForce);
+      Loader::rows(torqueJ.x, torqueJ.y, torqueJ.z, pileI, partnerTorque);
       for (int l = 0; l < count; ++l) {
         const unsigned k = pairs[l];
         while (current < ownerOf[l]) closeOwner();
-        const auto v = [&](int row) { return real3(out[row][l], out[row + 1][l], out[row + 2][l]); };
         PartnerShare<Real>& share = a.share[a.partnerSlot[k]];
-        share.force = v(9);
-        share.torque = v(12);
-        share.ratio = out[18][l];
-        share.ownerPile = a.state[ownerOf[l]].centre.w != Real(0) ? 1 : 0;
-        if (rolling) share.couple = v(15);
-        if (history) {
-          a.pairSpring[k] = v(19);
-          a.pairRolling[k] = v(22);
-        }
-        f += v(0);
-        t += v(3);
-        if (rolling) t += v(6);
-        pile |= a.state[a.listPartner[k]].centre.w != Real(0) ? 1 : 0;
-        ratio = std::max(ratio, out[18][l]);
+        copyRow(&share.force.x, partnerForce[l]);
+        copyRow(&share.torque.x, partnerTorque[l]);
+        if (history) copyRow(&a.pairSpring[k].v.x, spring[l]);
+        if (rollingHistory) copyRow(&a.pairRolling[k].v.x, rollingSpring[l]);
+        f += real3(ownForce[l][0], ownForce[l][1], ownForce[l][2]);
+        t += real3(ownTorque[l][0], ownTorque[l][1], ownTorque[l][2]);
+        pile |= ownTorque[l][3] != Real(0) ? 1 : 0;
+        ratio = std::max(ratio, ownForce[l][3]);
         ++contacts;
       }
     }
