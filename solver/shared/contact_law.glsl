@@ -276,9 +276,12 @@ SP_FN real4 integrateOrientation(real4 q, real3 angularVelocity, real dt) {
   if (halfAngle < real(0.05)) {
     // Taylor series to the x^7 / x^8 terms: below 0.05 rad the first term
     // left out is under 1e-16 relative, and sin/cos cost a tenth of a step.
+    // The coefficients are reciprocals in the working precision (folded at
+    // compile time), so the series has no division: six of them were a
+    // third of the CPU's kick-and-drift stage.
     real x2 = halfAngle * halfAngle;
-    s = halfAngle * (real(1.0) - x2 / real(6.0) * (real(1.0) - x2 / real(20.0) * (real(1.0) - x2 / real(42.0))));
-    c = real(1.0) - x2 / real(2.0) * (real(1.0) - x2 / real(12.0) * (real(1.0) - x2 / real(30.0) * (real(1.0) - x2 / real(56.0))));
+    s = halfAngle * (real(1.0) - x2 * (real(1.0) / real(6.0)) * (real(1.0) - x2 * (real(1.0) / real(20.0)) * (real(1.0) - x2 * (real(1.0) / real(42.0)))));
+    c = real(1.0) - x2 * real(0.5) * (real(1.0) - x2 * (real(1.0) / real(12.0)) * (real(1.0) - x2 * (real(1.0) / real(30.0)) * (real(1.0) - x2 * (real(1.0) / real(56.0)))));
   } else {
     s = sin(halfAngle);
     c = cos(halfAngle);
