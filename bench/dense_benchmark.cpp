@@ -8,6 +8,7 @@
 // writes). Arguments: precision (0 double, 1 float), threads.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <string>
 
@@ -52,9 +53,13 @@ void BM_CpuDensePile(benchmark::State& state) {
     state.SkipWithError(backend->diagnostic().message().c_str());
     return;
   }
-  const std::int64_t before = backend->stats().sphereSteps;
+  const std::int64_t before = backend->stats().sphereSteps, buildsBefore = backend->stats().neighbourListBuilds;
+  const std::int64_t stepsBefore = backend->stepCount();
   for (auto _ : state) backend->step(20);
   const double sphereSteps = double(backend->stats().sphereSteps - before);
+  // Rebuilds are the serial part of a step: a run that has more of them scales worse.
+  state.counters["list_builds_per_1000_steps"] =
+      1000.0 * double(backend->stats().neighbourListBuilds - buildsBefore) / double(std::max<std::int64_t>(1, backend->stepCount() - stepsBefore));
   state.counters["sphere_steps_per_s"] = benchmark::Counter(sphereSteps, benchmark::Counter::kIsRate);
   state.counters["contacts_per_step"] = backend->stats().contactsPerStep;
   state.SetLabel(backend->name() + " dense pile " + std::to_string(backend->sphereCount()) + " spheres");

@@ -318,6 +318,7 @@ class CpuSolver final : public Backend {
       radius_.push_back(Real(c.radius[s]));
     }
     resizeSphereArrays();
+    wallHeld_.clear();
     if (pairPath_ && c.wallSpring.size() == wallSpring_.size())
       for (size_t k = 0; k < wallSpring_.size(); ++k) {
         wallSpring_[k] = real3(c.wallSpring[k]);
@@ -415,6 +416,7 @@ class CpuSolver final : public Backend {
     wallGap_.assign(n, Real(-1));  // unknown: test at once
     listStart_.clear();             // sphere indices changed: lists are rebuilt
     if (pairPath_ && wallSpring_.size() != size_t(kWallParts) * n) {
+      wallHeld_.clear();
       wallSpring_.assign(size_t(kWallParts) * n, real3(Real(0)));
       wallRolling_.assign(size_t(kWallParts) * n, real3(Real(0)));
     }
@@ -671,6 +673,7 @@ class CpuSolver final : public Backend {
     std::fill(pairRolling_.begin(), pairRolling_.end(), HistoryVector{});
     std::fill(wallSpring_.begin(), wallSpring_.end(), real3(Real(0)));
     std::fill(wallRolling_.begin(), wallRolling_.end(), real3(Real(0)));
+    wallHeld_.clear();
   }
 
   // Stage (with Verlet lists): the grain-grain law once per listed pair.
@@ -734,7 +737,7 @@ class CpuSolver final : public Backend {
         const int sj = listPartner[k];
         const SphereState& sjs = state[sj];
         PartnerShare& out = share[partnerSlot[k]];
-        out.ratio = Real(0);
+        out = PartnerShare{};  // not in contact (yet): nothing for the partner
         const bool jAsleep = sjs.spin.w != Real(0);
         if (iAsleep && jAsleep) continue;  // a resting pair keeps its history
         const real3 d(sjs.position.x - xi.x, sjs.position.y - xi.y, sjs.position.z - xi.z);
@@ -927,6 +930,8 @@ class CpuSolver final : public Backend {
     const bool sleeping = scene_.savings.sleep;
     const bool culling = scene_.savings.wallCulling && funnel_.enabled;
     const bool pairPath = pairPath_;
+    const PartnerShare* shares = pairOnPartner_.data();
+    if (pairPath && wallHeld_.size() != spherePos_.size()) wallHeld_.assign(spherePos_.size(), std::uint8_t((1u << kWallParts) - 1));
     const Real dt = dt_;
     const Real wake2 = sleepSpeed_ * sleepSpeed_;
     long contacts = 0, skipped = 0;
@@ -982,14 +987,16 @@ class CpuSolver final : public Backend {
         t = sphereTorque_[s];
         pile = touchesPile_[s];
         ratio = overlapRatio_[s];
+        // A pair not in contact left an all-zero share, so the loop adds
+        // every slot without a branch (a third of the slots are zero: the
+        // test mispredicted on them).
         for (unsigned r = revStart_[size_t(s)], e = revStart_[size_t(s) + 1]; r < e; ++r) {
-          const PartnerShare& in = pairOnPartner_[r];
-          if (!(in.ratio > Real(0))) continue;
+          const PartnerShare& in = shares[r];
           f += in.force;
           t += in.torque;  // with the rolling couple
           pile |= in.ownerPile != Real(0) ? 1 : 0;
           ratio = std::max(ratio, in.ratio);
-          ++localContacts;
+          localContacts += in.ratio > Real(0) ? 1 : 0;
         }
       } else {
         forEachGridNeighbour(xi, [&](unsigned k) {
@@ -999,13 +1006,18 @@ class CpuSolver final : public Backend {
       }
       contacts += localContacts;
       // Walls (static, so the partner's velocity is zero).
+      std::uint8_t held = pairPath ? wallHeld_[size_t(s)] : std::uint8_t(0);
+      const auto forgetWall = [&](int part) {  // an open contact forgets its history
+        if (!(held & (1u << part))) return;
+        const size_t slot = size_t(s) * kWallParts + size_t(part);
+        simd::forgetHistory(wallSpring_[slot]);
+        simd::forgetHistory(wallRolling_[slot]);
+        held = std::uint8_t(held & ~(1u << part));
+      };
       const auto wall = [&](const typename L::WallHit& hit, const PairLaw& law, int kind, int part) {
         const size_t slot = size_t(s) * kWallParts + size_t(part);
         if (!(hit.overlap > Real(0))) {
-          if (pairPath) {  // an open contact forgets its history
-            simd::forgetHistory(wallSpring_[slot]);
-            simd::forgetHistory(wallRolling_[slot]);
-          }
+          forgetWall(part);
           return false;
         }
         const real3 normal = -hit.normal;  // sphere -> wall
@@ -1023,6 +1035,7 @@ class CpuSolver final : public Backend {
           t += r.couple;
           wallSpring_[slot] = r.history.spring;
           wallRolling_[slot] = r.history.rollingSpring;
+          held = std::uint8_t(held | (1u << part));
         } else {
           F = L::contactForce(law, damping, normal, hit.overlap, -vci);
         }
@@ -1050,10 +1063,10 @@ class CpuSolver final : public Backend {
       }
       if (gateClosed) {
         wall(L::gateContact(xi, ri, funnel_.centreX, funnel_.centreY, gateZ, gateR), lawGW, kGrainFunnel, kWallGate);
-      } else if (pairPath) {
-        simd::forgetHistory(wallSpring_[size_t(s) * kWallParts + kWallGate]);  // the gate has gone
-        simd::forgetHistory(wallRolling_[size_t(s) * kWallParts + kWallGate]);
+      } else {
+        forgetWall(kWallGate);  // the gate has gone
       }
+      if (pairPath) wallHeld_[size_t(s)] = held;
       sphereForce_[s] = f;
       sphereTorque_[s] = t;
       touchesPile_[s] = std::uint8_t(pile);
@@ -1294,6 +1307,7 @@ class CpuSolver final : public Backend {
       const size_t n = size_t(kWallParts) * bodyOffset_.size();
       wallSpring_.resize(n, real3(Real(0)));
       wallRolling_.resize(n, real3(Real(0)));
+      wallHeld_.clear();
     }
     resizeSphereArrays();  // clears the lists: the next force pass rebuilds them and restores the histories
   }
@@ -1329,6 +1343,7 @@ class CpuSolver final : public Backend {
     }
     wallSpring_.swap(wallSpring);
     wallRolling_.swap(wallRolling);
+    wallHeld_.clear();
     gather(pos_); gather(vel_); gather(quat_); gather(invInertia_); gather(angMom_); gather(omega_);
     gather(mass_); gather(force_); gather(torque_); gather(layer_); gather(region_); gather(id_);
     gather(boundingRadius_); gather(asleep_); gather(stillTime_);
@@ -1397,13 +1412,19 @@ class CpuSolver final : public Backend {
   const char* pairStageIsa_ = "scalar";
   simd::PairStage<Real> batchedPairStage_ = simd::bestPairStage<Real>(&pairStageIsa_);
   static constexpr int kPairStageOwners = 256;
-  static constexpr unsigned kPrefetchPairs = 6;  // pairForces reads partners' records this far ahead
+  static constexpr unsigned kPrefetchPairs = 6;
+  static constexpr int kShareLookaheadBytes = 1024;  // sphereContacts reads the partner shares this far ahead  // pairForces reads partners' records this far ahead
   // Light per-grain passes go parallel only above this many grains: below,
   // waking the second thread costs more than the pass.
   static constexpr int kParallelGrainPass = 32768;
   std::vector<std::vector<int>> chunkPartners_;  // buildNeighbourLists' per-chunk buffers
   std::vector<HistoryVector> pairSpring_, pairRolling_;  // beside the list entries
   std::vector<real3> wallSpring_, wallRolling_;
+  // Per sphere, bit `part`: its wall history of that part may be non-zero
+  // (sphereContacts keeps it; cleared, it is all set again, to be safe). An
+  // open wall contact with the bit clear has nothing to forget: the slots of
+  // the spheres away from the walls are not read at all.
+  std::vector<std::uint8_t> wallHeld_;
   std::vector<CarriedContact> carried_;
   std::vector<real3> listPos_;
   std::int64_t listBuilds_ = 0, wakeUps_ = 0;

@@ -30,7 +30,7 @@ struct alignas(64) SphereState {
 /// The partner's side of one listed pair, in the partner's slot: two
 /// vectors of four reals (the batched stage writes each with one vector
 /// store after a transpose), one cache line for doubles, half a line for
-/// floats.
+/// floats. All zero for a pair not in contact (the partner adds every slot).
 template <class Real>
 struct alignas(8 * sizeof(Real)) PartnerShare {
   Vec3<Real> force;

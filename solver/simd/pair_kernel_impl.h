@@ -213,7 +213,7 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
           touchingPairs[m++] = k;
           continue;
         }
-        a.share[a.partnerSlot[k]].ratio = Real(0);
+        a.share[a.partnerSlot[k]] = PartnerShare<Real>{};  // not in contact: nothing for the partner
         if (history) forgetHistory(a.pairSpring[k]);  // an open contact forgets its history
         if (rollingHistory) forgetHistory(a.pairRolling[k]);
       }
