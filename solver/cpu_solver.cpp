@@ -538,6 +538,7 @@ class CpuSolver final : public Backend {
     for (int s = 0; s < n; ++s)
       for (unsigned k = listStart_[size_t(s)]; k < listStart_[size_t(s) + 1]; ++k) pairOwner_[k] = s;
     if (pairPath_) restoreHistory();
+    pairHeld_.assign(listPartner_.size(), std::uint8_t(1));  // any history may be non-zero until the batched stage looks
     listPos_ = spherePos_;
     ++listBuilds_;
   }
@@ -815,6 +816,7 @@ class CpuSolver final : public Backend {
     args.share = pairOnPartner_.data();
     args.pairSpring = pairSpring_.data();
     args.pairRolling = pairRolling_.data();
+    args.pairHeld = pairHeld_.data();
     args.sphereForce = sphereForce_.data();
     args.sphereTorque = sphereTorque_.data();
     args.touchesPile = touchesPile_.data();
@@ -1419,6 +1421,7 @@ class CpuSolver final : public Backend {
   static constexpr int kParallelGrainPass = 32768;
   std::vector<std::vector<int>> chunkPartners_;  // buildNeighbourLists' per-chunk buffers
   std::vector<HistoryVector> pairSpring_, pairRolling_;  // beside the list entries
+  std::vector<std::uint8_t> pairHeld_;  // per list entry: 0 once the batched stage knows its histories are +0
   std::vector<real3> wallSpring_, wallRolling_;
   // Per sphere, bit `part`: its wall history of that part may be non-zero
   // (sphereContacts keeps it; cleared, it is all set again, to be safe). An

@@ -214,8 +214,13 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
           continue;
         }
         a.share[a.partnerSlot[k]] = PartnerShare<Real>{};  // not in contact: nothing for the partner
-        if (history) forgetHistory(a.pairSpring[k]);  // an open contact forgets its history
-        if (rollingHistory) forgetHistory(a.pairRolling[k]);
+        // An open contact forgets its history; a pair apart since its last
+        // forgetting has nothing to forget, and its history is not read.
+        if (history && a.pairHeld[k]) {
+          forgetHistory(a.pairSpring[k]);
+          if (rollingHistory) forgetHistory(a.pairRolling[k]);
+          a.pairHeld[k] = 0;
+        }
       }
     }
     for (int q0 = 0; q0 < m; q0 += W) {
@@ -287,7 +292,10 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
         PartnerShare<Real>& share = a.share[a.partnerSlot[k]];
         copyRow(&share.force.x, partnerForce[l]);
         copyRow(&share.torque.x, partnerTorque[l]);
-        if (history) copyRow(&a.pairSpring[k].v.x, spring[l]);
+        if (history) {
+          copyRow(&a.pairSpring[k].v.x, spring[l]);
+          a.pairHeld[k] = 1;
+        }
         if (rollingHistory) copyRow(&a.pairRolling[k].v.x, rollingSpring[l]);
         f += real3(ownForce[l][0], ownForce[l][1], ownForce[l][2]);
         t += real3(ownTorque[l][0], ownTorque[l][1], ownTorque[l][2]);
