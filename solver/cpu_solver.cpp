@@ -538,7 +538,7 @@ class CpuSolver final : public Backend {
     for (int s = 0; s < n; ++s)
       for (unsigned k = listStart_[size_t(s)]; k < listStart_[size_t(s) + 1]; ++k) pairOwner_[k] = s;
     if (pairPath_) restoreHistory();
-    pairHeld_.assign(listPartner_.size(), std::uint8_t(1));  // any history may be non-zero until the batched stage looks
+    if (pairPath_) pairHeld_.assign(listPartner_.size(), std::uint8_t(1));  // any history may be non-zero until the batched stage looks
     listPos_ = spherePos_;
     ++listBuilds_;
   }
@@ -1387,8 +1387,9 @@ class CpuSolver final : public Backend {
   std::vector<unsigned> listStart_, revStart_, partnerSlot_;  // partnerSlot_: pair -> its slot among the partner's
   std::vector<int> listPartner_;
   // What a pair leaves for its partner sphere (pairForces -> sphereContacts):
-  // the force on it, the torque of that force about its grain's centre, the
-  // overlap ratio (0: not in contact) and whether the owner is in the pile.
+  // the force on it, the torque of that force about its grain's centre plus
+  // the rolling couple, the overlap ratio and whether the owner is in the
+  // pile; all zero when the pair is not in contact.
   using PartnerShare = simd::PartnerShare<Real>;
   using HistoryVector = simd::HistoryVector<Real>;  // a pair's spring, padded to four reals
   std::vector<int> pairOwner_;  // list entry -> its owner (the lower-numbered sphere)
@@ -1414,8 +1415,7 @@ class CpuSolver final : public Backend {
   const char* pairStageIsa_ = "scalar";
   simd::PairStage<Real> batchedPairStage_ = simd::bestPairStage<Real>(&pairStageIsa_);
   static constexpr int kPairStageOwners = 256;
-  static constexpr unsigned kPrefetchPairs = 6;
-  static constexpr int kShareLookaheadBytes = 1024;  // sphereContacts reads the partner shares this far ahead  // pairForces reads partners' records this far ahead
+  static constexpr unsigned kPrefetchPairs = 6;  // pairForces reads partners' records this far ahead
   // Light per-grain passes go parallel only above this many grains: below,
   // waking the second thread costs more than the pass.
   static constexpr int kParallelGrainPass = 32768;
