@@ -29,6 +29,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -538,7 +539,7 @@ class CpuSolver final : public Backend {
     for (int s = 0; s < n; ++s)
       for (unsigned k = listStart_[size_t(s)]; k < listStart_[size_t(s) + 1]; ++k) pairOwner_[k] = s;
     if (pairPath_) restoreHistory();
-    if (pairPath_) pairHeld_.assign(listPartner_.size(), std::uint8_t(1));  // any history may be non-zero until the batched stage looks
+    if (pairPath_) pairHeld_.assign(listPartner_.size(), std::uint8_t(1));  // any history or share may be non-zero until the batched stage looks
     listPos_ = spherePos_;
     ++listBuilds_;
   }
@@ -931,7 +932,7 @@ class CpuSolver final : public Backend {
     const int n = int(awakeSpheres_.size());
     const bool sleeping = scene_.savings.sleep;
     const bool culling = scene_.savings.wallCulling && funnel_.enabled;
-    const bool pairPath = pairPath_;
+    const bool pairPath = pairPath_, rollingHistory = rollingHistory_;
     const PartnerShare* shares = pairOnPartner_.data();
     if (pairPath && wallHeld_.size() != spherePos_.size()) wallHeld_.assign(spherePos_.size(), std::uint8_t((1u << kWallParts) - 1));
     const Real dt = dt_;
@@ -945,6 +946,14 @@ class CpuSolver final : public Backend {
 #pragma omp parallel for num_threads(threads_) schedule(dynamic, 256) reduction(+ : contacts, skipped) reduction(max : maxRatio)
     for (int a = 0; a < n; ++a) {
       const int s = awakeSpheres_[a];
+      // The wall springs of a sphere a few ahead that touches a wall: they
+      // are read once a step and scattered over the sphere array, so without
+      // this each wall contact waited on a miss.
+      if (pairPath && a + kWallPrefetchSpheres < n) {
+        const int ahead = awakeSpheres_[a + kWallPrefetchSpheres];
+        const unsigned aheadHeld = wallHeld_[size_t(ahead)];
+        if (aheadHeld) __builtin_prefetch(&wallSpring_[size_t(ahead) * kWallParts + size_t(std::countr_zero(aheadHeld))]);
+      }
       const int gi = sphereGrain_[s];
       const real3 xi = spherePos_[s];
       const Real ri = radius_[s];
@@ -1013,15 +1022,13 @@ class CpuSolver final : public Backend {
         if (!(held & (1u << part))) return;
         const size_t slot = size_t(s) * kWallParts + size_t(part);
         simd::forgetHistory(wallSpring_[slot]);
-        simd::forgetHistory(wallRolling_[slot]);
+        if (rollingHistory) simd::forgetHistory(wallRolling_[slot]);
         held = std::uint8_t(held & ~(1u << part));
       };
-      const auto wall = [&](const typename L::WallHit& hit, const PairLaw& law, int kind, int part) {
+      // A wall contact (apart from the test, which `wall` below makes
+      // inline: nine in ten of the three tests per sphere find no contact).
+      const auto wallContact = [&](const typename L::WallHit& hit, const PairLaw& law, int kind, int part) {
         const size_t slot = size_t(s) * kWallParts + size_t(part);
-        if (!(hit.overlap > Real(0))) {
-          forgetWall(part);
-          return false;
-        }
         const real3 normal = -hit.normal;  // sphere -> wall
         // (dampingFor calls pow for a grain's mass against the law's reference)
         const Real damping = uniformMass_ ? uniformWallDamping_[kind] : L::dampingFor(law, mi);
@@ -1031,12 +1038,13 @@ class CpuSolver final : public Backend {
         if (pairPath) {
           typename L::ContactHistory h;
           h.spring = wallSpring_[slot];
-          h.rollingSpring = wallRolling_[slot];
+          // Without an epsd law every rolling spring stays +0: not read, not written.
+          h.rollingSpring = rollingHistory ? wallRolling_[slot] : real3(Real(0));
           const typename L::ContactResult r = L::contactWithHistory(law, damping, normal, hit.overlap, -vci, Wi, h, dt);
           F = r.force;
           t += r.couple;
           wallSpring_[slot] = r.history.spring;
-          wallRolling_[slot] = r.history.rollingSpring;
+          if (rollingHistory) wallRolling_[slot] = r.history.rollingSpring;
           held = std::uint8_t(held | (1u << part));
         } else {
           F = L::contactForce(law, damping, normal, hit.overlap, -vci);
@@ -1045,6 +1053,13 @@ class CpuSolver final : public Backend {
         t += cross(c - Xi, F);
         ratio = std::max(ratio, hit.overlap / ri);
         ++contacts;
+      };
+      const auto wall = [&](const typename L::WallHit& hit, const PairLaw& law, int kind, int part) {
+        if (!(hit.overlap > Real(0))) {
+          forgetWall(part);
+          return false;
+        }
+        wallContact(hit, law, kind, part);
         return true;
       };
       if (wall(L::floorContact(xi, ri), lawGF, kGrainFloor, kWallFloor)) pile = 1;
@@ -1415,13 +1430,14 @@ class CpuSolver final : public Backend {
   const char* pairStageIsa_ = "scalar";
   simd::PairStage<Real> batchedPairStage_ = simd::bestPairStage<Real>(&pairStageIsa_);
   static constexpr int kPairStageOwners = 256;
+  static constexpr int kWallPrefetchSpheres = 8;  // sphereContacts: how far ahead the wall springs are fetched
   static constexpr unsigned kPrefetchPairs = 6;  // pairForces reads partners' records this far ahead
   // Light per-grain passes go parallel only above this many grains: below,
   // waking the second thread costs more than the pass.
   static constexpr int kParallelGrainPass = 32768;
   std::vector<std::vector<int>> chunkPartners_;  // buildNeighbourLists' per-chunk buffers
   std::vector<HistoryVector> pairSpring_, pairRolling_;  // beside the list entries
-  std::vector<std::uint8_t> pairHeld_;  // per list entry: 0 once the batched stage knows its histories are +0
+  std::vector<std::uint8_t> pairHeld_;  // per list entry: 0 once the batched stage knows its histories and share are +0
   std::vector<real3> wallSpring_, wallRolling_;
   // Per sphere, bit `part`: its wall history of that part may be non-zero
   // (sphereContacts keeps it; cleared, it is all set again, to be safe). An

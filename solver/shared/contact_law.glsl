@@ -264,30 +264,46 @@ SP_FN real4 quaternionProduct(real4 a, real4 b) {
   real3 v = bv * a.w + av * b.w + cross(av, bv);
   return real4(v.x, v.y, v.z, a.w * b.w - dot(av, bv));
 }
+// q / |q| for a quaternion that is a unit one but for round-off (|q|^2 =
+// 1 + e, |e| < 1e-6): one Newton step of 1/sqrt(|q|^2) from 1, whose error
+// 3 e^2 / 8 is below the working precision's round-off for the e a product
+// of unit quaternions leaves (a few ulp), without the square root and the
+// division of normalize(); any other q gets normalize().
+SP_FN real4 renormalise(real4 q) {
+  real norm2 = dot(q, q);
+  if (abs(norm2 - real(1.0)) < real(1e-6)) return q * (real(1.5) - real(0.5) * norm2);
+  return normalize(q);
+}
+
 // Exact rotation by the world-frame angular velocity over dt (exponential
 // map), renormalised so round-off never accumulates into a scale.
+// dq = (axis sin(x), cos(x)) with half angle x = |w| dt / 2 and axis w / |w|,
+// so its vector part is w (sin(x) / |w|) = w (dt / 2) (sin(x) / x): below
+// 0.05 rad the series of sin(x) / x and cos(x) in x^2 = |w|^2 (dt / 2)^2 needs
+// neither the square root of |w| nor a division (they were a chain of two
+// long-latency operations per grain, each grain's kick-and-drift waiting on
+// them).
 SP_FN real4 integrateOrientation(real4 q, real3 angularVelocity, real dt) {
-  real rate = length(angularVelocity);
-  real halfAngle = real(0.5) * rate * dt;
-  if (!(halfAngle > real(1e-12))) return normalize(q);
-  real3 axis = angularVelocity * (real(1.0) / rate);  // as C++ Vec3 / scalar rounds
-  real s;
+  real halfDt = real(0.5) * dt;
+  real x2 = dot(angularVelocity, angularVelocity) * (halfDt * halfDt);  // (half angle)^2
+  if (!(x2 > real(1e-24))) return renormalise(q);  // half angle 1e-12 rad or less: no turn
+  real sinOverRate;  // sin(x) / |w|
   real c;
-  if (halfAngle < real(0.05)) {
+  if (x2 < real(0.0025)) {
     // Taylor series to the x^7 / x^8 terms: below 0.05 rad the first term
     // left out is under 1e-16 relative, and sin/cos cost a tenth of a step.
     // The coefficients are reciprocals in the working precision (folded at
-    // compile time), so the series has no division: six of them were a
-    // third of the CPU's kick-and-drift stage.
-    real x2 = halfAngle * halfAngle;
-    s = halfAngle * (real(1.0) - x2 * (real(1.0) / real(6.0)) * (real(1.0) - x2 * (real(1.0) / real(20.0)) * (real(1.0) - x2 * (real(1.0) / real(42.0)))));
+    // compile time), so the series has no division.
+    sinOverRate = halfDt * (real(1.0) - x2 * (real(1.0) / real(6.0)) * (real(1.0) - x2 * (real(1.0) / real(20.0)) * (real(1.0) - x2 * (real(1.0) / real(42.0)))));
     c = real(1.0) - x2 * real(0.5) * (real(1.0) - x2 * (real(1.0) / real(12.0)) * (real(1.0) - x2 * (real(1.0) / real(30.0)) * (real(1.0) - x2 * (real(1.0) / real(56.0)))));
   } else {
-    s = sin(halfAngle);
+    real rate = length(angularVelocity);
+    real halfAngle = halfDt * rate;
+    sinOverRate = sin(halfAngle) * (real(1.0) / rate);
     c = cos(halfAngle);
   }
-  real4 dq = real4(axis.x * s, axis.y * s, axis.z * s, c);
-  return normalize(quaternionProduct(dq, q));
+  real4 dq = real4(angularVelocity.x * sinOverRate, angularVelocity.y * sinOverRate, angularVelocity.z * sinOverRate, c);
+  return renormalise(quaternionProduct(dq, q));
 }
 // omega = R I_body^-1 R^T L, with the body frame on the principal axes.
 // A body with equal principal moments (a sphere, a regular tetrahedral
