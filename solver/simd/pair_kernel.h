@@ -73,7 +73,7 @@ struct PairStageArgs {
   PartnerShare<Real>* share = nullptr;
   HistoryVector<Real>* pairSpring = nullptr;   // history (when history is set)
   HistoryVector<Real>* pairRolling = nullptr;  // (when rollingHistory is set; else it stays +0)
-  std::uint8_t* pairHeld = nullptr;  // (with history) per pair: 0 when its histories are known to be +0
+  std::uint8_t* pairHeld = nullptr;  // (with history) per pair: 0 when its histories and its share are known to be +0
   Vec3<Real>* sphereForce = nullptr;  // the owner's sums (every owner of the range is written)
   Vec3<Real>* sphereTorque = nullptr;
   std::uint8_t* touchesPile = nullptr;

@@ -58,6 +58,12 @@ struct RecordLoader {
     for (int l = 0; l < W; ++l)
       for (int c = 0; c < 4; ++c) rows[l][c] = buffer[c][l];
   }
+  // The same rows stored straight to to[l] (aligned to four reals).
+  static void storeRows(const lane& x, const lane& y, const lane& z, const lane& w, Real* const* to) {
+    alignas(64) Real buffer[W][4];
+    rows(x, y, z, w, buffer);
+    for (int l = 0; l < W; ++l) __builtin_memcpy(to[l], buffer[l], 4 * sizeof(Real));
+  }
 };
 
 #if XSIMD_WITH_AVX2
@@ -91,6 +97,14 @@ struct RecordLoader<double, xsimd::avx2> {
     _mm256_store_pd(rows[2], r2);
     _mm256_store_pd(rows[3], r3);
   }
+  static void storeRows(const lane& x, const lane& y, const lane& z, const lane& w, double* const* to) {
+    __m256d r0, r1, r2, r3;
+    transpose(x, y, z, w, r0, r1, r2, r3);
+    _mm256_store_pd(to[0], r0);
+    _mm256_store_pd(to[1], r1);
+    _mm256_store_pd(to[2], r2);
+    _mm256_store_pd(to[3], r3);
+  }
 };
 
 template <>
@@ -111,24 +125,23 @@ struct RecordLoader<float, xsimd::avx2> {
     z = _mm256_shuffle_ps(t1, t3, 0x44);
     w = _mm256_shuffle_ps(t1, t3, 0xEE);
   }
-  static void rows(const lane& x, const lane& y, const lane& z, const lane& w, float (*rows)[4]) {
+  static void storeRows(const lane& x, const lane& y, const lane& z, const lane& w, float* const* to) {
     const __m256 t0 = _mm256_unpacklo_ps(x, y), t1 = _mm256_unpackhi_ps(x, y);  // x0 y0 x1 y1, x2 y2 x3 y3 (| 4-7)
     const __m256 t2 = _mm256_unpacklo_ps(z, w), t3 = _mm256_unpackhi_ps(z, w);
     const __m256 r[4] = {_mm256_shuffle_ps(t0, t2, 0x44), _mm256_shuffle_ps(t0, t2, 0xEE), _mm256_shuffle_ps(t1, t3, 0x44),
                          _mm256_shuffle_ps(t1, t3, 0xEE)};
     for (int l = 0; l < 4; ++l) {
-      _mm_store_ps(rows[l], _mm256_castps256_ps128(r[l]));
-      _mm_store_ps(rows[l + 4], _mm256_extractf128_ps(r[l], 1));
+      _mm_store_ps(to[l], _mm256_castps256_ps128(r[l]));
+      _mm_store_ps(to[l + 4], _mm256_extractf128_ps(r[l], 1));
     }
+  }
+  static void rows(const lane& x, const lane& y, const lane& z, const lane& w, float (*rows)[4]) {
+    float* to[8];
+    for (int l = 0; l < 8; ++l) to[l] = rows[l];
+    storeRows(x, y, z, w, to);
   }
 };
 #endif
-
-// Four reals from an aligned row to an aligned destination (one vector move).
-template <class Real>
-inline void copyRow(Real* to, const Real (&row)[4]) {
-  __builtin_memcpy(to, row, 4 * sizeof(Real));
-}
 
 template <class Real, class Arch>
 long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd) {
@@ -154,22 +167,22 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
 
   const unsigned kBegin = a.listStart[ownerBegin], kEnd = a.listStart[ownerEnd];
   // The owner whose sums are open, and its sums (the scalar loop's f, t, pile, ratio).
-  int current = ownerBegin;
+  // The owners' sums are written after every pair, and a pair of another
+  // owner than the one before starts its owner's sums from zero (a select,
+  // not a branch: the owner changes after a random count of pairs, and the
+  // branch mispredicted on it). Owners without a touching pair keep the
+  // zeros written first.
+  for (int o = ownerBegin; o < ownerEnd; ++o) {
+    a.sphereForce[o] = real3(Real(0));
+    a.sphereTorque[o] = real3(Real(0));
+    a.touchesPile[o] = 0;
+    a.overlapRatio[o] = 0;
+  }
+  int current = -1;
   real3 f(Real(0)), t(Real(0));
   int pile = 0;
   Real ratio = 0;
   long contacts = 0;
-  const auto closeOwner = [&]() {
-    a.sphereForce[current] = f;
-    a.sphereTorque[current] = t;
-    a.touchesPile[current] = std::uint8_t(pile);
-    a.overlapRatio[current] = ratio;
-    f = real3(Real(0));
-    t = real3(Real(0));
-    pile = 0;
-    ratio = 0;
-    ++current;
-  };
   using Loader = RecordLoader<Real, Arch>;
   // The pairs are taken a block at a time in two passes: the first finds
   // which listed pairs touch (positions only; a third of a dense pile's
@@ -207,20 +220,31 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
       const mask touching = !(L::dot(d, d) >= reach * reach);
       alignas(64) Real touchingLane[W];
       Lanes::select(touching, lane(Real(1)), lane(Real(0))).store_aligned(touchingLane);
-      for (int l = 0; l < count; ++l) {
+      const auto sortLane = [&](int l) {
         const unsigned k = k0 + unsigned(l);
         if (touchingLane[l] > Real(0)) {
           touchingPairs[m++] = k;
-          continue;
+          return;
         }
-        a.share[a.partnerSlot[k]] = PartnerShare<Real>{};  // not in contact: nothing for the partner
-        // An open contact forgets its history; a pair apart since its last
-        // forgetting has nothing to forget, and its history is not read.
-        if (history && a.pairHeld[k]) {
+        // Not in contact: nothing for the partner, and an open contact
+        // forgets its history. A pair apart since it last did so has a zero
+        // share and zero histories already, and they are neither read nor
+        // written again (a quarter of the listed pairs: each a cache line
+        // of share fetched and written back every step).
+        if (!history) {
+          a.share[a.partnerSlot[k]] = PartnerShare<Real>{};
+        } else if (a.pairHeld[k]) {
+          a.share[a.partnerSlot[k]] = PartnerShare<Real>{};
           forgetHistory(a.pairSpring[k]);
           if (rollingHistory) forgetHistory(a.pairRolling[k]);
           a.pairHeld[k] = 0;
         }
+      };
+      if (count == W) {
+#pragma GCC unroll 8
+        for (int l = 0; l < W; ++l) sortLane(l);
+      } else {
+        for (int l = 0; l < count; ++l) sortLane(l);
       }
     }
     for (int q0 = 0; q0 < m; q0 += W) {
@@ -228,12 +252,20 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
       const int count = std::min(W, m - q0);
       Index ownerAt[W], partnerAt[W], historyAt[W];
       int ownerOf[W];
+      // Where each lane's rows go (a spare lane repeats the last pair, so
+      // it stores the same rows to the same places again).
+      Real *shareForceAt[W], *shareTorqueAt[W], *springAt[W], *rollingSpringAt[W];
       for (int l = 0; l < W; ++l) {
         const unsigned k = pairs[std::min(l, count - 1)];
         ownerOf[l] = a.pairOwner[k];
         ownerAt[l] = Index(ownerOf[l]) * kStride;
         partnerAt[l] = Index(a.listPartner[k]) * kStride;
         historyAt[l] = Index(k) * kHistoryStride;
+        PartnerShare<Real>& share = a.share[a.partnerSlot[k]];
+        shareForceAt[l] = &share.force.x;
+        shareTorqueAt[l] = &share.torque.x;
+        springAt[l] = history ? &a.pairSpring[k].v.x : nullptr;
+        rollingSpringAt[l] = rollingHistory ? &a.pairRolling[k].v.x : nullptr;
       }
       lane3 xi, xj, Xi, Xj, Vi, Vj, Wi, Wj;
       lane ri, rj, pileI, pileJ, unused;
@@ -256,7 +288,7 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
       // Each pair's results as rows of four reals: the owner's force with
       // the overlap ratio, its torque (and couple) with the partner's pile
       // flag, the partner's two rows (its share) and the springs to keep.
-      alignas(64) Real ownForce[W][4], ownTorque[W][4], partnerForce[W][4], partnerTorque[W][4], spring[W][4], rollingSpring[W][4];
+      alignas(64) Real ownForce[W][4], ownTorque[W][4];
       lane3 F, couple(lane(Real(0)));
       if (history) {
         typename L::ContactHistory h;
@@ -268,9 +300,10 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
         const typename L::ContactResult r = L::contactWithHistory(law, damping, normal, overlap, vcj - vci, Wi - Wj, h, dt);
         F = r.force;
         couple = r.couple;
-        Loader::rows(r.history.spring.x, r.history.spring.y, r.history.spring.z, lane(Real(0)), spring);
+        Loader::storeRows(r.history.spring.x, r.history.spring.y, r.history.spring.z, lane(Real(0)), springAt);
         if (rollingHistory)
-          Loader::rows(r.history.rollingSpring.x, r.history.rollingSpring.y, r.history.rollingSpring.z, lane(Real(0)), rollingSpring);
+          Loader::storeRows(r.history.rollingSpring.x, r.history.rollingSpring.y, r.history.rollingSpring.z, lane(Real(0)), rollingSpringAt);
+        for (int l = 0; l < count; ++l) a.pairHeld[pairs[l]] = 1;
       } else {
         F = L::contactForce(law, damping, normal, overlap, vcj - vci);
       }
@@ -284,28 +317,35 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
       }
       Loader::rows(F.x, F.y, F.z, pairRatio, ownForce);
       Loader::rows(torque.x, torque.y, torque.z, pileJ, ownTorque);
-      Loader::rows(Fj.x, Fj.y, Fj.z, pairRatio, partnerForce);
-      Loader::rows(torqueJ.x, torqueJ.y, torqueJ.z, pileI, partnerTorque);
-      for (int l = 0; l < count; ++l) {
-        const unsigned k = pairs[l];
-        while (current < ownerOf[l]) closeOwner();
-        PartnerShare<Real>& share = a.share[a.partnerSlot[k]];
-        copyRow(&share.force.x, partnerForce[l]);
-        copyRow(&share.torque.x, partnerTorque[l]);
-        if (history) {
-          copyRow(&a.pairSpring[k].v.x, spring[l]);
-          a.pairHeld[k] = 1;
-        }
-        if (rollingHistory) copyRow(&a.pairRolling[k].v.x, rollingSpring[l]);
-        f += real3(ownForce[l][0], ownForce[l][1], ownForce[l][2]);
-        t += real3(ownTorque[l][0], ownTorque[l][1], ownTorque[l][2]);
-        pile |= ownTorque[l][3] != Real(0) ? 1 : 0;
-        ratio = std::max(ratio, ownForce[l][3]);
-        ++contacts;
+      Loader::storeRows(Fj.x, Fj.y, Fj.z, pairRatio, shareForceAt);
+      Loader::storeRows(torqueJ.x, torqueJ.y, torqueJ.z, pileI, shareTorqueAt);
+      const auto sumLane = [&](int l) {
+        const int owner = ownerOf[l];
+        const bool fresh = owner != current;
+        current = owner;
+        // (0 + x is x for every x but -0, and the scalar loop's sums start from +0 too)
+        f.x = (fresh ? Real(0) : f.x) + ownForce[l][0];
+        f.y = (fresh ? Real(0) : f.y) + ownForce[l][1];
+        f.z = (fresh ? Real(0) : f.z) + ownForce[l][2];
+        t.x = (fresh ? Real(0) : t.x) + ownTorque[l][0];
+        t.y = (fresh ? Real(0) : t.y) + ownTorque[l][1];
+        t.z = (fresh ? Real(0) : t.z) + ownTorque[l][2];
+        pile = (fresh ? 0 : pile) | (ownTorque[l][3] != Real(0) ? 1 : 0);
+        ratio = std::max(fresh ? Real(0) : ratio, ownForce[l][3]);
+        a.sphereForce[owner] = f;
+        a.sphereTorque[owner] = t;
+        a.touchesPile[owner] = std::uint8_t(pile);
+        a.overlapRatio[owner] = ratio;
+      };
+      if (count == W) {
+#pragma GCC unroll 8
+        for (int l = 0; l < W; ++l) sumLane(l);
+      } else {
+        for (int l = 0; l < count; ++l) sumLane(l);
       }
+      contacts += count;
     }
   }
-  while (current < ownerEnd) closeOwner();
   return contacts;
 }
 
