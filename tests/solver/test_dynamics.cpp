@@ -1,6 +1,7 @@
 // Energy conservation, friction, rigid-clump dynamics, walls and the domain.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "scene_builders.h"
@@ -24,6 +25,66 @@ double elasticEnergy(const Snapshot& s, const ResolvedModel& m) {
     }
   }
   return u;
+}
+
+// integrateOrientation against the exponential map written out with
+// std::sin/std::cos, on both sides of the series' 0.05 rad half angle.
+template <class Real>
+void expectOrientationStepMatchesExponentialMap(double tolerance) {
+  using L = Law<Real>;
+  const Vec4<Real> q0 = normalize(Vec4<Real>(Real(0.3), Real(-0.5), Real(0.2), Real(0.8)));
+  const Vec3<Real> axis = normalize(Vec3<Real>(Real(1), Real(2), Real(-0.5)));
+  const Real dt = Real(1e-5);
+  for (const double halfAngle : {1e-9, 1e-6, 1e-3, 0.02, 0.0499, 0.0501, 0.3, 1.2}) {
+    const Real rate = Real(2 * halfAngle / double(dt));
+    const Vec3<Real> w = axis * rate;
+    const Vec4<Real> q = L::integrateOrientation(q0, w, dt);
+    const double s = std::sin(halfAngle), c = std::cos(halfAngle);
+    const Vec4<double> dq(double(axis.x) * s, double(axis.y) * s, double(axis.z) * s, c);
+    const Vec4<double> a(double(q0.x), double(q0.y), double(q0.z), double(q0.w));
+    const Vec3<double> av(dq.x, dq.y, dq.z), bv(a.x, a.y, a.z);
+    const Vec3<double> v = bv * dq.w + av * a.w + cross(av, bv);
+    const Vec4<double> expected(v.x, v.y, v.z, dq.w * a.w - dot(av, bv));
+    EXPECT_NEAR(double(q.x), expected.x, tolerance) << "half angle " << halfAngle;
+    EXPECT_NEAR(double(q.y), expected.y, tolerance) << "half angle " << halfAngle;
+    EXPECT_NEAR(double(q.z), expected.z, tolerance) << "half angle " << halfAngle;
+    EXPECT_NEAR(double(q.w), expected.w, tolerance) << "half angle " << halfAngle;
+  }
+}
+
+TEST(Orientation, StepMatchesTheExponentialMapInDoubleAndFloat) {
+  expectOrientationStepMatchesExponentialMap<double>(2e-15);
+  expectOrientationStepMatchesExponentialMap<float>(3e-7);
+}
+
+// A million small turns (the series branch) keep |q| at 1 to round-off and
+// add up to the analytic angle: renormalise()'s Newton step does not let
+// the norm drift.
+TEST(Orientation, MillionSmallTurnsKeepUnitNormAndTheAnalyticAngle) {
+  using L = Law<double>;
+  const double dt = 1e-5, rate = 37.0;  // half angle 1.85e-4 rad a step
+  const Vec3<double> w(0, 0, rate);
+  Vec4<double> q(0, 0, 0, 1);
+  double worstNorm = 0;
+  const int steps = 1000000;
+  for (int i = 0; i < steps; ++i) {
+    q = L::integrateOrientation(q, w, dt);
+    worstNorm = std::max(worstNorm, std::abs(dot(q, q) - 1));
+  }
+  EXPECT_LT(worstNorm, 1e-15);
+  const double half = 0.5 * rate * dt * steps;  // 92.5 rad of half angle
+  EXPECT_NEAR(q.z, std::sin(half), 1e-9);
+  EXPECT_NEAR(q.w, std::cos(half), 1e-9);
+}
+
+TEST(Orientation, RenormaliseRestoresUnitNormNearOneAndFarFromIt) {
+  using L = Law<double>;
+  const Vec4<double> unit = normalize(Vec4<double>(0.1, 0.7, -0.2, 0.5));
+  for (const double scale : {1.0 + 4e-16, 1.0 - 3e-7, 1.0 + 4e-7, 2.0, 0.25, 1e3}) {
+    const Vec4<double> q = L::renormalise(unit * scale);
+    EXPECT_NEAR(dot(q, q), 1.0, 1e-12) << "scale " << scale;
+    EXPECT_NEAR(q.y, unit.y, 1e-12) << "scale " << scale;
+  }
 }
 
 TEST(EnergyConservation, BouncingSpheresVelocityVerletDriftBelowPointOnePercent) {
