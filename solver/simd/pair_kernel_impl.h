@@ -89,14 +89,6 @@ struct RecordLoader<double, xsimd::avx2> {
     z = c;
     w = d;
   }
-  static void rows(const lane& x, const lane& y, const lane& z, const lane& w, double (*rows)[4]) {
-    __m256d r0, r1, r2, r3;
-    transpose(x, y, z, w, r0, r1, r2, r3);
-    _mm256_store_pd(rows[0], r0);
-    _mm256_store_pd(rows[1], r1);
-    _mm256_store_pd(rows[2], r2);
-    _mm256_store_pd(rows[3], r3);
-  }
   static void storeRows(const lane& x, const lane& y, const lane& z, const lane& w, double* const* to) {
     __m256d r0, r1, r2, r3;
     transpose(x, y, z, w, r0, r1, r2, r3);
@@ -104,6 +96,10 @@ struct RecordLoader<double, xsimd::avx2> {
     _mm256_store_pd(to[1], r1);
     _mm256_store_pd(to[2], r2);
     _mm256_store_pd(to[3], r3);
+  }
+  static void rows(const lane& x, const lane& y, const lane& z, const lane& w, double (*rows)[4]) {
+    double* const to[4] = {rows[0], rows[1], rows[2], rows[3]};
+    storeRows(x, y, z, w, to);
   }
 };
 
