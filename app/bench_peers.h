@@ -24,6 +24,7 @@ struct DensePeerOptions {
   int warmupSteps = 500;   // untimed steps before the timed run
   int timedSteps = 2000;   // the timed run
   int scalingThreads = 2;  // our extra run for the thread-scaling figure
+  int scalingPairs = 5;    // alternated 1-thread / scalingThreads runs of timedSteps / 10 steps whose median ratio is the figure
   /// A settled state to use (`--peer-dense-state`); empty: outputDir's
   /// dense_state.json when it was made by the same recipe, else pour one.
   std::string statePath;

@@ -346,6 +346,56 @@ DenseRow runOursDense(const Scene& s, const DensePileState& st, Precision precis
   return r;
 }
 
+// The thread-scaling figure on a shared host: the second core may be busy
+// for a minute and free the next, so one timed run of each says little (it
+// read 1.24x on a minute when alternated runs read 1.24x-2.03x). Two
+// backends of the same pile, one on 1 thread and one on `threads`, warmed
+// alike, then timed in alternation over short segments: each pair's ratio
+// (segments of equal length, the same pile), and their median.
+struct ScalingSamples {
+  std::vector<double> ratios;
+  double median = NAN;
+  int segmentSteps = 0;
+  std::string failure;
+};
+
+ScalingSamples alternatedScaling(const Scene& s, const DensePeerOptions& d) {
+  ScalingSamples out;
+  FillResult fill = buildInitialGrains(s);
+  const ResolvedModel model = resolveModel(s, fill.grains);
+  if (!model.refusal.empty()) {
+    out.failure = model.refusal;
+    return out;
+  }
+  auto one = makeCpuBackend(s, fill.grains, model, Precision::Double, 1);
+  auto many = makeCpuBackend(s, fill.grains, model, Precision::Double, d.scalingThreads);
+  one->step(d.warmupSteps);
+  many->step(d.warmupSteps);
+  out.segmentSteps = std::max(10, d.timedSteps / 10);
+  const auto rate = [&](Backend& b) {
+    const std::int64_t before = b.stats().sphereSteps;
+    const auto t0 = std::chrono::steady_clock::now();
+    b.step(out.segmentSteps);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return wall > 0 ? double(b.stats().sphereSteps - before) / wall : 0.0;
+  };
+  for (int k = 0; k < d.scalingPairs; ++k) {
+    const double r1 = rate(*one), r2 = rate(*many);
+    if (r1 > 0) out.ratios.push_back(r2 / r1);
+  }
+  if (one->diagnostic().failed || many->diagnostic().failed) {
+    out.failure = "watchdog: " + (one->diagnostic().failed ? one->diagnostic().message() : many->diagnostic().message());
+    return out;
+  }
+  if (!out.ratios.empty()) {
+    std::vector<double> sorted = out.ratios;
+    std::sort(sorted.begin(), sorted.end());
+    const size_t m = sorted.size() / 2;
+    out.median = sorted.size() % 2 ? sorted[m] : 0.5 * (sorted[m - 1] + sorted[m]);
+  }
+  return out;
+}
+
 nlohmann::json peerDenseSceneJson(const DensePileState& st, const DensePeerOptions& d) {
   double top = 0;
   for (const Vec3d& p : st.positionM) top = std::max(top, p.z);
@@ -585,6 +635,12 @@ bool runDensePeerCase(const PeerBenchOptions& o, nlohmann::json& out, std::strin
     rows.push_back(runPeerDense(code, st, o, sceneFile));
     if (!rows.back().failure.empty()) say(code + ": " + rows.back().failure);
   }
+  say("sandpile double, 1 and " + std::to_string(d.scalingThreads) + " threads alternated (" + std::to_string(d.scalingPairs) + " pairs) ...");
+  const ScalingSamples alternated = alternatedScaling(s, d);
+  if (!alternated.failure.empty()) {
+    error = "dense pile: our alternated scaling runs failed: " + alternated.failure;
+    return false;
+  }
   const std::vector<double> loadEnd = loadAverage();
 
   const DenseRow &oursD = rows[0], &oursF = rows[1], &ours2 = rows[2], &lig = rows[3], &lmp = rows[4];
@@ -637,7 +693,10 @@ bool runDensePeerCase(const PeerBenchOptions& o, nlohmann::json& out, std::strin
   }
   md << "\nOurs / LIGGGHTS per core: " << fmt(ratio(oursD, lig)) << " (double), " << fmt(ratio(oursF, lig))
      << " (float); ours / LAMMPS: " << fmt(ratio(oursD, lmp)) << " (double), " << fmt(ratio(oursF, lmp)) << " (float); "
-     << d.scalingThreads << " threads / 1 thread: " << fmt(scaling) << ".\n";
+     << d.scalingThreads << " threads / 1 thread: " << fmt(alternated.median) << " (median of " << alternated.ratios.size()
+     << " alternated pairs of " << alternated.segmentSteps << "-step runs:";
+  for (const double r : alternated.ratios) md << " " << fmt(r);
+  md << "; the single timed runs above: " << fmt(scaling) << ").\n";
   jd["spheres"] = n;
   jd["warmup_steps"] = d.warmupSteps;
   jd["timed_steps"] = d.timedSteps;
@@ -657,7 +716,12 @@ bool runDensePeerCase(const PeerBenchOptions& o, nlohmann::json& out, std::strin
                   {"ours_float_over_liggghts", num(ratio(oursF, lig))},
                   {"ours_double_over_lammps", num(ratio(oursD, lmp))},
                   {"ours_float_over_lammps", num(ratio(oursF, lmp))},
-                  {"threads_" + std::to_string(d.scalingThreads) + "_over_1", num(scaling)}};
+                  {"threads_" + std::to_string(d.scalingThreads) + "_over_1", num(alternated.median)},
+                  {"threads_" + std::to_string(d.scalingThreads) + "_over_1_single_runs", num(scaling)}};
+  nlohmann::json samples = nlohmann::json::array();
+  for (const double r : alternated.ratios) samples.push_back(num(r));
+  jd["scaling_alternated"] = {{"threads", d.scalingThreads}, {"pairs", samples}, {"segment_steps", alternated.segmentSteps},
+                              {"median", num(alternated.median)}};
   out["dense"] = jd;
   if (!io::writeFileAtomically(o.outputDir + "/peers_dense.csv", csv.str(), error)) return false;
   if (!io::writeFileAtomically(o.outputDir + "/dense.json", jd.dump(2) + "\n", error)) return false;

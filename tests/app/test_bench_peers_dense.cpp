@@ -8,6 +8,7 @@
 
 #include "cli_runner.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -115,6 +116,23 @@ TEST(BenchPeersDense, SmallDensePileRunsInEveryCodeFromTheSamePositions) {
   EXPECT_EQ(d["rows"][1]["precision"], "float");
   EXPECT_EQ(d["rows"][2]["threads"], 2);
   EXPECT_TRUE(d["ratios"]["threads_2_over_1"].is_number());
+  EXPECT_TRUE(d["ratios"]["threads_2_over_1_single_runs"].is_number());
+  // The scaling figure is the median of five alternated pairs of 10-step
+  // runs (timed steps / 10), each pair's ratio positive and finite.
+  const nlohmann::json& alt = d["scaling_alternated"];
+  EXPECT_EQ(alt["threads"], 2);
+  EXPECT_EQ(alt["segment_steps"], 10);
+  ASSERT_EQ(alt["pairs"].size(), 5u) << alt.dump();
+  std::vector<double> pairs;
+  for (const nlohmann::json& pairRatio : alt["pairs"]) {
+    ASSERT_TRUE(pairRatio.is_number()) << alt.dump();
+    EXPECT_GT(pairRatio.get<double>(), 0.0);
+    EXPECT_LT(pairRatio.get<double>(), 10.0);
+    pairs.push_back(pairRatio.get<double>());
+  }
+  std::sort(pairs.begin(), pairs.end());
+  EXPECT_DOUBLE_EQ(alt["median"].get<double>(), pairs[2]);
+  EXPECT_DOUBLE_EQ(d["ratios"]["threads_2_over_1"].get<double>(), pairs[2]);
 
   // The same state again from the cache, and given as a file: not poured again.
   const Result again = run(args + dir.string() + " --force --peer-cases dense");
