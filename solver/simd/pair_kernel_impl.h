@@ -8,10 +8,10 @@
 // others forget their history at once), then the touching pairs go W at a
 // time in list order (a batch may span owners). Each lane gathers its two
 // spheres' packed records and the pair's history, the shared law runs on
-// the lanes, and the results go back lane by lane in list order: the
-// partner's share to its slot, the history beside the list entry, and the
-// owner's force, torque and flags summed exactly as the scalar loop sums
-// them.
+// the lanes, and the results go back as rows of four reals: the partner's
+// share to its slot and the history beside the list entry (each a vector
+// store), and the owner's force, torque and flags summed lane by lane in
+// list order, exactly as the scalar loop sums them.
 #include <algorithm>
 #include <bit>
 #include <type_traits>
@@ -162,7 +162,6 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
   const bool history = a.history, rolling = a.rolling, rollingHistory = a.history && a.rollingHistory;
 
   const unsigned kBegin = a.listStart[ownerBegin], kEnd = a.listStart[ownerEnd];
-  // The owner whose sums are open, and its sums (the scalar loop's f, t, pile, ratio).
   // The owners' sums are written after every pair, and a pair of another
   // owner than the one before starts its owner's sums from zero (a select,
   // not a branch: the owner changes after a random count of pairs, and the
@@ -174,6 +173,7 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
     a.touchesPile[o] = 0;
     a.overlapRatio[o] = 0;
   }
+  // The owner whose sums are open (none yet), and its sums (the scalar loop's f, t, pile, ratio).
   int current = -1;
   real3 f(Real(0)), t(Real(0));
   int pile = 0;
