@@ -123,8 +123,13 @@ void addComparison(Report& r) {
   }
   if (r.avalanches.ok()) {
     const std::size_t n = r.avalanches.value->events.size();
+    // The largest run above the k-sigma threshold, in sigmas; none at all
+    // is said as such (it read "largest run 0.0 σ").
+    const double peak = r.avalanches.value->maxPeakSigmas;
+    const std::string largest = peak > 0 ? "largest run " + fixed(peak, 1) + " σ"
+                                         : "no run above " + fixed(r.avalancheDefinition.k, 1) + " σ";
     row("avalanches during the pour (Fig. 3)", "\"for example five events of large energy dissipation\"",
-        std::to_string(n) + " (largest run " + fixed(r.avalanches.value->maxPeakSigmas, 1) + " σ)", n >= 5 ? "agrees" : "differs",
+        std::to_string(n) + " (" + largest + ")", n >= 5 ? "agrees" : "differs",
         "agreement: at least 5 events by the avalanche definition (docs/analysis-report.md)");
   } else {
     row("avalanches during the pour (Fig. 3)", "five events", "n/a", "not available", r.avalanches.error);

@@ -308,6 +308,16 @@ void setDisplacements(DenseRow& r, const std::vector<Vec3d>& now, const std::vec
   r.maxDisplacementM = *std::max_element(d.begin(), d.end());
 }
 
+// A CPU backend of the dense pile's scene for a precision and thread
+// count; nullptr with the model's refusal.
+std::unique_ptr<Backend> denseBackend(const Scene& s, Precision precision, int threads, std::string& refusal) {
+  FillResult fill = buildInitialGrains(s);
+  const ResolvedModel model = resolveModel(s, fill.grains);
+  refusal = model.refusal;
+  if (!refusal.empty()) return nullptr;
+  return makeCpuBackend(s, fill.grains, model, precision, threads);
+}
+
 DenseRow runOursDense(const Scene& s, const DensePileState& st, Precision precision, int threads, const DensePeerOptions& d) {
   DenseRow r;
   r.code = "sandpile";
@@ -317,13 +327,8 @@ DenseRow runOursDense(const Scene& s, const DensePileState& st, Precision precis
   r.version = "sandpile " SANDPILE_VERSION;
   r.contactModel = "hertz + restitution damping (Kuwabara-Kono form) + mindlin (k_t = 8 G* a, gamma_t = gamma_n sqrt(k_t/k_n), "
                    "capped at mu F_n), velocity-verlet, " + r.precision + ", Verlet lists (skin 0.2 R), wall culling";
-  FillResult fill = buildInitialGrains(s);
-  const ResolvedModel model = resolveModel(s, fill.grains);
-  if (!model.refusal.empty()) {
-    r.failure = model.refusal;
-    return r;
-  }
-  auto backend = makeCpuBackend(s, fill.grains, model, precision, threads);
+  auto backend = denseBackend(s, precision, threads, r.failure);
+  if (!backend) return r;
   std::vector<Vec3d> pos;
   if (!positionsById(backend->snapshot(), st.positionM.size(), pos)) {
     r.failure = "grain ids are not 0..n-1";
@@ -361,14 +366,10 @@ struct ScalingSamples {
 
 ScalingSamples alternatedScaling(const Scene& s, const DensePeerOptions& d) {
   ScalingSamples out;
-  FillResult fill = buildInitialGrains(s);
-  const ResolvedModel model = resolveModel(s, fill.grains);
-  if (!model.refusal.empty()) {
-    out.failure = model.refusal;
-    return out;
-  }
-  auto one = makeCpuBackend(s, fill.grains, model, Precision::Double, 1);
-  auto many = makeCpuBackend(s, fill.grains, model, Precision::Double, d.scalingThreads);
+  auto one = denseBackend(s, Precision::Double, 1, out.failure);
+  if (!one) return out;
+  auto many = denseBackend(s, Precision::Double, d.scalingThreads, out.failure);
+  if (!many) return out;
   one->step(d.warmupSteps);
   many->step(d.warmupSteps);
   out.segmentSteps = std::max(10, d.timedSteps / 10);

@@ -268,7 +268,7 @@ class CpuSolver final : public Backend {
       s.sphereVelocityMps[i] = Vec3d(vel_[g] + cross(omega_[g], lever_[i]));
       s.sphereRadiusM[i] = radius_[i];
       s.sphereGrain[i] = g;
-      s.sphereForceN[i] = Vec3d(sphereForce_[i]);
+      s.sphereForceN[i] = Vec3d(sphereSums_[i].force);
     }
     s.grainId = id_;
     s.grainLayer = layer_;
@@ -397,10 +397,7 @@ class CpuSolver final : public Backend {
     const size_t n = bodyOffset_.size();
     spherePos_.assign(n, real3(Real(0)));
     lever_.assign(n, real3(Real(0)));
-    sphereForce_.assign(n, real3(Real(0)));
-    sphereTorque_.assign(n, real3(Real(0)));
-    touchesPile_.assign(n, 0);
-    overlapRatio_.assign(n, Real(0));
+    sphereSums_.assign(n, ContactSums{});
     sphereKey_.assign(n, 0);
     sphereBucket_.assign(n, 0);
     sorted_.assign(n, 0);
@@ -680,7 +677,7 @@ class CpuSolver final : public Backend {
 
   // Stage (with Verlet lists): the grain-grain law once per listed pair.
   // The lower-numbered sphere (the list owner) sums its side at once into
-  // sphereForce_/sphereTorque_ (awake owners only: a sleeper keeps its last
+  // sphereSums_ (awake owners only: a sleeper keeps its last
   // forces for the frames); the partner's side (-F and its torque about the
   // partner's centre) is written to the partner's slot of pairOnPartner_
   // (grouped by partner, in pair order), which sphereContacts reads in one
@@ -794,10 +791,7 @@ class CpuSolver final : public Backend {
         }
       }
       if (!iAsleep) {
-        sphereForce_[s] = f;
-        sphereTorque_[s] = t;
-        touchesPile_[s] = std::uint8_t(pile);
-        overlapRatio_[s] = ratio;
+        sphereSums_[s] = ContactSums{f, ratio, t, pile ? Real(1) : Real(0)};
         contacts += localContacts;
       }
     }
@@ -818,10 +812,7 @@ class CpuSolver final : public Backend {
     args.pairSpring = pairSpring_.data();
     args.pairRolling = pairRolling_.data();
     args.pairHeld = pairHeld_.data();
-    args.sphereForce = sphereForce_.data();
-    args.sphereTorque = sphereTorque_.data();
-    args.touchesPile = touchesPile_.data();
-    args.overlapRatio = overlapRatio_.data();
+    args.sums = sphereSums_.data();
     args.law = laws_[kGrainGrain];
     args.damping = uniformDamping_;
     args.dt = dt_;
@@ -994,21 +985,27 @@ class CpuSolver final : public Backend {
         // This sphere's side of its own pairs was summed in pairForces; its
         // side of the pairs where it is the partner is added here, in pair
         // order (so the sums do not depend on the thread count).
-        f = sphereForce_[s];
-        t = sphereTorque_[s];
-        pile = touchesPile_[s];
-        ratio = overlapRatio_[s];
         // A pair not in contact left an all-zero share, so the loop adds
         // every slot without a branch (a third of the slots are zero: the
-        // test mispredicted on them).
+        // test mispredicted on them). A share has the layout of the sums:
+        // two rows (force and ratio, torque with the rolling couple and the
+        // owner's pile flag).
+        typename SumRows::row sumForce, sumTorque;
+        SumRows::load(sumForce, &sphereSums_[s].force.x);
+        SumRows::load(sumTorque, &sphereSums_[s].torque.x);
         for (unsigned r = revStart_[size_t(s)], e = revStart_[size_t(s) + 1]; r < e; ++r) {
           const PartnerShare& in = shares[r];
-          f += in.force;
-          t += in.torque;  // with the rolling couple
-          pile |= in.ownerPile != Real(0) ? 1 : 0;
-          ratio = std::max(ratio, in.ratio);
+          typename SumRows::row force, torque;
+          SumRows::load(force, &in.force.x);
+          SumRows::load(torque, &in.torque.x);
+          SumRows::add(sumForce, force);
+          SumRows::add(sumTorque, torque);
           localContacts += in.ratio > Real(0) ? 1 : 0;
         }
+        f = real3(SumRows::at(sumForce, 0), SumRows::at(sumForce, 1), SumRows::at(sumForce, 2));
+        ratio = SumRows::at(sumForce, 3);
+        t = real3(SumRows::at(sumTorque, 0), SumRows::at(sumTorque, 1), SumRows::at(sumTorque, 2));
+        pile = SumRows::at(sumTorque, 3) != Real(0) ? 1 : 0;
       } else {
         forEachGridNeighbour(xi, [&](unsigned k) {
           const int gj = sortedGrain_[k];
@@ -1084,13 +1081,10 @@ class CpuSolver final : public Backend {
         forgetWall(kWallGate);  // the gate has gone
       }
       if (pairPath) wallHeld_[size_t(s)] = held;
-      sphereForce_[s] = f;
-      sphereTorque_[s] = t;
-      touchesPile_[s] = std::uint8_t(pile);
-      overlapRatio_[s] = ratio;
+      sphereSums_[s] = ContactSums{f, ratio, t, pile ? Real(1) : Real(0)};
       maxRatio = std::max(maxRatio, ratio);
     }
-    if (useLists_) contacts += pairContacts_;  // the owners' sides (their overlap ratios are in overlapRatio_ already)
+    if (useLists_) contacts += pairContacts_;  // the owners' sides (their overlap ratios are in sphereSums_ already)
     contactSum_ += contacts;
     funnelSkipped_ += skipped;
     stepMaxOverlap_ = double(maxRatio);
@@ -1107,9 +1101,9 @@ class CpuSolver final : public Backend {
       real3 f = gravity_ * mass_[g], t(Real(0));
       int pile = 0;
       for (int s = firstSphere_[g], e = firstSphere_[g] + sphereCountOf_[g]; s < e; ++s) {
-        f += sphereForce_[s];
-        t += sphereTorque_[s];
-        pile |= touchesPile_[s];
+        f += sphereSums_[s].force;
+        t += sphereSums_[s].torque;
+        pile |= sphereSums_[s].touchesPile != Real(0) ? 1 : 0;
       }
       force_[g] = f;
       torque_[g] = t;
@@ -1212,7 +1206,7 @@ class CpuSolver final : public Backend {
         torque_[g] = real3(Real(0));
         // Its spheres keep their last contact forces for the frames, but not
         // their overlaps: the watchdog looks only at what was computed now.
-        for (int k = firstSphere_[g], e = firstSphere_[g] + sphereCountOf_[g]; k < e; ++k) overlapRatio_[k] = Real(0);
+        for (int k = firstSphere_[g], e = firstSphere_[g] + sphereCountOf_[g]; k < e; ++k) sphereSums_[k].overlapRatio = Real(0);
         changed = true;
       }
     }
@@ -1233,11 +1227,11 @@ class CpuSolver final : public Backend {
     }
     if (!diag_.failed && stepMaxOverlap_ > scene_.integration.maxOverlapRatio) {
       int worst = 0;
-      for (size_t s = 0; s < overlapRatio_.size(); ++s)
-        if (overlapRatio_[s] > overlapRatio_[worst]) worst = int(s);
+      for (size_t s = 0; s < sphereSums_.size(); ++s)
+        if (sphereSums_[s].overlapRatio > sphereSums_[worst].overlapRatio) worst = int(s);
       fail(sphereGrain_[worst], "overlap/radius (limit integration.max_overlap_ratio = " +
                                     std::to_string(scene_.integration.maxOverlapRatio) + ")",
-           double(overlapRatio_[worst]));
+           double(sphereSums_[worst].overlapRatio));
     }
   }
 
@@ -1410,6 +1404,8 @@ class CpuSolver final : public Backend {
   std::vector<int> pairOwner_;  // list entry -> its owner (the lower-numbered sphere)
   std::vector<PartnerShare> pairOnPartner_;
   using SphereState = simd::SphereState<Real>;
+  using ContactSums = simd::ContactSums<Real>;  // a sphere's force, torque, overlap ratio and pile flag
+  using SumRows = simd::SumRows<Real>;
   std::vector<SphereState> sphereState_;
   bool uniformMass_ = false;  // every grain of the run (queued ones too) has the same mass
   Real uniformDamping_ = 0;   // then: the grain-grain damping coefficient of every pair
@@ -1451,10 +1447,10 @@ class CpuSolver final : public Backend {
   std::vector<real3> wallCheckPos_;
   std::vector<Real> wallGap_;
   // spheres (one entry per child sphere)
-  std::vector<real3> bodyOffset_, spherePos_, lever_, sphereForce_, sphereTorque_;
-  std::vector<Real> radius_, overlapRatio_;
+  std::vector<real3> bodyOffset_, spherePos_, lever_;
+  std::vector<Real> radius_;
   std::vector<int> sphereGrain_;
-  std::vector<std::uint8_t> touchesPile_;
+  std::vector<ContactSums> sphereSums_;  // what each sphere's contacts sum to (its force for the frames)
   // grid
   std::vector<unsigned> sphereKey_, sphereBucket_, bucketStart_, cursor_, sorted_, sortedKey_;
   std::vector<real4> sortedPos_;

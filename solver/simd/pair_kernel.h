@@ -10,6 +10,7 @@
 // damping coefficient) and no sleeping sets; otherwise the scalar loop runs.
 #include <cstdint>
 #include <cstring>
+#include <type_traits>
 
 #include "solver/contact_law.h"
 
@@ -37,6 +38,88 @@ struct alignas(8 * sizeof(Real)) PartnerShare {
   Real ratio;  // overlap / min radius; 0: not in contact
   Vec3<Real> torque;  // of the force about the partner's grain centre, plus the rolling couple on the partner
   Real ownerPile;     // 1 if the owner's grain is in the pile, else 0
+};
+
+/// What a sphere's contacts sum to: the force and torque (with the rolling
+/// couples), the largest overlap / min radius of its contacts, and 1 if one
+/// of them is the floor or a pile grain, else 0. The layout of PartnerShare
+/// (force, ratio; torque, flag), so that a share joins the sums as two rows
+/// of four reals (SumRows).
+template <class Real>
+struct alignas(8 * sizeof(Real)) ContactSums {
+  Vec3<Real> force;
+  Real overlapRatio;
+  Vec3<Real> torque;
+  Real touchesPile;  // 0 or 1
+};
+
+/// GCC vectors of Bytes bytes (the attribute needs a concrete type).
+template <class Real, int Bytes>
+struct VectorOf;
+template <>
+struct VectorOf<double, 16> {
+  typedef double type __attribute__((vector_size(16)));
+  typedef long long bits __attribute__((vector_size(16)));
+};
+template <>
+struct VectorOf<double, 32> {
+  typedef double type __attribute__((vector_size(32)));
+  typedef long long bits __attribute__((vector_size(32)));
+};
+template <>
+struct VectorOf<float, 16> {
+  typedef float type __attribute__((vector_size(16)));
+  typedef int bits __attribute__((vector_size(16)));
+};
+
+/// The one rule by which a contact's row of four reals (a force or torque
+/// and its flag) joins a sum: x, y and z added, the fourth the larger of
+/// the two (std::max(sum, row): the overlap ratio, and a 0/1 flag as an
+/// or). A row is held as GCC vectors of Bytes bytes: 16 (SSE, every build)
+/// or, for doubles in the AVX2 unit, 32. Every lane is the IEEE operation
+/// the scalar sums did, so the sums are bit for bit those of adding
+/// component by component. (Rows go by reference, never by value: a 32-byte
+/// vector argument changes the ABI in the baseline build.)
+template <class Real, int Bytes = 16>
+struct SumRows {
+  using part = typename VectorOf<Real, Bytes>::type;
+  using bits = typename VectorOf<Real, Bytes>::bits;
+  static constexpr int kLanes = Bytes / int(sizeof(Real)), kParts = 4 / kLanes;
+  struct row {
+    part p[kParts];
+  };
+  static_assert(sizeof(row) == 4 * sizeof(Real));
+  [[gnu::always_inline]] static void load(row& r, const Real* from) {
+    for (int i = 0; i < kParts; ++i) __builtin_memcpy(&r.p[i], from + i * kLanes, Bytes);
+  }
+  [[gnu::always_inline]] static void store(Real* to, const row& r) {
+    for (int i = 0; i < kParts; ++i) __builtin_memcpy(to + i * kLanes, &r.p[i], Bytes);
+  }
+  [[gnu::always_inline]] static Real at(const row& r, int c) { return r.p[c / kLanes][c % kLanes]; }
+  /// r where keep, else +0 (a sum that starts again: 0 + x is x, as in a
+  /// scalar sum started from +0).
+  [[gnu::always_inline]] static void keepIf(row& r, bool keep) {
+    using bit = std::conditional_t<sizeof(Real) == 8, long long, int>;
+    const bits mask = bits{} - bit(keep);
+    for (int i = 0; i < kParts; ++i) r.p[i] = (part)((bits)r.p[i] & mask);
+  }
+  [[gnu::always_inline]] static void add(row& sum, const row& x) {
+    for (int i = 0; i + 1 < kParts; ++i) sum.p[i] += x.p[i];
+    part& s = sum.p[kParts - 1];
+    const part& v = x.p[kParts - 1];
+    const part added = s + v;
+    const part larger = s < v ? v : s;
+    // (added x, y, z with larger w: for four floats in two shuffles, which
+    // SSE2 has as two SHUFPS; GCC made seven instructions of the one-step form)
+    if constexpr (kLanes == 2) {
+      s = __builtin_shuffle(added, larger, bits{0, 3});
+    } else if constexpr (sizeof(Real) == 4) {
+      const part wz = __builtin_shuffle(larger, added, bits{3, 3, 6, 6});  // (larger w, larger w, added z, added z)
+      s = __builtin_shuffle(added, wz, bits{0, 1, 6, 4});
+    } else {
+      s = __builtin_shuffle(added, larger, bits{0, 1, 2, 7});
+    }
+  }
 };
 
 /// A contact's history vector padded to four reals (the padding stays +0),
@@ -74,10 +157,7 @@ struct PairStageArgs {
   HistoryVector<Real>* pairSpring = nullptr;   // history (when history is set)
   HistoryVector<Real>* pairRolling = nullptr;  // (when rollingHistory is set; else it stays +0)
   std::uint8_t* pairHeld = nullptr;  // (with history) per pair: 0 when its histories and its share are known to be +0
-  Vec3<Real>* sphereForce = nullptr;  // the owner's sums (every owner of the range is written)
-  Vec3<Real>* sphereTorque = nullptr;
-  std::uint8_t* touchesPile = nullptr;
-  Real* overlapRatio = nullptr;
+  ContactSums<Real>* sums = nullptr;  // the owners' sums (every owner of the range is written)
   typename Law<Real>::PairLaw law{};
   Real damping = 0;  // the grain-grain damping coefficient (grains of one mass)
   Real dt = 0;

@@ -146,7 +146,6 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
   using lane = typename L::lane;
   using lane3 = typename L::lane3;
   using mask = typename L::lmask;
-  using real3 = Vec3<Real>;
   constexpr int W = Lanes::kWidth;
   constexpr int kPrefetchBatches = 3;
   using Index = std::ptrdiff_t;  // a record's first real
@@ -155,6 +154,18 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
   static_assert(kStride == 16 && kHistoryStride == 4, "records of 16 reals, histories of 4");
   static_assert(sizeof(typename L::PairLaw) == sizeof(a.law), "the same PairLaw layout on lanes");
   const typename L::PairLaw law = std::bit_cast<typename L::PairLaw>(a.law);
+  // The arrays in locals: the stage stores through pointers, and the
+  // compiler cannot know that they leave `a` alone (it reloaded a.sums
+  // after every lane's store).
+  const SphereState<Real>* const state = a.state;
+  const int* const pairOwner = a.pairOwner;
+  const int* const listPartner = a.listPartner;
+  const unsigned* const partnerSlot = a.partnerSlot;
+  PartnerShare<Real>* const shares = a.share;
+  HistoryVector<Real>* const pairSpring = a.pairSpring;
+  HistoryVector<Real>* const pairRolling = a.pairRolling;
+  std::uint8_t* const pairHeld = a.pairHeld;
+  ContactSums<Real>* const sums = a.sums;
   const Real* records = reinterpret_cast<const Real*>(a.state);
   const Real* springs = reinterpret_cast<const Real*>(a.pairSpring);
   const Real* rollingSprings = reinterpret_cast<const Real*>(a.pairRolling);
@@ -167,17 +178,12 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
   // not a branch: the owner changes after a random count of pairs, and the
   // branch mispredicted on it). Owners without a touching pair keep the
   // zeros written first.
-  for (int o = ownerBegin; o < ownerEnd; ++o) {
-    a.sphereForce[o] = real3(Real(0));
-    a.sphereTorque[o] = real3(Real(0));
-    a.touchesPile[o] = 0;
-    a.overlapRatio[o] = 0;
-  }
-  // The owner whose sums are open (none yet), and its sums (the scalar loop's f, t, pile, ratio).
+  for (int o = ownerBegin; o < ownerEnd; ++o) sums[o] = ContactSums<Real>{};
+  // The owner whose sums are open (none yet), and its sums as two rows
+  // (the scalar loop's force and ratio, torque and pile flag).
+  using Rows = SumRows<Real, std::is_same_v<Arch, xsimd::sse2> ? 16 : int(4 * sizeof(Real))>;
   int current = -1;
-  real3 f(Real(0)), t(Real(0));
-  int pile = 0;
-  Real ratio = 0;
+  typename Rows::row sumForce{}, sumTorque{};
   long contacts = 0;
   using Loader = RecordLoader<Real, Arch>;
   // The pairs are taken a block at a time in two passes: the first finds
@@ -195,16 +201,16 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
       Index ownerAt[W], partnerAt[W];
       for (int l = 0; l < W; ++l) {
         const unsigned k = k0 + unsigned(std::min(l, count - 1));  // spare lanes repeat the last pair
-        ownerAt[l] = Index(a.pairOwner[k]) * kStride;
-        partnerAt[l] = Index(a.listPartner[k]) * kStride;
+        ownerAt[l] = Index(pairOwner[k]) * kStride;
+        partnerAt[l] = Index(listPartner[k]) * kStride;
       }
       // Partner records and slots a few batches ahead (the second pass reads them too).
       for (int l = 0; l < W; ++l) {
         const unsigned ahead = k0 + unsigned(kPrefetchBatches * W + l);
         if (ahead < kEnd) {
-          __builtin_prefetch(a.state + a.listPartner[ahead]);
-          if constexpr (sizeof(SphereState<Real>) > 64) __builtin_prefetch(reinterpret_cast<const char*>(a.state + a.listPartner[ahead]) + 64);
-          __builtin_prefetch(a.share + a.partnerSlot[ahead], 1);
+          __builtin_prefetch(state + listPartner[ahead]);
+          if constexpr (sizeof(SphereState<Real>) > 64) __builtin_prefetch(reinterpret_cast<const char*>(state + listPartner[ahead]) + 64);
+          __builtin_prefetch(shares + partnerSlot[ahead], 1);
         }
       }
       lane3 xi, xj;
@@ -227,13 +233,12 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
         // share and zero histories already, and they are neither read nor
         // written again (a quarter of the listed pairs: each a cache line
         // of share fetched and written back every step).
-        if (!history) {
-          a.share[a.partnerSlot[k]] = PartnerShare<Real>{};
-        } else if (a.pairHeld[k]) {
-          a.share[a.partnerSlot[k]] = PartnerShare<Real>{};
-          forgetHistory(a.pairSpring[k]);
-          if (rollingHistory) forgetHistory(a.pairRolling[k]);
-          a.pairHeld[k] = 0;
+        if (history && !pairHeld[k]) return;
+        shares[partnerSlot[k]] = PartnerShare<Real>{};
+        if (history) {
+          forgetHistory(pairSpring[k]);
+          if (rollingHistory) forgetHistory(pairRolling[k]);
+          pairHeld[k] = 0;
         }
       };
       if (count == W) {
@@ -253,15 +258,15 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
       Real *shareForceAt[W], *shareTorqueAt[W], *springAt[W], *rollingSpringAt[W];
       for (int l = 0; l < W; ++l) {
         const unsigned k = pairs[std::min(l, count - 1)];
-        ownerOf[l] = a.pairOwner[k];
+        ownerOf[l] = pairOwner[k];
         ownerAt[l] = Index(ownerOf[l]) * kStride;
-        partnerAt[l] = Index(a.listPartner[k]) * kStride;
+        partnerAt[l] = Index(listPartner[k]) * kStride;
         historyAt[l] = Index(k) * kHistoryStride;
-        PartnerShare<Real>& share = a.share[a.partnerSlot[k]];
+        PartnerShare<Real>& share = shares[partnerSlot[k]];
         shareForceAt[l] = &share.force.x;
         shareTorqueAt[l] = &share.torque.x;
-        springAt[l] = history ? &a.pairSpring[k].v.x : nullptr;
-        rollingSpringAt[l] = rollingHistory ? &a.pairRolling[k].v.x : nullptr;
+        springAt[l] = history ? &pairSpring[k].v.x : nullptr;
+        rollingSpringAt[l] = rollingHistory ? &pairRolling[k].v.x : nullptr;
       }
       lane3 xi, xj, Xi, Xj, Vi, Vj, Wi, Wj;
       lane ri, rj, pileI, pileJ, unused;
@@ -299,7 +304,7 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
         Loader::storeRows(r.history.spring.x, r.history.spring.y, r.history.spring.z, lane(Real(0)), springAt);
         if (rollingHistory)
           Loader::storeRows(r.history.rollingSpring.x, r.history.rollingSpring.y, r.history.rollingSpring.z, lane(Real(0)), rollingSpringAt);
-        for (int l = 0; l < count; ++l) a.pairHeld[pairs[l]] = 1;
+        for (int l = 0; l < count; ++l) pairHeld[pairs[l]] = 1;
       } else {
         F = L::contactForce(law, damping, normal, overlap, vcj - vci);
       }
@@ -319,19 +324,16 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
         const int owner = ownerOf[l];
         const bool fresh = owner != current;
         current = owner;
-        // (0 + x is x for every x but -0, and the scalar loop's sums start from +0 too)
-        f.x = (fresh ? Real(0) : f.x) + ownForce[l][0];
-        f.y = (fresh ? Real(0) : f.y) + ownForce[l][1];
-        f.z = (fresh ? Real(0) : f.z) + ownForce[l][2];
-        t.x = (fresh ? Real(0) : t.x) + ownTorque[l][0];
-        t.y = (fresh ? Real(0) : t.y) + ownTorque[l][1];
-        t.z = (fresh ? Real(0) : t.z) + ownTorque[l][2];
-        pile = (fresh ? 0 : pile) | (ownTorque[l][3] != Real(0) ? 1 : 0);
-        ratio = std::max(fresh ? Real(0) : ratio, ownForce[l][3]);
-        a.sphereForce[owner] = f;
-        a.sphereTorque[owner] = t;
-        a.touchesPile[owner] = std::uint8_t(pile);
-        a.overlapRatio[owner] = ratio;
+        // (the pile flag pileJ is 0 or 1, so the larger of two is their or)
+        Rows::keepIf(sumForce, !fresh);
+        Rows::keepIf(sumTorque, !fresh);
+        typename Rows::row forceRow, torqueRow;
+        Rows::load(forceRow, ownForce[l]);
+        Rows::load(torqueRow, ownTorque[l]);
+        Rows::add(sumForce, forceRow);
+        Rows::add(sumTorque, torqueRow);
+        Rows::store(&sums[owner].force.x, sumForce);
+        Rows::store(&sums[owner].torque.x, sumTorque);
       };
       if (count == W) {
 #pragma GCC unroll 8

@@ -23,6 +23,9 @@ struct SyntheticRun {
   // pile's bursts, plus landing spikes of flankLandingJ every 10 ms in the
   // pile column only (the impact zone); 0: no such column (an older folder)
   double flankScale = 0, flankLandingJ = 0;
+  // the pile's bursts (probability per sample of one starting) and its
+  // agitation noise (relative); both 0: a smooth ramp with no excursion
+  double burstProbability = 0.004, noiseScale = 0.2;
   unsigned seed = 1;
 };
 
@@ -45,8 +48,8 @@ inline void writeEnergyCsv(const std::filesystem::path& file, const SyntheticRun
   for (std::size_t i = 0; i < n; ++i) {
     const double t = static_cast<double>(i) * c.dt;
     const double frac = std::clamp((t - c.pourStart) / (c.pourEnd - c.pourStart), 0.0, 1.0);
-    ek[i] += 2e-8 * (1 + frac) * (1 + 0.2 * std::abs(g(rng)));
-    if (t > c.pourStart && t < c.pourEnd + 0.05 && u(rng) < 0.004) {
+    ek[i] += 2e-8 * (1 + frac) * (1 + c.noiseScale * std::abs(g(rng)));
+    if (t > c.pourStart && t < c.pourEnd + 0.05 && u(rng) < c.burstProbability) {
       const double size = 1e-7 * (0.3 + frac) * std::pow(1 - u(rng), -1.0 / 0.8);
       const double tau = 2e-3 * (0.5 + u(rng));
       for (std::size_t k = i; k < n && k < i + 400; ++k) {

@@ -245,6 +245,36 @@ TEST(AnalyzeCommand, AvalanchesReadTheFlankWhenTheRunHasIt) {
     EXPECT_DOUBLE_EQ(b.at("events")[k].at("t_start").get<double>(), a.at("events")[k].at("t_start").get<double>());
 }
 
+TEST(AnalyzeCommand, APourWithoutExcursionsSaysSo) {
+  // A smooth rise with neither bursts nor noise: no run of the signal
+  // crosses the k-sigma threshold, and the comparison row says that instead
+  // of "largest run 0.0 σ".
+  SyntheticRun calm;
+  calm.burstProbability = 0;
+  calm.noiseScale = 0;
+  const Analysed a = analyzeSynthetic("calm", calm);
+  ASSERT_EQ(a.report.at("avalanches").at("status"), "ok") << a.report.at("avalanches").dump();
+  EXPECT_EQ(a.report.at("avalanches").at("count"), 0u);
+  EXPECT_EQ(a.report.at("avalanches").at("max_peak_sigmas").get<double>(), 0.0);
+  bool seen = false;
+  for (const auto& c : a.report.at("paper_comparison"))
+    if (c.at("quantity") == "avalanches during the pour (Fig. 3)") {
+      seen = true;
+      EXPECT_EQ(c.at("ours"), "0 (no run above 3.0 σ)") << c.dump();
+      EXPECT_EQ(c.at("verdict"), "differs");
+    }
+  EXPECT_TRUE(seen);
+  // the bursty default names its largest run
+  const Analysed b = analyzeSynthetic("bursty", SyntheticRun{});
+  for (const auto& c : b.report.at("paper_comparison")) {
+    if (c.at("quantity") == "avalanches during the pour (Fig. 3)") {
+      EXPECT_NE(c.at("ours").get<std::string>().find("(largest run "), std::string::npos) << c.dump();
+    }
+  }
+  fs::remove_all(a.dir);
+  fs::remove_all(b.dir);
+}
+
 TEST(AnalyzeCommand, TheAvalancheSizeFloorIsTenGrainLandingsOfTheRunsScene) {
   // With the run's scene.json the events must release at least 10 m g h;
   // without it there is no floor and the report says so.
