@@ -359,6 +359,7 @@ DenseRow runOursDense(const Scene& s, const DensePileState& st, Precision precis
 // (segments of equal length, the same pile), and their median.
 struct ScalingSamples {
   std::vector<double> ratios;
+  std::vector<double> oneThreadRates, manyThreadRates;  // sphere-steps/s of each pair's two segments
   double median = NAN;
   int segmentSteps = 0;
   std::string failure;
@@ -382,6 +383,8 @@ ScalingSamples alternatedScaling(const Scene& s, const DensePeerOptions& d) {
   };
   for (int k = 0; k < d.scalingPairs; ++k) {
     const double r1 = rate(*one), r2 = rate(*many);
+    out.oneThreadRates.push_back(r1);
+    out.manyThreadRates.push_back(r2);
     if (r1 > 0) out.ratios.push_back(r2 / r1);
   }
   if (one->diagnostic().failed || many->diagnostic().failed) {
@@ -721,8 +724,12 @@ bool runDensePeerCase(const PeerBenchOptions& o, nlohmann::json& out, std::strin
                   {"threads_" + std::to_string(d.scalingThreads) + "_over_1_single_runs", num(scaling)}};
   nlohmann::json samples = nlohmann::json::array();
   for (const double r : alternated.ratios) samples.push_back(num(r));
+  nlohmann::json oneRates = nlohmann::json::array(), manyRates = nlohmann::json::array();
+  for (const double r : alternated.oneThreadRates) oneRates.push_back(num(r));
+  for (const double r : alternated.manyThreadRates) manyRates.push_back(num(r));
   jd["scaling_alternated"] = {{"threads", d.scalingThreads}, {"pairs", samples}, {"segment_steps", alternated.segmentSteps},
-                              {"median", num(alternated.median)}};
+                              {"median", num(alternated.median)}, {"sphere_steps_per_s_1_thread", oneRates},
+                              {"sphere_steps_per_s_threads", manyRates}};
   out["dense"] = jd;
   if (!io::writeFileAtomically(o.outputDir + "/peers_dense.csv", csv.str(), error)) return false;
   if (!io::writeFileAtomically(o.outputDir + "/dense.json", jd.dump(2) + "\n", error)) return false;

@@ -130,6 +130,14 @@ TEST(BenchPeersDense, SmallDensePileRunsInEveryCodeFromTheSamePositions) {
     EXPECT_LT(pairRatio.get<double>(), 10.0);
     pairs.push_back(pairRatio.get<double>());
   }
+  // Each pair's ratio is its two segments' rates, listed beside it.
+  ASSERT_EQ(alt["sphere_steps_per_s_1_thread"].size(), 5u) << alt.dump();
+  ASSERT_EQ(alt["sphere_steps_per_s_threads"].size(), 5u) << alt.dump();
+  for (size_t k = 0; k < 5; ++k) {
+    const double one = alt["sphere_steps_per_s_1_thread"][k].get<double>(), two = alt["sphere_steps_per_s_threads"][k].get<double>();
+    EXPECT_GT(one, 1e4);
+    EXPECT_NEAR(two / one, pairs[k], 1e-9 * pairs[k]) << alt.dump();
+  }
   std::sort(pairs.begin(), pairs.end());
   EXPECT_DOUBLE_EQ(alt["median"].get<double>(), pairs[2]);
   EXPECT_DOUBLE_EQ(d["ratios"]["threads_2_over_1"].get<double>(), pairs[2]);
