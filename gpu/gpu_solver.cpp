@@ -52,7 +52,7 @@ using Vec4f = Vec4<float>;
 constexpr const char* kPreamble =
     "#define real float\n#define real3 vec3\n#define real4 vec4\n#define SP_FN\n#define SP_CONST const\n"
     // one contact per invocation: a lane is a real, a lane mask a bool
-    "#define lane real\n#define lane3 real3\n#define lmask bool\n"
+    "#define lane real\n#define lane3 real3\n#define lane4 real4\n#define lmask bool\n"
     "real ifElse(bool c, real a, real b) { return c ? a : b; }\n"
     "real3 ifElse(bool c, real3 a, real3 b) { return c ? a : b; }\n";
 

@@ -29,6 +29,7 @@ struct Law {
   using uint = unsigned int;
   using lane = typename Lanes::lane;
   using lane3 = Vec3<lane>;
+  using lane4 = Vec4<lane>;
   using lmask = typename Lanes::mask;
   static constexpr bool kBatched = !std::is_same_v<lane, Real>;
 
@@ -59,6 +60,8 @@ struct Law {
   static lane dot(const lane3& a, const lane3& b) requires kBatched { return sp::dot(a, b); }
   static lane3 cross(const lane3& a, const lane3& b) requires kBatched { return sp::cross(a, b); }
   static lane length(const lane3& a) requires kBatched { return Lanes::sqrt(sp::dot(a, a)); }
+  static lane dot(const lane4& a, const lane4& b) requires kBatched { return sp::dot(a, b); }
+  static lane abs(lane x) requires kBatched { return Lanes::abs(x); }
   static lane ifElse(lmask c, lane a, lane b) requires kBatched { return Lanes::select(c, a, b); }
   static lane3 ifElse(lmask c, const lane3& a, const lane3& b) requires kBatched {
     return lane3(Lanes::select(c, a.x, b.x), Lanes::select(c, a.y, b.y), Lanes::select(c, a.z, b.z));

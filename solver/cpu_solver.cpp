@@ -40,6 +40,7 @@
 #include "solver/contact_law.h"
 #include "solver/insertion.h"
 #include "solver/kernel_params.h"
+#include "solver/simd/kick_kernel.h"
 #include "solver/simd/pair_kernel.h"
 
 namespace sp {
@@ -1111,20 +1112,45 @@ class CpuSolver final : public Backend {
     }
   }
 
-  // velocity-verlet first half: kick by the previous forces, drift.
+  // velocity-verlet first half: kick by the previous forces, drift. The
+  // batched kick (solver/simd/kick_kernel.h) runs the grains several at a
+  // time in SIMD lanes where it applies and hands the others back to
+  // kickGrain: the same result bit for bit.
   void kickAndDrift() {
     const int ng = int(awakeGrains_.size());
-    const Real h = Real(0.5) * dt_;
+    if (batchedKick_) {
+      simd::KickArgs<Real> args;
+      args.grains = awakeGrains_.data();
+      args.velocity = vel_.data();
+      args.position = pos_.data();
+      args.angularMomentum = angMom_.data();
+      args.orientation = quat_.data();
+      args.angularVelocity = omega_.data();
+      args.force = force_.data();
+      args.torque = torque_.data();
+      args.mass = mass_.data();
+      args.inverseInertia = invInertia_.data();
+      args.dt = dt_;
+      args.scalarKick = [](void* solver, int g) { static_cast<CpuSolver*>(solver)->kickGrain(g); };
+      args.context = this;
+      const simd::KickStage<Real> stage = batchedKick_;
+      const int chunks = (ng + kKickChunk - 1) / kKickChunk;
 #pragma omp parallel for num_threads(threads_) schedule(static)
-    for (int a = 0; a < ng; ++a) {
-      const int g = awakeGrains_[a];
-      vel_[g] += force_[g] * (h / mass_[g]);
-      pos_[g] += vel_[g] * dt_;
-      angMom_[g] += torque_[g] * h;
-      const real3 w = L::angularVelocityFromMomentum(quat_[g], invInertia_[g], angMom_[g]);
-      quat_[g] = L::integrateOrientation(quat_[g], w, dt_);
-      omega_[g] = L::angularVelocityFromMomentum(quat_[g], invInertia_[g], angMom_[g]);
+      for (int c = 0; c < chunks; ++c) stage(args, c * kKickChunk, std::min(ng, (c + 1) * kKickChunk));
+      return;
     }
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (int a = 0; a < ng; ++a) kickGrain(awakeGrains_[a]);
+  }
+
+  void kickGrain(int g) {
+    const Real h = Real(0.5) * dt_;
+    vel_[g] += force_[g] * (h / mass_[g]);
+    pos_[g] += vel_[g] * dt_;
+    angMom_[g] += torque_[g] * h;
+    const real3 w = L::angularVelocityFromMomentum(quat_[g], invInertia_[g], angMom_[g]);
+    quat_[g] = L::integrateOrientation(quat_[g], w, dt_);
+    omega_[g] = L::angularVelocityFromMomentum(quat_[g], invInertia_[g], angMom_[g]);
   }
 
   // Stage: advance velocities and poses with the chosen scheme.
@@ -1425,6 +1451,8 @@ class CpuSolver final : public Backend {
   // owners one call of it takes (the scalar loop's dynamic chunk).
   const char* pairStageIsa_ = "scalar";
   simd::PairStage<Real> batchedPairStage_ = simd::bestPairStage<Real>(&pairStageIsa_);
+  simd::KickStage<Real> batchedKick_ = simd::bestKickStage<Real>();
+  static constexpr int kKickChunk = 1024;  // grains a task of the batched kick
   static constexpr int kPairStageOwners = 256;
   static constexpr int kWallPrefetchSpheres = 8;  // sphereContacts: how far ahead the wall springs are fetched
   static constexpr unsigned kPrefetchPairs = 6;  // pairForces reads partners' records this far ahead

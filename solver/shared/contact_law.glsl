@@ -258,21 +258,36 @@ SP_FN real3 rotateVectorInverse(real4 q, real3 v) {
   real4 conj = real4(-q.x, -q.y, -q.z, q.w);
   return rotateVector(conj, v);
 }
-SP_FN real4 quaternionProduct(real4 a, real4 b) {
-  real3 av = real3(a.x, a.y, a.z);
-  real3 bv = real3(b.x, b.y, b.z);
-  real3 v = bv * a.w + av * b.w + cross(av, bv);
-  return real4(v.x, v.y, v.z, a.w * b.w - dot(av, bv));
+// (on lanes: the batched kick runs it on several grains at once)
+SP_FN lane4 quaternionProduct(lane4 a, lane4 b) {
+  lane3 av = lane3(a.x, a.y, a.z);
+  lane3 bv = lane3(b.x, b.y, b.z);
+  lane3 v = bv * a.w + av * b.w + cross(av, bv);
+  return lane4(v.x, v.y, v.z, a.w * b.w - dot(av, bv));
 }
 // q / |q| for a quaternion that is a unit one but for round-off (|q|^2 =
 // 1 + e, |e| < 1e-6): one Newton step of 1/sqrt(|q|^2) from 1, whose error
 // 3 e^2 / 8 is below the working precision's round-off for the e a product
 // of unit quaternions leaves (a few ulp), without the square root and the
 // division of normalize(); any other q gets normalize().
+SP_FN lane4 renormaliseNearUnit(lane4 q, lane norm2) {
+  return q * (real(1.5) - real(0.5) * norm2);
+}
 SP_FN real4 renormalise(real4 q) {
   real norm2 = dot(q, q);
-  if (abs(norm2 - real(1.0)) < real(1e-6)) return q * (real(1.5) - real(0.5) * norm2);
+  if (abs(norm2 - real(1.0)) < real(1e-6)) return renormaliseNearUnit(q, norm2);
   return normalize(q);
+}
+
+// The rotation increment dq = (w sin(x) / |w|, cos(x)) from x^2 (the half
+// angle's square) by the Taylor series to the x^7 / x^8 terms, for x below
+// 0.05 rad: there the first term left out is under 1e-16 relative, and
+// sin/cos cost a tenth of a step. The coefficients are reciprocals in the
+// working precision (folded at compile time), so the series has no division.
+SP_FN lane4 orientationIncrementSeries(lane3 angularVelocity, lane x2, real halfDt) {
+  lane sinOverRate = halfDt * (real(1.0) - x2 * (real(1.0) / real(6.0)) * (real(1.0) - x2 * (real(1.0) / real(20.0)) * (real(1.0) - x2 * (real(1.0) / real(42.0)))));
+  lane c = real(1.0) - x2 * real(0.5) * (real(1.0) - x2 * (real(1.0) / real(12.0)) * (real(1.0) - x2 * (real(1.0) / real(30.0)) * (real(1.0) - x2 * (real(1.0) / real(56.0)))));
+  return lane4(angularVelocity.x * sinOverRate, angularVelocity.y * sinOverRate, angularVelocity.z * sinOverRate, c);
 }
 
 // Exact rotation by the world-frame angular velocity over dt (exponential
@@ -287,22 +302,11 @@ SP_FN real4 integrateOrientation(real4 q, real3 angularVelocity, real dt) {
   real halfDt = real(0.5) * dt;
   real x2 = dot(angularVelocity, angularVelocity) * (halfDt * halfDt);  // (half angle)^2
   if (!(x2 > real(1e-24))) return renormalise(q);  // half angle 1e-12 rad or less: no turn
-  real sinOverRate;  // sin(x) / |w|
-  real c;
-  if (x2 < real(0.0025)) {
-    // Taylor series to the x^7 / x^8 terms: below 0.05 rad the first term
-    // left out is under 1e-16 relative, and sin/cos cost a tenth of a step.
-    // The coefficients are reciprocals in the working precision (folded at
-    // compile time), so the series has no division.
-    sinOverRate = halfDt * (real(1.0) - x2 * (real(1.0) / real(6.0)) * (real(1.0) - x2 * (real(1.0) / real(20.0)) * (real(1.0) - x2 * (real(1.0) / real(42.0)))));
-    c = real(1.0) - x2 * real(0.5) * (real(1.0) - x2 * (real(1.0) / real(12.0)) * (real(1.0) - x2 * (real(1.0) / real(30.0)) * (real(1.0) - x2 * (real(1.0) / real(56.0)))));
-  } else {
-    real rate = length(angularVelocity);
-    real halfAngle = halfDt * rate;
-    sinOverRate = sin(halfAngle) * (real(1.0) / rate);
-    c = cos(halfAngle);
-  }
-  real4 dq = real4(angularVelocity.x * sinOverRate, angularVelocity.y * sinOverRate, angularVelocity.z * sinOverRate, c);
+  if (x2 < real(0.0025)) return renormalise(quaternionProduct(orientationIncrementSeries(angularVelocity, x2, halfDt), q));
+  real rate = length(angularVelocity);
+  real halfAngle = halfDt * rate;
+  real sinOverRate = sin(halfAngle) * (real(1.0) / rate);  // sin(x) / |w|
+  real4 dq = real4(angularVelocity.x * sinOverRate, angularVelocity.y * sinOverRate, angularVelocity.z * sinOverRate, cos(halfAngle));
   return renormalise(quaternionProduct(dq, q));
 }
 // omega = R I_body^-1 R^T L, with the body frame on the principal axes.

@@ -18,6 +18,7 @@ struct BatchLanes {
   static constexpr int kWidth = int(lane::size);
 
   static lane sqrt(const lane& x) { return xsimd::sqrt(x); }
+  static lane abs(const lane& x) { return xsimd::abs(x); }
   // std::pow per lane: xsimd's pow rounds differently, and this one is only
   // reached for exponents other than 0, 1/4, 1/2, 1 and 3/2.
   static lane pow(const lane& x, const lane& e) {

@@ -1,6 +1,8 @@
 // Run-time choice of the batched pair stage (pair_kernel.h).
 #include "solver/simd/pair_kernel.h"
 
+#include "solver/simd/kick_kernel.h"
+
 #include <cstdlib>
 #include <cstring>
 
@@ -15,6 +17,10 @@ long pairStageAvx2Double(const PairStageArgs<double>&, int, int);
 long pairStageAvx2Float(const PairStageArgs<float>&, int, int);
 long pairStageSse2Double(const PairStageArgs<double>&, int, int);
 long pairStageSse2Float(const PairStageArgs<float>&, int, int);
+int kickAvx2Double(const KickArgs<double>&, int, int);
+int kickAvx2Float(const KickArgs<float>&, int, int);
+int kickSse2Double(const KickArgs<double>&, int, int);
+int kickSse2Float(const KickArgs<float>&, int, int);
 #endif
 
 namespace {
@@ -59,6 +65,34 @@ PairStage<Real> bestPairStage(const char** isa) {
   return nullptr;
 }
 
+template <class Real>
+KickStage<Real> kickStageFor(const char* isa) {
+#if defined(SANDPILE_SIMD_X86)
+  constexpr bool isDouble = sizeof(Real) == 8;
+  if (std::strcmp(isa, "avx2") == 0 && xsimd::available_architectures().avx2) {
+    if constexpr (isDouble) return &kickAvx2Double; else return &kickAvx2Float;
+  }
+  if (std::strcmp(isa, "sse2") == 0) {
+    if constexpr (isDouble) return &kickSse2Double; else return &kickSse2Float;
+  }
+#else
+  (void)isa;
+#endif
+  return nullptr;
+}
+
+// The pair stage's instruction set (and SANDPILE_SIMD's choice) for the kick too.
+template <class Real>
+KickStage<Real> bestKickStage() {
+  const char* isa = "scalar";
+  if (!bestPairStage<Real>(&isa)) return nullptr;
+  return kickStageFor<Real>(isa);
+}
+
+template KickStage<double> kickStageFor<double>(const char*);
+template KickStage<float> kickStageFor<float>(const char*);
+template KickStage<double> bestKickStage<double>();
+template KickStage<float> bestKickStage<float>();
 template PairStage<double> pairStageFor<double>(const char*);
 template PairStage<float> pairStageFor<float>(const char*);
 template PairStage<double> bestPairStage<double>(const char**);

@@ -52,3 +52,9 @@ sandpile_add_test(test_pair_stage
   SOURCES test_pair_stage.cpp
   DEPS sandpile_solver
   LABELS solver TIMEOUT 600)
+
+# Issue 13: the batched kick is the scalar kick, bit for bit.
+sandpile_add_test(test_kick_stage
+  SOURCES test_kick_stage.cpp
+  DEPS sandpile_solver
+  LABELS solver TIMEOUT 600)
