@@ -32,22 +32,31 @@ const char* requested() {
   return v && *v ? v : "auto";
 }
 
+// The unit of instruction set `isa` of a stage (avx2 only where this CPU
+// has it), or nullptr.
+template <class Stage>
+Stage unitFor(const char* isa, Stage avx2, Stage sse2) {
+#if defined(SANDPILE_SIMD_X86)
+  if (std::strcmp(isa, "avx2") == 0 && xsimd::available_architectures().avx2) return avx2;
+  if (std::strcmp(isa, "sse2") == 0) return sse2;
+#else
+  (void)isa;
+  (void)avx2;
+  (void)sse2;
+#endif
+  return nullptr;
+}
+
 }  // namespace
 
 template <class Real>
 PairStage<Real> pairStageFor(const char* isa) {
 #if defined(SANDPILE_SIMD_X86)
-  constexpr bool isDouble = sizeof(Real) == 8;
-  if (std::strcmp(isa, "avx2") == 0 && xsimd::available_architectures().avx2) {
-    if constexpr (isDouble) return &pairStageAvx2Double; else return &pairStageAvx2Float;
-  }
-  if (std::strcmp(isa, "sse2") == 0) {
-    if constexpr (isDouble) return &pairStageSse2Double; else return &pairStageSse2Float;
-  }
+  if constexpr (sizeof(Real) == 8) return unitFor<PairStage<Real>>(isa, &pairStageAvx2Double, &pairStageSse2Double);
+  else return unitFor<PairStage<Real>>(isa, &pairStageAvx2Float, &pairStageSse2Float);
 #else
-  (void)isa;
+  return unitFor<PairStage<Real>>(isa, nullptr, nullptr);
 #endif
-  return nullptr;
 }
 
 template <class Real>
@@ -68,17 +77,11 @@ PairStage<Real> bestPairStage(const char** isa) {
 template <class Real>
 KickStage<Real> kickStageFor(const char* isa) {
 #if defined(SANDPILE_SIMD_X86)
-  constexpr bool isDouble = sizeof(Real) == 8;
-  if (std::strcmp(isa, "avx2") == 0 && xsimd::available_architectures().avx2) {
-    if constexpr (isDouble) return &kickAvx2Double; else return &kickAvx2Float;
-  }
-  if (std::strcmp(isa, "sse2") == 0) {
-    if constexpr (isDouble) return &kickSse2Double; else return &kickSse2Float;
-  }
+  if constexpr (sizeof(Real) == 8) return unitFor<KickStage<Real>>(isa, &kickAvx2Double, &kickSse2Double);
+  else return unitFor<KickStage<Real>>(isa, &kickAvx2Float, &kickSse2Float);
 #else
-  (void)isa;
+  return unitFor<KickStage<Real>>(isa, nullptr, nullptr);
 #endif
-  return nullptr;
 }
 
 // The pair stage's instruction set (and SANDPILE_SIMD's choice) for the kick too.
