@@ -19,8 +19,8 @@ int kickBatched(const KickArgs<Real>& a, int begin, int end) {
   using lane4 = typename L::lane4;
   using mask = typename L::lmask;
   constexpr int W = Lanes::kWidth;
+  // half a step: the kick's, and integrateOrientation's halfDt
   const Real dt = a.dt, h = Real(0.5) * a.dt;
-  const Real halfDt = Real(0.5) * a.dt;  // integrateOrientation's
   int scalar = 0;
   // Lanes from the grains' array entries (through an aligned buffer: the
   // arrays are of Vec3, 12 or 24 bytes apart) and back.
@@ -63,9 +63,9 @@ int kickBatched(const KickArgs<Real>& a, int begin, int end) {
     const mask isotropic = (inverseInertia.x == inverseInertia.y) && (inverseInertia.y == inverseInertia.z);
     const lane3 spin = angularMomentum * inverseInertia.x;
     // integrateOrientation's series path, then renormalise's near-unit one
-    const lane x2 = L::dot(spin, spin) * lane(halfDt * halfDt);
+    const lane x2 = L::dot(spin, spin) * lane(h * h);
     const lane4 previous(lane::load_aligned(q[0]), lane::load_aligned(q[1]), lane::load_aligned(q[2]), lane::load_aligned(q[3]));
-    const lane4 turned = L::quaternionProduct(L::orientationIncrementSeries(spin, x2, halfDt), previous);
+    const lane4 turned = L::quaternionProduct(L::orientationIncrementSeries(spin, x2, h), previous);
     const lane norm2 = L::dot(turned, turned);
     const mask common = isotropic && (x2 > lane(Real(1e-24))) && (x2 < lane(Real(0.0025))) &&
                         (L::abs(norm2 - lane(Real(1))) < lane(Real(1e-6)));

@@ -166,9 +166,9 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
   HistoryVector<Real>* const pairRolling = a.pairRolling;
   std::uint8_t* const pairHeld = a.pairHeld;
   ContactSums<Real>* const sums = a.sums;
-  const Real* records = reinterpret_cast<const Real*>(a.state);
-  const Real* springs = reinterpret_cast<const Real*>(a.pairSpring);
-  const Real* rollingSprings = reinterpret_cast<const Real*>(a.pairRolling);
+  const Real* records = reinterpret_cast<const Real*>(state);
+  const Real* springs = reinterpret_cast<const Real*>(pairSpring);
+  const Real* rollingSprings = reinterpret_cast<const Real*>(pairRolling);
   const Real damping = a.damping, dt = a.dt;
   const bool history = a.history, rolling = a.rolling, rollingHistory = a.history && a.rollingHistory;
 
