@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "analysis/number_format.h"
+#include "analysis/stats.h"
 #include "app/bench_peers.h"
 #include "io/atomic_file.h"
 #include "io/scene_json.h"
@@ -391,12 +392,7 @@ ScalingSamples alternatedScaling(const Scene& s, const DensePeerOptions& d) {
     out.failure = "watchdog: " + (one->diagnostic().failed ? one->diagnostic().message() : many->diagnostic().message());
     return out;
   }
-  if (!out.ratios.empty()) {
-    std::vector<double> sorted = out.ratios;
-    std::sort(sorted.begin(), sorted.end());
-    const size_t m = sorted.size() / 2;
-    out.median = sorted.size() % 2 ? sorted[m] : 0.5 * (sorted[m - 1] + sorted[m]);
-  }
+  out.median = analysis::median(out.ratios);  // NaN without a sample
   return out;
 }
 
