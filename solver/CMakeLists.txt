@@ -12,10 +12,17 @@ find_path(XSIMD_INCLUDE_DIR xsimd/xsimd.hpp REQUIRED)
 target_sources(sandpile_solver PRIVATE simd/pair_kernel.cpp)
 target_include_directories(sandpile_solver SYSTEM PUBLIC ${XSIMD_INCLUDE_DIR})
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
-  target_sources(sandpile_solver PRIVATE simd/pair_kernel_sse2.cpp simd/pair_kernel_avx2.cpp)
+  target_sources(sandpile_solver PRIVATE simd/pair_kernel_sse2.cpp simd/pair_kernel_avx2.cpp simd/pair_kernel_avx512.cpp)
   target_compile_definitions(sandpile_solver PRIVATE SANDPILE_SIMD_X86=1)
   set_source_files_properties(simd/pair_kernel_sse2.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
   set_source_files_properties(simd/pair_kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off;-fno-math-errno")
+  # (-mavx512f brings FMA with it: -ffp-contract=off keeps every product
+  # and sum rounded on its own, as in the scalar loop. GCC 12's
+  # avx512fintrin.h initialises its undefined registers from themselves,
+  # which -Wuninitialized reports wherever they are inlined; the same code
+  # is checked with those warnings on in the AVX2 and SSE2 units.)
+  set_source_files_properties(simd/pair_kernel_avx512.cpp PROPERTIES COMPILE_OPTIONS
+    "-mavx512f;-mavx512cd;-mavx512dq;-mavx512bw;-mavx512vl;-ffp-contract=off;-fno-math-errno;-Wno-uninitialized;-Wno-maybe-uninitialized")
 endif()
 # The shared contact law must not convert floating-point values implicitly
 # (a missing built-in would bind to C's int abs(int)): contact_law_check.cpp

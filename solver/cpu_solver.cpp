@@ -703,8 +703,8 @@ class CpuSolver final : public Backend {
     const SphereState* state = sphereState_.data();
     const unsigned* listStart = listStart_.data();
     const int* listPartner = listPartner_.data();
-    const unsigned* partnerSlot = partnerSlot_.data();
     const unsigned pairCount = unsigned(listPartner_.size());
+    const unsigned* partnerSlot = partnerSlot_.data();
     PartnerShare* share = pairOnPartner_.data();
     HistoryVector* pairSpring = pairSpring_.data();
     HistoryVector* pairRolling = pairRolling_.data();
@@ -949,37 +949,10 @@ class CpuSolver final : public Backend {
       const int gi = sphereGrain_[s];
       const real3 xi = spherePos_[s];
       const Real ri = radius_[s];
-      const real3 Xi = pos_[gi], Vi = vel_[gi], Wi = omega_[gi];
-      const Real mi = mass_[gi];
       real3 f(Real(0)), t(Real(0));
       int pile = 0;
       Real ratio = 0;
-      // One partner sphere sj (of grain gj, centre and radius pj): the
-      // grain-grain law, and the wake test of a sleeping partner.
       long localContacts = 0;
-      const auto partner = [&](const real4& pj, int gj, int sj) {
-        const real3 d(pj.x - xi.x, pj.y - xi.y, pj.z - xi.z);
-        const Real reach = ri + pj.w;
-        const Real dist2 = dot(d, d);
-        if (sleeping && asleep_[gj]) wakeTest(s, sj, false, reach + wakeMargin_, dist2, wake2);  // this sphere is awake
-        if (dist2 >= reach * reach) return;
-        const Real dist = std::sqrt(dist2);
-        // Coincident centres: any normal will do, as long as i and j
-        // use opposite ones (ordered by sphere index).
-        const real3 normal = dist > Real(0) ? d / dist : real3(Real(0), Real(0), s < sj ? Real(1) : Real(-1));
-        const Real overlap = reach - dist;
-        const real3 c = xi + normal * (ri - Real(0.5) * overlap);
-        const real3 vci = Vi + cross(Wi, c - Xi);
-        const real3 vcj = vel_[gj] + cross(omega_[gj], c - pos_[gj]);
-        const Real mj = mass_[gj];
-        const Real damping = L::dampingFor(lawGG, mi * mj / (mi + mj));
-        const real3 F = L::contactForce(lawGG, damping, normal, overlap, vcj - vci);
-        f += F;
-        t += cross(c - Xi, F);
-        pile |= region_[gj] == kRegionPile ? 1 : 0;
-        ratio = std::max(ratio, overlap / std::min(ri, pj.w));
-        ++localContacts;
-      };
       if (useLists_) {
         // Pair forces from pairForces: + where this sphere is the first of
         // the pair, - where it is the partner, in a fixed order.
@@ -1008,14 +981,61 @@ class CpuSolver final : public Backend {
         t = real3(SumRows::at(sumTorque, 0), SumRows::at(sumTorque, 1), SumRows::at(sumTorque, 2));
         pile = SumRows::at(sumTorque, 3) != Real(0) ? 1 : 0;
       } else {
+        const real3 Xi = pos_[gi], Vi = vel_[gi], Wi = omega_[gi];
+        const Real mi = mass_[gi];
+        // One partner sphere sj (of grain gj, centre and radius pj): the
+        // grain-grain law, and the wake test of a sleeping partner.
+        const auto partner = [&](const real4& pj, int gj, int sj) {
+          const real3 d(pj.x - xi.x, pj.y - xi.y, pj.z - xi.z);
+          const Real reach = ri + pj.w;
+          const Real dist2 = dot(d, d);
+          if (sleeping && asleep_[gj]) wakeTest(s, sj, false, reach + wakeMargin_, dist2, wake2);  // this sphere is awake
+          if (dist2 >= reach * reach) return;
+          const Real dist = std::sqrt(dist2);
+          // Coincident centres: any normal will do, as long as i and j
+          // use opposite ones (ordered by sphere index).
+          const real3 normal = dist > Real(0) ? d / dist : real3(Real(0), Real(0), s < sj ? Real(1) : Real(-1));
+          const Real overlap = reach - dist;
+          const real3 c = xi + normal * (ri - Real(0.5) * overlap);
+          const real3 vci = Vi + cross(Wi, c - Xi);
+          const real3 vcj = vel_[gj] + cross(omega_[gj], c - pos_[gj]);
+          const Real mj = mass_[gj];
+          const Real damping = L::dampingFor(lawGG, mi * mj / (mi + mj));
+          const real3 F = L::contactForce(lawGG, damping, normal, overlap, vcj - vci);
+          f += F;
+          t += cross(c - Xi, F);
+          pile |= region_[gj] == kRegionPile ? 1 : 0;
+          ratio = std::max(ratio, overlap / std::min(ri, pj.w));
+          ++localContacts;
+        };
         forEachGridNeighbour(xi, [&](unsigned k) {
           const int gj = sortedGrain_[k];
           if (gj != gi) partner(sortedPos_[k], gj, int(sorted_[k]));
         });
       }
       contacts += localContacts;
-      // Walls (static, so the partner's velocity is zero).
       std::uint8_t held = pairPath ? wallHeld_[size_t(s)] : std::uint8_t(0);
+      // Most spheres of a pile are away from every wall and have nothing of
+      // a wall to forget: their sums are the rows as they stand, and their
+      // grain's pose and velocities are not read (the wall tests below, the
+      // same ones, would find nothing to do). The floor by its overlap; the
+      // funnel only where culling shows it out of reach; the gate only open.
+      if (useLists_ && !gateClosed && !(held & ((1u << kWallFloor) | (1u << kWallGate))) && !(L::floorContact(xi, ri).overlap > Real(0))) {
+        bool funnelOutOfReach = !funnel_.enabled;
+        if (culling && wallGap_[s] > Real(0)) {
+          const real3 moved = xi - wallCheckPos_[s];
+          funnelOutOfReach = dot(moved, moved) < wallGap_[s] * wallGap_[s];
+        }
+        if (funnelOutOfReach) {
+          if (funnel_.enabled) ++skipped;
+          sphereSums_[s] = ContactSums{f, ratio, t, pile ? Real(1) : Real(0)};
+          maxRatio = std::max(maxRatio, ratio);
+          continue;
+        }
+      }
+      const real3 Xi = pos_[gi], Vi = vel_[gi], Wi = omega_[gi];
+      const Real mi = mass_[gi];
+      // Walls (static, so the partner's velocity is zero).
       const auto forgetWall = [&](int part) {  // an open contact forgets its history
         if (!(held & (1u << part))) return;
         const size_t slot = size_t(s) * kWallParts + size_t(part);

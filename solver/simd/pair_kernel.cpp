@@ -3,6 +3,7 @@
 
 #include "solver/simd/kick_kernel.h"
 
+#include <array>
 #include <cstdlib>
 #include <cstring>
 
@@ -13,10 +14,14 @@
 namespace sp::simd {
 
 #if defined(SANDPILE_SIMD_X86)
+long pairStageAvx512Double(const PairStageArgs<double>&, int, int);
+long pairStageAvx512Float(const PairStageArgs<float>&, int, int);
 long pairStageAvx2Double(const PairStageArgs<double>&, int, int);
 long pairStageAvx2Float(const PairStageArgs<float>&, int, int);
 long pairStageSse2Double(const PairStageArgs<double>&, int, int);
 long pairStageSse2Float(const PairStageArgs<float>&, int, int);
+int kickAvx512Double(const KickArgs<double>&, int, int);
+int kickAvx512Float(const KickArgs<float>&, int, int);
 int kickAvx2Double(const KickArgs<double>&, int, int);
 int kickAvx2Float(const KickArgs<float>&, int, int);
 int kickSse2Double(const KickArgs<double>&, int, int);
@@ -32,15 +37,28 @@ const char* requested() {
   return v && *v ? v : "auto";
 }
 
-// The unit of instruction set `isa` of a stage (avx2 only where this CPU
-// has it), or nullptr.
-template <class Stage>
-Stage unitFor(const char* isa, Stage avx2, Stage sse2) {
 #if defined(SANDPILE_SIMD_X86)
+// AVX-512 F, CD, DQ, BW and VL, with the operating system saving the
+// registers (GCC's check reads XCR0 too; xsimd 8's reads only CPUID).
+bool hasAvx512() {
+  static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512cd") &&
+                          __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw") &&
+                          __builtin_cpu_supports("avx512vl");
+  return has;
+}
+#endif
+
+// The unit of instruction set `isa` of a stage (avx512 and avx2 only where
+// this CPU has them), or nullptr.
+template <class Stage>
+Stage unitFor(const char* isa, Stage avx512, Stage avx2, Stage sse2) {
+#if defined(SANDPILE_SIMD_X86)
+  if (std::strcmp(isa, "avx512") == 0 && hasAvx512()) return avx512;
   if (std::strcmp(isa, "avx2") == 0 && xsimd::available_architectures().avx2) return avx2;
   if (std::strcmp(isa, "sse2") == 0) return sse2;
 #else
   (void)isa;
+  (void)avx512;
   (void)avx2;
   (void)sse2;
 #endif
@@ -52,10 +70,10 @@ Stage unitFor(const char* isa, Stage avx2, Stage sse2) {
 template <class Real>
 PairStage<Real> pairStageFor(const char* isa) {
 #if defined(SANDPILE_SIMD_X86)
-  if constexpr (sizeof(Real) == 8) return unitFor<PairStage<Real>>(isa, &pairStageAvx2Double, &pairStageSse2Double);
-  else return unitFor<PairStage<Real>>(isa, &pairStageAvx2Float, &pairStageSse2Float);
+  if constexpr (sizeof(Real) == 8) return unitFor<PairStage<Real>>(isa, &pairStageAvx512Double, &pairStageAvx2Double, &pairStageSse2Double);
+  else return unitFor<PairStage<Real>>(isa, &pairStageAvx512Float, &pairStageAvx2Float, &pairStageSse2Float);
 #else
-  return unitFor<PairStage<Real>>(isa, nullptr, nullptr);
+  return unitFor<PairStage<Real>>(isa, nullptr, nullptr, nullptr);
 #endif
 }
 
@@ -64,7 +82,14 @@ PairStage<Real> bestPairStage(const char** isa) {
   if (isa) *isa = "scalar";
   const char* want = requested();
   if (std::strcmp(want, "off") == 0) return nullptr;
-  for (const char* candidate : {"avx2", "sse2"}) {
+  // The widest unit first for doubles. Floats take AVX2 before AVX-512:
+  // on the dense pile (AMD Zen 5, 2026-12-20) 16 float lanes ran at 0.92x
+  // of AVX2's 8, doubles on 8 lanes at 1.04x of 4 (docs/performance.md):
+  // the stage is bound by its per-pair loads and stores, which wider lanes
+  // do not make fewer.
+  const auto order = sizeof(Real) == 8 ? std::array<const char*, 3>{"avx512", "avx2", "sse2"}
+                                       : std::array<const char*, 3>{"avx2", "avx512", "sse2"};
+  for (const char* candidate : order) {
     if (std::strcmp(want, "auto") != 0 && std::strcmp(want, candidate) != 0) continue;
     if (PairStage<Real> stage = pairStageFor<Real>(candidate)) {
       if (isa) *isa = candidate;
@@ -77,10 +102,10 @@ PairStage<Real> bestPairStage(const char** isa) {
 template <class Real>
 KickStage<Real> kickStageFor(const char* isa) {
 #if defined(SANDPILE_SIMD_X86)
-  if constexpr (sizeof(Real) == 8) return unitFor<KickStage<Real>>(isa, &kickAvx2Double, &kickSse2Double);
-  else return unitFor<KickStage<Real>>(isa, &kickAvx2Float, &kickSse2Float);
+  if constexpr (sizeof(Real) == 8) return unitFor<KickStage<Real>>(isa, &kickAvx512Double, &kickAvx2Double, &kickSse2Double);
+  else return unitFor<KickStage<Real>>(isa, &kickAvx512Float, &kickAvx2Float, &kickSse2Float);
 #else
-  return unitFor<KickStage<Real>>(isa, nullptr, nullptr);
+  return unitFor<KickStage<Real>>(isa, nullptr, nullptr, nullptr);
 #endif
 }
 

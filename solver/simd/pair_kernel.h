@@ -1,7 +1,8 @@
 #pragma once
 // The grain-grain pair stage of the CPU backend with Verlet lists, several
 // listed pairs at a time in SIMD lanes (xsimd; the instruction set is chosen
-// at run time: AVX2 where the CPU has it, else SSE2). It computes what
+// at run time: AVX-512, AVX2 or SSE2, whichever this CPU has and measured
+// fastest; pair_kernel.cpp). It computes what
 // CpuSolver's scalar pair loop computes, bit for bit: the law is the shared
 // text (solver/shared/contact_law.glsl) on lanes, built without FMA
 // contraction, and the owner's sums are added in list order, lane by lane.
@@ -171,8 +172,10 @@ template <class Real>
 using PairStage = long (*)(const PairStageArgs<Real>& args, int ownerBegin, int ownerEnd);
 
 /// The best batched pair stage this CPU runs, or nullptr (not x86-64); isa
-/// names it ("avx2", "sse2", else "scalar"). The environment variable
-/// SANDPILE_SIMD picks one: off (the scalar loop), sse2, avx2, auto (default).
+/// names it ("avx512", "avx2", "sse2", else "scalar"). The environment
+/// variable SANDPILE_SIMD picks one: off (the scalar loop), sse2, avx2,
+/// avx512, auto (default: for doubles the widest this CPU has, for floats
+/// AVX2 before AVX-512, as measured; pair_kernel.cpp).
 template <class Real>
 PairStage<Real> bestPairStage(const char** isa = nullptr);
 

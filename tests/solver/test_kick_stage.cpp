@@ -128,14 +128,14 @@ void checkKick(const char* isa) {
 }
 
 TEST(KickStage, BatchedKickIsBitIdenticalToTheScalarKick) {
-  for (const char* isa : {"avx2", "sse2"}) {
+  for (const char* isa : {"avx512", "avx2", "sse2"}) {
     checkKick<double>(isa);
     checkKick<float>(isa);
   }
 }
 
 TEST(KickStage, AllOnLanesWhenEveryGrainIsOnTheCommonPath) {
-  for (const char* isa : {"avx2", "sse2"}) {
+  for (const char* isa : {"avx512", "avx2", "sse2"}) {
     const simd::KickStage<double> stage = simd::kickStageFor<double>(isa);
     if (!stage) continue;
     Grains<double> g = randomGrains<double>(64, 1000000, 3);

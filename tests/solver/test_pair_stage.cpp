@@ -54,7 +54,7 @@ TEST(PairStage, BatchedStageIsBitIdenticalToTheScalarLoop) {
                           {TangentialModel::LinearSpring, RollingModel::ConstantTorque, "linear-spring + constant-torque"},
                           {TangentialModel::RegularisedCoulomb, RollingModel::None, "regularised-coulomb"}};
   int compared = 0;
-  for (const char* isa : {"avx2", "sse2"}) {
+  for (const char* isa : {"avx512", "avx2", "sse2"}) {
     for (const Model& m : models)
       for (Precision p : {Precision::Double, Precision::Float}) {
         const Scene s = pouringScene(m.tangential, m.rolling);
