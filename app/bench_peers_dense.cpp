@@ -283,6 +283,7 @@ bool makeDenseState(const PeerBenchOptions& o, DensePileState& st, std::string& 
 // One row of the dense table.
 struct DenseRow {
   std::string code, label, version, contactModel, failure;
+  std::string device;  // ours: the backend's device line (threads, the pair stage's instruction set)
   std::string precision = "double";
   int threads = 1;
   int spheres = 0;
@@ -330,6 +331,7 @@ DenseRow runOursDense(const Scene& s, const DensePileState& st, Precision precis
                    "capped at mu F_n), velocity-verlet, " + r.precision + ", Verlet lists (skin 0.2 R), wall culling";
   auto backend = denseBackend(s, precision, threads, r.failure);
   if (!backend) return r;
+  r.device = backend->device();
   std::vector<Vec3d> pos;
   if (!positionsById(backend->snapshot(), st.positionM.size(), pos)) {
     r.failure = "grain ids are not 0..n-1";
@@ -677,6 +679,7 @@ bool runDensePeerCase(const PeerBenchOptions& o, nlohmann::json& out, std::strin
     jrows.push_back({{"code", r.code},
                      {"label", r.label},
                      {"version", r.version},
+                     {"device", r.device},
                      {"precision", r.precision},
                      {"threads", r.threads},
                      {"spheres", r.spheres},

@@ -112,6 +112,8 @@ TEST(BenchPeersDense, SmallDensePileRunsInEveryCodeFromTheSamePositions) {
     EXPECT_LT(row["median_displacement_m"].get<double>(), 1.25e-6) << row.dump();
     EXPECT_LT(row["max_displacement_m"].get<double>(), 31e-6) << row.dump();
     EXPECT_GE(row["contacts_per_sphere_run"].get<double>(), 4.0);
+    // which pair stage ran (avx512, avx2, sse2 or scalar), for the record
+    EXPECT_NE(row["device"].get<std::string>().find("pair stage "), std::string::npos) << row.dump();
   }
   EXPECT_EQ(d["rows"][1]["precision"], "float");
   EXPECT_EQ(d["rows"][2]["threads"], 2);

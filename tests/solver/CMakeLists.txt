@@ -58,3 +58,11 @@ sandpile_add_test(test_kick_stage
   SOURCES test_kick_stage.cpp
   DEPS sandpile_solver
   LABELS solver TIMEOUT 600)
+
+# The instruction-set units hand the linker no shared inline code compiled
+# for their instruction set (it would fault on a CPU without it).
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  add_test(NAME IsaUnits.OnlyTheirOwnKernelsAreWeakSymbols
+           COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-isa-symbols.sh $<TARGET_FILE:sandpile_solver>)
+  set_tests_properties(IsaUnits.OnlyTheirOwnKernelsAreWeakSymbols PROPERTIES LABELS solver)
+endif()
