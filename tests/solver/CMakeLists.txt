@@ -60,8 +60,10 @@ sandpile_add_test(test_kick_stage
   LABELS solver TIMEOUT 600)
 
 # The instruction-set units hand the linker no shared inline code compiled
-# for their instruction set (it would fault on a CPU without it).
-if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+# for their instruction set (it would fault on a CPU without it). Checked
+# in optimised builds: an unoptimised one (Debug) leaves such helpers out of
+# line, and is not portable across CPUs for that reason (README).
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64" AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo|MinSizeRel)$")
   add_test(NAME IsaUnits.OnlyTheirOwnKernelsAreWeakSymbols
            COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-isa-symbols.sh $<TARGET_FILE:sandpile_solver>)
   set_tests_properties(IsaUnits.OnlyTheirOwnKernelsAreWeakSymbols PROPERTIES LABELS solver)
