@@ -703,8 +703,8 @@ class CpuSolver final : public Backend {
     const SphereState* state = sphereState_.data();
     const unsigned* listStart = listStart_.data();
     const int* listPartner = listPartner_.data();
-    const unsigned pairCount = unsigned(listPartner_.size());
     const unsigned* partnerSlot = partnerSlot_.data();
+    const unsigned pairCount = unsigned(listPartner_.size());
     PartnerShare* share = pairOnPartner_.data();
     HistoryVector* pairSpring = pairSpring_.data();
     HistoryVector* pairRolling = pairRolling_.data();
