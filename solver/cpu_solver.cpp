@@ -31,6 +31,8 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <numbers>
 #include <random>
@@ -520,22 +522,32 @@ class CpuSolver final : public Backend {
       const std::vector<int>& in = chunkPartners_[size_t(chunk)];
       std::copy(in.begin(), in.end(), listPartner_.begin() + std::ptrdiff_t(listStart_[size_t(chunk) * kListChunk]));
     }
-    // The transpose: for each sphere, the pairs in which it is the partner
-    // (in increasing pair order, so the sums below have a fixed order).
-    revStart_.assign(size_t(n) + 1, 0);
-    for (int sj : listPartner_) revStart_[size_t(sj) + 1]++;
-    for (int s = 0; s < n; ++s) revStart_[size_t(s) + 1] += revStart_[size_t(s)];
-    partnerSlot_.resize(listPartner_.size());
-    cursor_.assign(revStart_.begin(), revStart_.end() - 1);
-    for (int s = 0; s < n; ++s)
-      for (unsigned k = listStart_[size_t(s)]; k < listStart_[size_t(s) + 1]; ++k)
-        partnerSlot_[k] = cursor_[size_t(listPartner_[k])]++;
-    pairOnPartner_.resize(listPartner_.size());
-    // The owner of each listed pair, for the batched stage (its lanes span owners).
+    // The owner of each listed pair, for the batched stage (its lanes span
+    // owners), and the room each pair-stage chunk needs for its spilled
+    // partner sides (its listed pairs whose partner lies past the chunk).
+    // Whether every spilled side lands in the next chunk, so that the
+    // chunks' joins touch disjoint sums and may run at once.
     pairOwner_.resize(listPartner_.size());
-#pragma omp parallel for num_threads(threads_) schedule(static)
-    for (int s = 0; s < n; ++s)
-      for (unsigned k = listStart_[size_t(s)]; k < listStart_[size_t(s) + 1]; ++k) pairOwner_[k] = s;
+    const int pairChunks = (n + pairChunkOwners_ - 1) / pairChunkOwners_;
+    spillStart_.assign(size_t(pairChunks) + 1, 0);
+    int farSpills = 0;
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : farSpills)
+    for (int c = 0; c < pairChunks; ++c) {
+      const int end = std::min(n, (c + 1) * pairChunkOwners_), nextEnd = std::min(n, (c + 2) * pairChunkOwners_);
+      unsigned past = 0;
+      for (int s = c * pairChunkOwners_; s < end; ++s)
+        for (unsigned k = listStart_[size_t(s)]; k < listStart_[size_t(s) + 1]; ++k) {
+          pairOwner_[k] = s;
+          past += listPartner_[k] >= end ? 1u : 0u;
+          farSpills = std::max(farSpills, listPartner_[k] >= nextEnd ? 1 : 0);
+        }
+      spillStart_[size_t(c) + 1] = past;
+    }
+    spillsNextChunkOnly_ = farSpills == 0;
+    for (int c = 0; c < pairChunks; ++c) spillStart_[size_t(c) + 1] += spillStart_[size_t(c)];
+    spillRows_.resize(spillStart_.back());
+    spillTarget_.resize(spillStart_.back());
+    pairChunks_.resize(size_t(pairChunks));
     if (pairPath_) restoreHistory();
     if (pairPath_) pairHeld_.assign(listPartner_.size(), std::uint8_t(1));  // any history or share may be non-zero until the batched stage looks
     listPos_ = spherePos_;
@@ -676,23 +688,50 @@ class CpuSolver final : public Backend {
     wallHeld_.clear();
   }
 
-  // Stage (with Verlet lists): the grain-grain law once per listed pair.
-  // The lower-numbered sphere (the list owner) sums its side at once into
-  // sphereSums_ (awake owners only: a sleeper keeps its last
-  // forces for the frames); the partner's side (-F and its torque about the
-  // partner's centre) is written to the partner's slot of pairOnPartner_
-  // (grouped by partner, in pair order), which sphereContacts reads in one
-  // run. The partners' kinematics come packed, one record per
-  // sphere (updateSpheres), so a partner costs one cache-line read. Pairs
-  // of two sleepers are skipped; a sleeper next to a moving sphere is woken.
+  // Stage (with Verlet lists): the grain-grain law once per listed pair,
+  // both sides at once (Newton's third law): each touching pair adds the
+  // owner's side (the lower-numbered sphere) and the partner's (-F, its
+  // torque about the partner's centre) into the two spheres' sums, in pair
+  // order, awake spheres only (a sleeper keeps its last forces for the
+  // frames). The owners go in fixed chunks (simd::PairChunk): a partner past
+  // its owner's chunk gets its side as a spilled row, joined after every
+  // chunk is done, so the sums do not depend on the thread count. The
+  // partners' kinematics come packed, one record per sphere
+  // (updateSpheres), so a partner costs one cache-line read. Pairs of two
+  // sleepers are skipped; a sleeper next to a moving sphere is woken.
   void pairForces() {
+    const int chunks = int(pairChunks_.size());
+    const int n = int(spherePos_.size());
+    for (int c = 0; c < chunks; ++c) {
+      simd::PairChunk<Real>& chunk = pairChunks_[size_t(c)];
+      chunk.ownerBegin = c * pairChunkOwners_;
+      chunk.ownerEnd = std::min(n, (c + 1) * pairChunkOwners_);
+      chunk.spillRows = spillRows_.data() + spillStart_[size_t(c)];
+      chunk.spillTarget = spillTarget_.data() + spillStart_[size_t(c)];
+    }
     // The batched stage computes the same thing (bit for bit) where it
     // applies: one damping coefficient, no sleepers (it has no wake test).
     if (batchedPairApplies()) {
       pairForcesBatched();
-      return;
+    } else {
+#pragma omp parallel for num_threads(threads_) schedule(dynamic, 1)
+      for (int c = 0; c < chunks; ++c) pairChunkScalar(pairChunks_[size_t(c)]);
     }
-    const int n = int(spherePos_.size());
+    // The spills, chunk after chunk; at once where each chunk's go only to
+    // the next one (no sum then takes rows from two chunks: the same order).
+    long contacts = 0;
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(+ : contacts) if (spillsNextChunkOnly_)
+    for (int c = 0; c < chunks; ++c) {
+      simd::joinSpills(pairChunks_[size_t(c)], sphereSums_.data());
+      contacts += pairChunks_[size_t(c)].contacts;
+    }
+    pairContacts_ = contacts;
+  }
+
+  // The scalar loop over one chunk of owners (what the batched stage does,
+  // plus sleepers and a damping coefficient per pair).
+  void pairChunkScalar(simd::PairChunk<Real>& chunk) {
+    const int ownerBegin = chunk.ownerBegin, ownerEnd = chunk.ownerEnd;
     const bool rolling = rolling_, pairPath = pairPath_;
     const Real wake2 = sleepSpeed_ * sleepSpeed_;
     const Real wakeMargin = wakeMargin_;
@@ -703,14 +742,15 @@ class CpuSolver final : public Backend {
     const SphereState* state = sphereState_.data();
     const unsigned* listStart = listStart_.data();
     const int* listPartner = listPartner_.data();
-    const unsigned* partnerSlot = partnerSlot_.data();
     const unsigned pairCount = unsigned(listPartner_.size());
-    PartnerShare* share = pairOnPartner_.data();
     HistoryVector* pairSpring = pairSpring_.data();
     HistoryVector* pairRolling = pairRolling_.data();
+    ContactSums* sums = sphereSums_.data();
+    unsigned spills = 0;
     long contacts = 0;
-#pragma omp parallel for num_threads(threads_) schedule(dynamic, 256) reduction(+ : contacts)
-    for (int s = 0; s < n; ++s) {
+    for (int s = ownerBegin; s < ownerEnd; ++s)
+      if (state[s].spin.w == Real(0)) sums[s] = ContactSums{};
+    for (int s = ownerBegin; s < ownerEnd; ++s) {
       const SphereState& si = state[s];
       const real3 xi(si.position.x, si.position.y, si.position.z);
       const Real ri = si.position.w;
@@ -719,25 +759,18 @@ class CpuSolver final : public Backend {
       const real3 Wi(si.spin.x, si.spin.y, si.spin.z);
       const Real mi = si.velocity.w;
       const bool iAsleep = si.spin.w != Real(0);
-      const bool iPile = si.centre.w != Real(0);
-      real3 f(Real(0)), t(Real(0));
-      int pile = 0;
-      Real ratio = 0;
-      long localContacts = 0;
+      const Real iPile = si.centre.w != Real(0) ? Real(1) : Real(0);
       for (unsigned k = listStart[s], e = listStart[s + 1]; k < e; ++k) {
-        // The partners' records and slots are scattered: ask for the ones a
-        // few pairs ahead now, so they are in cache when their turn comes
-        // (the loop waited a quarter of its time on these loads).
+        // The partners' records are scattered: ask for the ones a few pairs
+        // ahead now, so they are in cache when their turn comes (the loop
+        // waited a quarter of its time on these loads).
         if (k + kPrefetchPairs < pairCount) {
           const char* ahead = reinterpret_cast<const char*>(state + listPartner[k + kPrefetchPairs]);
           __builtin_prefetch(ahead);
           if constexpr (sizeof(SphereState) > 64) __builtin_prefetch(ahead + 64);
-          __builtin_prefetch(share + partnerSlot[k + kPrefetchPairs], 1);
         }
         const int sj = listPartner[k];
         const SphereState& sjs = state[sj];
-        PartnerShare& out = share[partnerSlot[k]];
-        out = PartnerShare{};  // not in contact (yet): nothing for the partner
         const bool jAsleep = sjs.spin.w != Real(0);
         if (iAsleep && jAsleep) continue;  // a resting pair keeps its history
         const real3 d(sjs.position.x - xi.x, sjs.position.y - xi.y, sjs.position.z - xi.z);
@@ -776,40 +809,52 @@ class CpuSolver final : public Backend {
           F = L::contactForce(lawGG, damping, normal, overlap, vcj - vci);
         }
         const Real pairRatio = overlap / std::min(ri, rj);
-        const real3 Fj = F * Real(-1);
         // Each side's torque and rolling couple are added together before
         // they join the sphere's sum (the batched stage's order).
-        out.force = Fj;
-        out.torque = rolling ? cross(c - Xj, Fj) + couple * Real(-1) : cross(c - Xj, Fj);
-        out.ratio = pairRatio;
-        out.ownerPile = iPile ? Real(1) : Real(0);
         if (!iAsleep) {
-          f += F;
-          t += rolling ? cross(c - Xi, F) + couple : cross(c - Xi, F);
-          pile |= sjs.centre.w != Real(0) ? 1 : 0;
-          ratio = std::max(ratio, pairRatio);
-          ++localContacts;
+          const real3 torque = rolling ? cross(c - Xi, F) + couple : cross(c - Xi, F);
+          addSide(sums[s], ContactSums{F, pairRatio, torque, sjs.centre.w != Real(0) ? Real(1) : Real(0)});
+          ++contacts;
+        }
+        if (!jAsleep) {
+          const real3 Fj = F * Real(-1);
+          const real3 torque = rolling ? cross(c - Xj, Fj) + couple * Real(-1) : cross(c - Xj, Fj);
+          const ContactSums side{Fj, pairRatio, torque, iPile};
+          if (sj < ownerEnd) {
+            addSide(sums[sj], side);
+          } else {
+            chunk.spillRows[spills] = side;
+            chunk.spillTarget[spills++] = sj;
+          }
+          ++contacts;
         }
       }
-      if (!iAsleep) {
-        sphereSums_[s] = ContactSums{f, ratio, t, pile ? Real(1) : Real(0)};
-        contacts += localContacts;
-      }
     }
-    pairContacts_ = contacts;
+    chunk.spills = spills;
+    chunk.contacts = contacts;
+  }
+
+  // One contact's side joins a sphere's sums (the one rule of SumRows).
+  static void addSide(simd::ContactSums<Real>& sum, const simd::ContactSums<Real>& side) {
+    typename SumRows::row sumForce, sumTorque, force, torque;
+    SumRows::load(sumForce, &sum.force.x);
+    SumRows::load(sumTorque, &sum.torque.x);
+    SumRows::load(force, &side.force.x);
+    SumRows::load(torque, &side.torque.x);
+    SumRows::add(sumForce, force);
+    SumRows::add(sumTorque, torque);
+    SumRows::store(&sum.force.x, sumForce);
+    SumRows::store(&sum.torque.x, sumTorque);
   }
 
   bool batchedPairApplies() const { return batchedPairStage_ && uniformMass_ && !scene_.savings.sleep; }
 
   void pairForcesBatched() {
-    const int n = int(spherePos_.size());
     simd::PairStageArgs<Real> args;
     args.state = sphereState_.data();
     args.listStart = listStart_.data();
     args.listPartner = listPartner_.data();
     args.pairOwner = pairOwner_.data();
-    args.partnerSlot = partnerSlot_.data();
-    args.share = pairOnPartner_.data();
     args.pairSpring = pairSpring_.data();
     args.pairRolling = pairRolling_.data();
     args.pairHeld = pairHeld_.data();
@@ -821,11 +866,9 @@ class CpuSolver final : public Backend {
     args.rolling = rolling_;
     args.rollingHistory = rollingHistory_;
     const simd::PairStage<Real> stage = batchedPairStage_;
-    const int chunks = (n + kPairStageOwners - 1) / kPairStageOwners;
-    long contacts = 0;
-#pragma omp parallel for num_threads(threads_) schedule(dynamic, 1) reduction(+ : contacts)
-    for (int c = 0; c < chunks; ++c) contacts += stage(args, c * kPairStageOwners, std::min(n, (c + 1) * kPairStageOwners));
-    pairContacts_ = contacts;
+    const int chunks = int(pairChunks_.size());
+#pragma omp parallel for num_threads(threads_) schedule(dynamic, 1)
+    for (int c = 0; c < chunks; ++c) stage(args, pairChunks_[size_t(c)]);
   }
 
   // A sleeper (s or sj) is woken when the moving one of the pair comes
@@ -925,7 +968,6 @@ class CpuSolver final : public Backend {
     const bool sleeping = scene_.savings.sleep;
     const bool culling = scene_.savings.wallCulling && funnel_.enabled;
     const bool pairPath = pairPath_, rollingHistory = rollingHistory_;
-    const PartnerShare* shares = pairOnPartner_.data();
     if (pairPath && wallHeld_.size() != spherePos_.size()) wallHeld_.assign(spherePos_.size(), std::uint8_t((1u << kWallParts) - 1));
     const Real dt = dt_;
     const Real wake2 = sleepSpeed_ * sleepSpeed_;
@@ -954,32 +996,13 @@ class CpuSolver final : public Backend {
       Real ratio = 0;
       long localContacts = 0;
       if (useLists_) {
-        // Pair forces from pairForces: + where this sphere is the first of
-        // the pair, - where it is the partner, in a fixed order.
-        // This sphere's side of its own pairs was summed in pairForces; its
-        // side of the pairs where it is the partner is added here, in pair
-        // order (so the sums do not depend on the thread count).
-        // A pair not in contact left an all-zero share, so the loop adds
-        // every slot without a branch (a third of the slots are zero: the
-        // test mispredicted on them). A share has the layout of the sums:
-        // two rows (force and ratio, torque with the rolling couple and the
-        // owner's pile flag).
-        typename SumRows::row sumForce, sumTorque;
-        SumRows::load(sumForce, &sphereSums_[s].force.x);
-        SumRows::load(sumTorque, &sphereSums_[s].torque.x);
-        for (unsigned r = revStart_[size_t(s)], e = revStart_[size_t(s) + 1]; r < e; ++r) {
-          const PartnerShare& in = shares[r];
-          typename SumRows::row force, torque;
-          SumRows::load(force, &in.force.x);
-          SumRows::load(torque, &in.torque.x);
-          SumRows::add(sumForce, force);
-          SumRows::add(sumTorque, torque);
-          localContacts += in.ratio > Real(0) ? 1 : 0;
-        }
-        f = real3(SumRows::at(sumForce, 0), SumRows::at(sumForce, 1), SumRows::at(sumForce, 2));
-        ratio = SumRows::at(sumForce, 3);
-        t = real3(SumRows::at(sumTorque, 0), SumRows::at(sumTorque, 1), SumRows::at(sumTorque, 2));
-        pile = SumRows::at(sumTorque, 3) != Real(0) ? 1 : 0;
+        // Pair forces, both sides, summed by pairForces (its contacts are
+        // counted there).
+        const ContactSums& sums = sphereSums_[s];
+        f = sums.force;
+        ratio = sums.overlapRatio;
+        t = sums.torque;
+        pile = sums.touchesPile != Real(0) ? 1 : 0;
       } else {
         const real3 Xi = pos_[gi], Vi = vel_[gi], Wi = omega_[gi];
         const Real mi = mass_[gi];
@@ -1016,10 +1039,11 @@ class CpuSolver final : public Backend {
       contacts += localContacts;
       std::uint8_t held = pairPath ? wallHeld_[size_t(s)] : std::uint8_t(0);
       // Most spheres of a pile are away from every wall and have nothing of
-      // a wall to forget: their sums are the rows as they stand, and their
-      // grain's pose and velocities are not read (the wall tests below, the
-      // same ones, would find nothing to do). The floor by its overlap; the
-      // funnel only where culling shows it out of reach; the gate only open.
+      // a wall to forget: their sums are pairForces' as they stand, and
+      // their grain's pose and velocities are not read (the wall tests
+      // below, the same ones, would find nothing to do). The floor by its
+      // overlap; the funnel only where culling shows it out of reach; the
+      // gate only open.
       if (useLists_ && !gateClosed && !(held & ((1u << kWallFloor) | (1u << kWallGate))) && !(L::floorContact(xi, ri).overlap > Real(0))) {
         bool funnelOutOfReach = !funnel_.enabled;
         if (culling && wallGap_[s] > Real(0)) {
@@ -1028,7 +1052,6 @@ class CpuSolver final : public Backend {
         }
         if (funnelOutOfReach) {
           if (funnel_.enabled) ++skipped;
-          sphereSums_[s] = ContactSums{f, ratio, t, pile ? Real(1) : Real(0)};
           maxRatio = std::max(maxRatio, ratio);
           continue;
         }
@@ -1105,7 +1128,7 @@ class CpuSolver final : public Backend {
       sphereSums_[s] = ContactSums{f, ratio, t, pile ? Real(1) : Real(0)};
       maxRatio = std::max(maxRatio, ratio);
     }
-    if (useLists_) contacts += pairContacts_;  // the owners' sides (their overlap ratios are in sphereSums_ already)
+    if (useLists_) contacts += pairContacts_;  // both sides of the pairs (their overlap ratios are in sphereSums_ already)
     contactSum_ += contacts;
     funnelSkipped_ += skipped;
     stepMaxOverlap_ = double(maxRatio);
@@ -1439,19 +1462,20 @@ class CpuSolver final : public Backend {
   // Verlet neighbour lists (savings.neighbour_skin_ratio > 0)
   bool useLists_ = false;
   Real skin_ = 0;
-  std::vector<unsigned> listStart_, revStart_, partnerSlot_;  // partnerSlot_: pair -> its slot among the partner's
+  std::vector<unsigned> listStart_;
   std::vector<int> listPartner_;
-  // What a pair leaves for its partner sphere (pairForces -> sphereContacts):
-  // the force on it, the torque of that force about its grain's centre plus
-  // the rolling couple, the overlap ratio and whether the owner is in the
-  // pile; all zero when the pair is not in contact.
-  using PartnerShare = simd::PartnerShare<Real>;
   using HistoryVector = simd::HistoryVector<Real>;  // a pair's spring, padded to four reals
   std::vector<int> pairOwner_;  // list entry -> its owner (the lower-numbered sphere)
-  std::vector<PartnerShare> pairOnPartner_;
   using SphereState = simd::SphereState<Real>;
   using ContactSums = simd::ContactSums<Real>;  // a sphere's force, torque, overlap ratio and pile flag
   using SumRows = simd::SumRows<Real>;
+  // The pair stage's chunks of owners and their spilled partner sides
+  // (simd::PairChunk): chunk c's room starts at spillStart_[c].
+  std::vector<simd::PairChunk<Real>> pairChunks_;
+  std::vector<unsigned> spillStart_;
+  std::vector<ContactSums> spillRows_;
+  std::vector<int> spillTarget_;
+  bool spillsNextChunkOnly_ = false;  // every spilled side lands in the chunk after its own
   std::vector<SphereState> sphereState_;
   bool uniformMass_ = false;  // every grain of the run (queued ones too) has the same mass
   Real uniformDamping_ = 0;   // then: the grain-grain damping coefficient of every pair
@@ -1467,13 +1491,31 @@ class CpuSolver final : public Backend {
   std::vector<HistoryVector> parkedSpring_, parkedRolling_;
   std::vector<std::uint32_t> parkedUid_;
   static constexpr int kListChunk = 256;
-  // The batched pair stage of this CPU (nullptr: the scalar loop) and the
-  // owners one call of it takes (the scalar loop's dynamic chunk).
+  // The batched pair stage of this CPU (nullptr: the scalar loop).
   const char* pairStageIsa_ = "scalar";
   simd::PairStage<Real> batchedPairStage_ = simd::bestPairStage<Real>(&pairStageIsa_);
   simd::KickStage<Real> batchedKick_ = simd::bestKickStage<Real>();
   static constexpr int kKickChunk = 1024;  // grains a task of the batched kick
-  static constexpr int kPairStageOwners = 256;
+  // The owners of a pair-stage chunk (simd::PairChunk), the same for every
+  // thread count. Longer than the span of a sphere's partners in sphere
+  // order (up to an xy-slab of the grid, ~2,000 spheres on the dense bench
+  // pile), or most partner sides spill; short enough that two threads
+  // share the chunks evenly.
+  static constexpr int kPairChunkOwners = 4096;
+  // SANDPILE_PAIR_CHUNK (for tests and benchmarks, like SANDPILE_SIMD):
+  // another chunk length, 1 to 2^20 owners (a short one makes most partner
+  // sides spill, which is what the tests want to see).
+  static int pairChunkOwnersFromEnvironment() {
+    const char* v = std::getenv("SANDPILE_PAIR_CHUNK");
+    if (!v || !*v) return kPairChunkOwners;
+    char* end = nullptr;
+    const long owners = std::strtol(v, &end, 10);
+    if (*end == '\0' && owners >= 1 && owners <= (1L << 20)) return int(owners);
+    std::fprintf(stderr, "sandpile: SANDPILE_PAIR_CHUNK=%s ignored (allowed: an integer from 1 to 1048576); %d owners a chunk\n", v,
+                 kPairChunkOwners);
+    return kPairChunkOwners;
+  }
+  const int pairChunkOwners_ = pairChunkOwnersFromEnvironment();
   static constexpr int kWallPrefetchSpheres = 8;  // sphereContacts: how far ahead the wall springs are fetched
   static constexpr unsigned kPrefetchPairs = 6;  // pairForces reads partners' records this far ahead
   // Light per-grain passes go parallel only above this many grains: below,

@@ -14,12 +14,12 @@
 namespace sp::simd {
 
 #if defined(SANDPILE_SIMD_X86)
-long pairStageAvx512Double(const PairStageArgs<double>&, int, int);
-long pairStageAvx512Float(const PairStageArgs<float>&, int, int);
-long pairStageAvx2Double(const PairStageArgs<double>&, int, int);
-long pairStageAvx2Float(const PairStageArgs<float>&, int, int);
-long pairStageSse2Double(const PairStageArgs<double>&, int, int);
-long pairStageSse2Float(const PairStageArgs<float>&, int, int);
+void pairStageAvx512Double(const PairStageArgs<double>&, PairChunk<double>&);
+void pairStageAvx512Float(const PairStageArgs<float>&, PairChunk<float>&);
+void pairStageAvx2Double(const PairStageArgs<double>&, PairChunk<double>&);
+void pairStageAvx2Float(const PairStageArgs<float>&, PairChunk<float>&);
+void pairStageSse2Double(const PairStageArgs<double>&, PairChunk<double>&);
+void pairStageSse2Float(const PairStageArgs<float>&, PairChunk<float>&);
 int kickAvx512Double(const KickArgs<double>&, int, int);
 int kickAvx512Float(const KickArgs<float>&, int, int);
 int kickAvx2Double(const KickArgs<double>&, int, int);

@@ -5,7 +5,8 @@
 // fastest; pair_kernel.cpp). It computes what
 // CpuSolver's scalar pair loop computes, bit for bit: the law is the shared
 // text (solver/shared/contact_law.glsl) on lanes, built without FMA
-// contraction, and the owner's sums are added in list order, lane by lane.
+// contraction, and both spheres' sums are added in pair order, lane by lane
+// (PairChunk says which order that is).
 //
 // Used when the run allows it (pairKernelFor): grains of one mass (one
 // damping coefficient) and no sleeping sets; otherwise the scalar loop runs.
@@ -29,23 +30,11 @@ struct alignas(64) SphereState {
   Vec4<Real> centre;    // grain centre, 1 if in the pile
 };
 
-/// The partner's side of one listed pair, in the partner's slot: two
-/// vectors of four reals (the batched stage writes each with one vector
-/// store after a transpose), one cache line for doubles, half a line for
-/// floats. All zero for a pair not in contact (the partner adds every slot).
-template <class Real>
-struct alignas(8 * sizeof(Real)) PartnerShare {
-  Vec3<Real> force;
-  Real ratio;  // overlap / min radius; 0: not in contact
-  Vec3<Real> torque;  // of the force about the partner's grain centre, plus the rolling couple on the partner
-  Real ownerPile;     // 1 if the owner's grain is in the pile, else 0
-};
-
 /// What a sphere's contacts sum to: the force and torque (with the rolling
 /// couples), the largest overlap / min radius of its contacts, and 1 if one
-/// of them is the floor or a pile grain, else 0. The layout of PartnerShare
-/// (force, ratio; torque, flag), so that a share joins the sums as two rows
-/// of four reals (SumRows).
+/// of them is the floor or a pile grain, else 0: two rows of four reals
+/// (force, ratio; torque, flag), which is also how one contact's side joins
+/// the sums (SumRows) and how a spilled partner side is kept (PairChunk).
 template <class Real>
 struct alignas(8 * sizeof(Real)) ContactSums {
   Vec3<Real> force;
@@ -97,12 +86,11 @@ struct SumRows {
     for (int i = 0; i < kParts; ++i) __builtin_memcpy(to + i * kLanes, &r.p[i], Bytes);
   }
   [[gnu::always_inline]] static Real at(const row& r, int c) { return r.p[c / kLanes][c % kLanes]; }
-  /// r where keep, else +0 (a sum that starts again: 0 + x is x, as in a
-  /// scalar sum started from +0).
-  [[gnu::always_inline]] static void keepIf(row& r, bool keep) {
+  /// r = from where take, else r as it is (bitwise: a select, not a branch).
+  [[gnu::always_inline]] static void select(row& r, bool take, const row& from) {
     using bit = std::conditional_t<sizeof(Real) == 8, long long, int>;
-    const bits mask = bits{} - bit(keep);
-    for (int i = 0; i < kParts; ++i) r.p[i] = (part)((bits)r.p[i] & mask);
+    const bits mask = bits{} - bit(take);
+    for (int i = 0; i < kParts; ++i) r.p[i] = (part)(((bits)from.p[i] & mask) | ((bits)r.p[i] & ~mask));
   }
   [[gnu::always_inline]] static void add(row& sum, const row& x) {
     for (int i = 0; i + 1 < kParts; ++i) sum.p[i] += x.p[i];
@@ -153,12 +141,10 @@ struct PairStageArgs {
   const unsigned* listStart = nullptr;  // CSR: the pairs of owner s are listStart[s] .. listStart[s+1]-1
   const int* listPartner = nullptr;
   const int* pairOwner = nullptr;  // pair -> its owner
-  const unsigned* partnerSlot = nullptr;  // pair -> slot in share
-  PartnerShare<Real>* share = nullptr;
   HistoryVector<Real>* pairSpring = nullptr;   // history (when history is set)
   HistoryVector<Real>* pairRolling = nullptr;  // (when rollingHistory is set; else it stays +0)
-  std::uint8_t* pairHeld = nullptr;  // (with history) per pair: 0 when its histories and its share are known to be +0
-  ContactSums<Real>* sums = nullptr;  // the owners' sums (every owner of the range is written)
+  std::uint8_t* pairHeld = nullptr;  // (with history) per pair: 0 when its histories are known to be +0
+  ContactSums<Real>* sums = nullptr;  // every sphere's sums (those of the chunk's owners are written)
   typename Law<Real>::PairLaw law{};
   Real damping = 0;  // the grain-grain damping coefficient (grains of one mass)
   Real dt = 0;
@@ -167,9 +153,47 @@ struct PairStageArgs {
   bool rollingHistory = false;  // a law keeps a rolling spring (epsd); without, every rolling spring stays +0
 };
 
-/// Runs the pairs of owners [ownerBegin, ownerEnd); returns the contacts.
+/// One chunk of owners for the pair stage, and what it leaves. Each
+/// touching pair adds its two sides into the two spheres' sums (Newton's
+/// third law, as LIGGGHTS does it), in pair order; a partner past the
+/// chunk's last owner belongs to a later chunk, which may be running on
+/// another thread, so its side is spilled instead, in pair order, and
+/// joined after every chunk is done, chunk after chunk (joinSpills). The
+/// chunks are fixed by their length alone, never by the thread count, so
+/// each sum is added in one order: its own chunk's pairs in pair order,
+/// then the earlier chunks' spills in chunk order (then the walls).
 template <class Real>
-using PairStage = long (*)(const PairStageArgs<Real>& args, int ownerBegin, int ownerEnd);
+struct PairChunk {
+  int ownerBegin = 0, ownerEnd = 0;  // the owners [begin, end): their sums are zeroed and summed here
+  ContactSums<Real>* spillRows = nullptr;  // room for every listed pair of the chunk whose partner is >= ownerEnd
+  int* spillTarget = nullptr;  // the partner of each spilled row
+  unsigned spills = 0;  // out: rows spilled
+  long contacts = 0;  // out: contact sides summed (two per touching pair of awake spheres)
+};
+
+/// Runs the pairs of one chunk of owners.
+template <class Real>
+using PairStage = void (*)(const PairStageArgs<Real>& args, PairChunk<Real>& chunk);
+
+/// Adds the chunk's spilled rows into their partners' sums, in order
+/// (the one rule of SumRows; CpuSolver calls it chunk after chunk).
+template <class Real>
+inline void joinSpills(const PairChunk<Real>& chunk, ContactSums<Real>* sums) {
+  using Rows = SumRows<Real>;
+  for (unsigned i = 0; i < chunk.spills; ++i) {
+    ContactSums<Real>& to = sums[chunk.spillTarget[i]];
+    const ContactSums<Real>& row = chunk.spillRows[i];
+    typename Rows::row sumForce, sumTorque, force, torque;
+    Rows::load(sumForce, &to.force.x);
+    Rows::load(sumTorque, &to.torque.x);
+    Rows::load(force, &row.force.x);
+    Rows::load(torque, &row.torque.x);
+    Rows::add(sumForce, force);
+    Rows::add(sumTorque, torque);
+    Rows::store(&to.force.x, sumForce);
+    Rows::store(&to.torque.x, sumTorque);
+  }
+}
 
 /// The best batched pair stage this CPU runs, or nullptr (not x86-64); isa
 /// names it ("avx512", "avx2", "sse2", else "scalar"). The environment

@@ -6,8 +6,8 @@
 
 namespace sp::simd {
 
-long pairStageAvx2Double(const PairStageArgs<double>& a, int b, int e) { return pairStageBatched<double, xsimd::avx2>(a, b, e); }
-long pairStageAvx2Float(const PairStageArgs<float>& a, int b, int e) { return pairStageBatched<float, xsimd::avx2>(a, b, e); }
+void pairStageAvx2Double(const PairStageArgs<double>& a, PairChunk<double>& c) { pairStageBatched<double, xsimd::avx2>(a, c); }
+void pairStageAvx2Float(const PairStageArgs<float>& a, PairChunk<float>& c) { pairStageBatched<float, xsimd::avx2>(a, c); }
 
 int kickAvx2Double(const KickArgs<double>& a, int b, int e) { return kickBatched<double, xsimd::avx2>(a, b, e); }
 int kickAvx2Float(const KickArgs<float>& a, int b, int e) { return kickBatched<float, xsimd::avx2>(a, b, e); }

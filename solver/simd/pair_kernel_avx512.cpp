@@ -7,8 +7,8 @@
 
 namespace sp::simd {
 
-long pairStageAvx512Double(const PairStageArgs<double>& a, int b, int e) { return pairStageBatched<double, xsimd::avx512bw>(a, b, e); }
-long pairStageAvx512Float(const PairStageArgs<float>& a, int b, int e) { return pairStageBatched<float, xsimd::avx512bw>(a, b, e); }
+void pairStageAvx512Double(const PairStageArgs<double>& a, PairChunk<double>& c) { pairStageBatched<double, xsimd::avx512bw>(a, c); }
+void pairStageAvx512Float(const PairStageArgs<float>& a, PairChunk<float>& c) { pairStageBatched<float, xsimd::avx512bw>(a, c); }
 
 int kickAvx512Double(const KickArgs<double>& a, int b, int e) { return kickBatched<double, xsimd::avx512bw>(a, b, e); }
 int kickAvx512Float(const KickArgs<float>& a, int b, int e) { return kickBatched<float, xsimd::avx512bw>(a, b, e); }

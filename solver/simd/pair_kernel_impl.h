@@ -8,10 +8,12 @@
 // others forget their history at once), then the touching pairs go W at a
 // time in list order (a batch may span owners). Each lane gathers its two
 // spheres' packed records and the pair's history, the shared law runs on
-// the lanes, and the results go back as rows of four reals: the partner's
-// share to its slot and the history beside the list entry (each a vector
-// store), and the owner's force, torque and flags summed lane by lane in
-// list order, exactly as the scalar loop sums them.
+// the lanes, and the results go back as rows of four reals: the history
+// beside the list entry (a vector store), and both sides' force, torque and
+// flags summed lane by lane in list order, exactly as the scalar loop sums
+// them: the owner's in registers, the partner's into its sums in memory (a
+// window of a few thousand spheres ahead, in cache) or, past the chunk,
+// into the chunk's spill rows (PairChunk).
 #include <algorithm>
 #include <bit>
 #include <type_traits>
@@ -227,7 +229,7 @@ struct RecordLoader<float, xsimd::avx512bw> {
 #endif
 
 template <class Real, class Arch>
-long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd) {
+void pairStageBatched(const PairStageArgs<Real>& a, PairChunk<Real>& chunk) {
   using Lanes = BatchLanes<Real, Arch>;
   using L = Law<Real, Lanes>;
   using lane = typename L::lane;
@@ -247,8 +249,6 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
   const SphereState<Real>* const state = a.state;
   const int* const pairOwner = a.pairOwner;
   const int* const listPartner = a.listPartner;
-  const unsigned* const partnerSlot = a.partnerSlot;
-  PartnerShare<Real>* const shares = a.share;
   HistoryVector<Real>* const pairSpring = a.pairSpring;
   HistoryVector<Real>* const pairRolling = a.pairRolling;
   std::uint8_t* const pairHeld = a.pairHeld;
@@ -259,12 +259,17 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
   const Real damping = a.damping, dt = a.dt;
   const bool history = a.history, rolling = a.rolling, rollingHistory = a.history && a.rollingHistory;
 
+  const int ownerBegin = chunk.ownerBegin, ownerEnd = chunk.ownerEnd;
+  ContactSums<Real>* const spillRows = chunk.spillRows;
+  int* const spillTarget = chunk.spillTarget;
+  unsigned spills = 0;
   const unsigned kBegin = a.listStart[ownerBegin], kEnd = a.listStart[ownerEnd];
-  // The owners' sums are written after every pair, and a pair of another
-  // owner than the one before starts its owner's sums from zero (a select,
-  // not a branch: the owner changes after a random count of pairs, and the
-  // branch mispredicted on it). Owners without a touching pair keep the
-  // zeros written first.
+  // The chunk's sums start from zero; the owners' are written after every
+  // pair, and a pair of another owner than the one before takes up that
+  // owner's sums as its partners left them (a select, not a branch: the
+  // owner changes after a random count of pairs, and the branch
+  // mispredicted on it). A partner is always past its owner, so no
+  // partner side lands in the sums the registers hold.
   for (int o = ownerBegin; o < ownerEnd; ++o) sums[o] = ContactSums<Real>{};
   // The owner whose sums are open (none yet), and its sums as two rows
   // (the scalar loop's force and ratio, torque and pile flag).
@@ -291,13 +296,12 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
         ownerAt[l] = Index(pairOwner[k]) * kStride;
         partnerAt[l] = Index(listPartner[k]) * kStride;
       }
-      // Partner records and slots a few batches ahead (the second pass reads them too).
+      // Partner records a few batches ahead (the second pass reads them too).
       for (int l = 0; l < W; ++l) {
         const unsigned ahead = k0 + unsigned(kPrefetchBatches * W + l);
         if (ahead < kEnd) {
           __builtin_prefetch(state + listPartner[ahead]);
           if constexpr (sizeof(SphereState<Real>) > 64) __builtin_prefetch(reinterpret_cast<const char*>(state + listPartner[ahead]) + 64);
-          __builtin_prefetch(shares + partnerSlot[ahead], 1);
         }
       }
       lane3 xi, xj;
@@ -315,18 +319,13 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
           touchingPairs[m++] = k;
           return;
         }
-        // Not in contact: nothing for the partner, and an open contact
-        // forgets its history. A pair apart since it last did so has a zero
-        // share and zero histories already, and they are neither read nor
-        // written again (a quarter of the listed pairs: each a cache line
-        // of share fetched and written back every step).
-        if (history && !pairHeld[k]) return;
-        shares[partnerSlot[k]] = PartnerShare<Real>{};
-        if (history) {
-          forgetHistory(pairSpring[k]);
-          if (rollingHistory) forgetHistory(pairRolling[k]);
-          pairHeld[k] = 0;
-        }
+        // Not in contact: an open contact forgets its history. A pair apart
+        // since it last did so has zero histories already, and they are
+        // neither read nor written again.
+        if (!history || !pairHeld[k]) return;
+        forgetHistory(pairSpring[k]);
+        if (rollingHistory) forgetHistory(pairRolling[k]);
+        pairHeld[k] = 0;
       };
       if (count == W) {
 #pragma GCC unroll 8
@@ -339,19 +338,18 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
       const unsigned* pairs = touchingPairs + q0;
       const int count = std::min(W, m - q0);
       Index ownerAt[W], partnerAt[W], historyAt[W];
-      int ownerOf[W];
-      // Where each lane's rows go (a spare lane repeats the last pair, so
-      // it stores the same rows to the same places again).
-      Real *shareForceAt[W], *shareTorqueAt[W], *springAt[W], *rollingSpringAt[W];
+      int ownerOf[W], partnerOf[W];
+      // Where each lane's springs go (a spare lane repeats the last pair, so
+      // it stores the same springs to the same places again; its sums are
+      // not added).
+      Real *springAt[W], *rollingSpringAt[W];
       for (int l = 0; l < W; ++l) {
         const unsigned k = pairs[std::min(l, count - 1)];
         ownerOf[l] = pairOwner[k];
+        partnerOf[l] = listPartner[k];
         ownerAt[l] = Index(ownerOf[l]) * kStride;
-        partnerAt[l] = Index(listPartner[k]) * kStride;
+        partnerAt[l] = Index(partnerOf[l]) * kStride;
         historyAt[l] = Index(k) * kHistoryStride;
-        PartnerShare<Real>& share = shares[partnerSlot[k]];
-        shareForceAt[l] = &share.force.x;
-        shareTorqueAt[l] = &share.torque.x;
         springAt[l] = history ? &pairSpring[k].v.x : nullptr;
         rollingSpringAt[l] = rollingHistory ? &pairRolling[k].v.x : nullptr;
       }
@@ -375,8 +373,8 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
       const lane3 vcj = Vj + L::cross(Wj, c - Xj);
       // Each pair's results as rows of four reals: the owner's force with
       // the overlap ratio, its torque (and couple) with the partner's pile
-      // flag, the partner's two rows (its share) and the springs to keep.
-      alignas(64) Real ownForce[W][4], ownTorque[W][4];
+      // flag, the partner's two rows and the springs to keep.
+      alignas(64) Real ownForce[W][4], ownTorque[W][4], partnerForce[W][4], partnerTorque[W][4];
       lane3 F, couple(lane(Real(0)));
       if (history) {
         typename L::ContactHistory h;
@@ -405,22 +403,40 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
       }
       Loader::rows(F.x, F.y, F.z, pairRatio, ownForce);
       Loader::rows(torque.x, torque.y, torque.z, pileJ, ownTorque);
-      Loader::storeRows(Fj.x, Fj.y, Fj.z, pairRatio, shareForceAt);
-      Loader::storeRows(torqueJ.x, torqueJ.y, torqueJ.z, pileI, shareTorqueAt);
+      Loader::rows(Fj.x, Fj.y, Fj.z, pairRatio, partnerForce);
+      Loader::rows(torqueJ.x, torqueJ.y, torqueJ.z, pileI, partnerTorque);
       const auto sumLane = [&](int l) {
         const int owner = ownerOf[l];
         const bool fresh = owner != current;
         current = owner;
-        // (the pile flag pileJ is 0 or 1, so the larger of two is their or)
-        Rows::keepIf(sumForce, !fresh);
-        Rows::keepIf(sumTorque, !fresh);
-        typename Rows::row forceRow, torqueRow;
+        // (the pile flags are 0 or 1, so the larger of two is their or)
+        typename Rows::row forceRow, torqueRow, takenForce, takenTorque;
+        Rows::load(takenForce, &sums[owner].force.x);
+        Rows::load(takenTorque, &sums[owner].torque.x);
+        Rows::select(sumForce, fresh, takenForce);
+        Rows::select(sumTorque, fresh, takenTorque);
         Rows::load(forceRow, ownForce[l]);
         Rows::load(torqueRow, ownTorque[l]);
         Rows::add(sumForce, forceRow);
         Rows::add(sumTorque, torqueRow);
         Rows::store(&sums[owner].force.x, sumForce);
         Rows::store(&sums[owner].torque.x, sumTorque);
+        const int partner = partnerOf[l];
+        Rows::load(forceRow, partnerForce[l]);
+        Rows::load(torqueRow, partnerTorque[l]);
+        if (partner < ownerEnd) {
+          typename Rows::row partnerSumForce, partnerSumTorque;
+          Rows::load(partnerSumForce, &sums[partner].force.x);
+          Rows::load(partnerSumTorque, &sums[partner].torque.x);
+          Rows::add(partnerSumForce, forceRow);
+          Rows::add(partnerSumTorque, torqueRow);
+          Rows::store(&sums[partner].force.x, partnerSumForce);
+          Rows::store(&sums[partner].torque.x, partnerSumTorque);
+        } else {
+          Rows::store(&spillRows[spills].force.x, forceRow);
+          Rows::store(&spillRows[spills].torque.x, torqueRow);
+          spillTarget[spills++] = partner;
+        }
       };
       if (count == W) {
 #pragma GCC unroll 8
@@ -428,10 +444,11 @@ long pairStageBatched(const PairStageArgs<Real>& a, int ownerBegin, int ownerEnd
       } else {
         for (int l = 0; l < count; ++l) sumLane(l);
       }
-      contacts += count;
+      contacts += 2 * count;
     }
   }
-  return contacts;
+  chunk.spills = spills;
+  chunk.contacts = contacts;
 }
 
 }  // namespace sp::simd

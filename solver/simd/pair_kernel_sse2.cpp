@@ -5,8 +5,8 @@
 
 namespace sp::simd {
 
-long pairStageSse2Double(const PairStageArgs<double>& a, int b, int e) { return pairStageBatched<double, xsimd::sse2>(a, b, e); }
-long pairStageSse2Float(const PairStageArgs<float>& a, int b, int e) { return pairStageBatched<float, xsimd::sse2>(a, b, e); }
+void pairStageSse2Double(const PairStageArgs<double>& a, PairChunk<double>& c) { pairStageBatched<double, xsimd::sse2>(a, c); }
+void pairStageSse2Float(const PairStageArgs<float>& a, PairChunk<float>& c) { pairStageBatched<float, xsimd::sse2>(a, c); }
 
 int kickSse2Double(const KickArgs<double>& a, int b, int e) { return kickBatched<double, xsimd::sse2>(a, b, e); }
 int kickSse2Float(const KickArgs<float>& a, int b, int e) { return kickBatched<float, xsimd::sse2>(a, b, e); }

@@ -3,6 +3,9 @@
 // precisions, for the history models and the history-free law.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 
@@ -75,6 +78,61 @@ TEST(PairStage, BatchedStageIsBitIdenticalToTheScalarLoop) {
 #if defined(__x86_64__)
   EXPECT_GE(compared, 6);
 #endif
+}
+
+// Builds with SANDPILE_SIMD and SANDPILE_PAIR_CHUNK set (the pair stage's
+// chunk length: owners whose partners lie past it spill their sides).
+Built buildWithChunk(const Scene& s, Precision p, int threads, const char* stage, int chunkOwners) {
+  setenv("SANDPILE_PAIR_CHUNK", std::to_string(chunkOwners).c_str(), 1);
+  Built b = buildWithStage(s, p, threads, stage);
+  unsetenv("SANDPILE_PAIR_CHUNK");
+  return b;
+}
+
+// Short chunks: most partner sides spill, some past several chunks (37
+// owners; 1: every one), and are joined in chunk order; with 400 owners (3
+// chunks) every spill lands in the next chunk and the joins run at once.
+// The scalar loop and the batched stage, on one thread and on two, still
+// agree bit for bit, and the contacts are counted once per side as before.
+TEST(PairStage, SpilledPartnerSidesAreJoinedInOneOrder) {
+  const Scene s = pouringScene(TangentialModel::Mindlin, RollingModel::Epsd);
+  for (int chunk : {1, 37, 400})
+    for (Precision p : {Precision::Double, Precision::Float}) {
+      Built reference = buildWithChunk(s, p, 1, "off", chunk);
+      reference.backend->step(300);
+      for (const char* stage : {"off", "auto"})
+        for (int threads : {1, 2}) {
+          if (std::string(stage) == "off" && threads == 1) continue;
+          Built b = buildWithChunk(s, p, threads, stage, chunk);
+          b.backend->step(300);
+          expectSameRun(*reference.backend, *b.backend,
+                        "chunk " + std::to_string(chunk) + ", " + stage + ", " + std::to_string(threads) + " thread(s), " + b.backend->name());
+        }
+    }
+}
+
+// The chunk length changes only the order in which a sphere's contacts are
+// added: the same pour with every side spilled and with none (one chunk)
+// stays within rounding of itself (the pour is chaotic, so not for long:
+// 2,000 steps in double precision, 1e-14 m apart; by 5,000 steps the two
+// pours have parted by millimetres, as any two roundings of a pour do).
+TEST(PairStage, ChunkLengthChangesOnlyTheRounding) {
+  const Scene s = pouringScene(TangentialModel::Mindlin, RollingModel::Epsd);
+  Built spilled = buildWithChunk(s, Precision::Double, 1, "auto", 1), whole = buildWithChunk(s, Precision::Double, 1, "auto", 1 << 20);
+  spilled.backend->step(2000);
+  whole.backend->step(2000);
+  EXPECT_EQ(spilled.backend->stats().contactsPerStep, whole.backend->stats().contactsPerStep);
+  const Snapshot x = spilled.backend->snapshot(), y = whole.backend->snapshot();
+  ASSERT_EQ(x.grainPositionM.size(), y.grainPositionM.size());
+  double largest = 0, differing = 0;
+  for (size_t i = 0; i < x.grainPositionM.size(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      largest = std::max(largest, std::abs(x.grainPositionM[i][c] - y.grainPositionM[i][c]));
+      differing += x.grainPositionM[i][c] != y.grainPositionM[i][c];
+    }
+  std::printf("[ chunk length ] %g position components differ, by at most %.3g m\n", differing, largest);
+  EXPECT_GT(differing, 0) << "the spilled sides were added in another order: some rounding should differ";
+  EXPECT_LT(largest, 1e-12);  // 250 um grains: a quarter of a billionth of a diameter
 }
 
 TEST(PairStage, SleepingSetsUseTheScalarLoop) {
