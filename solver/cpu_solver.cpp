@@ -867,7 +867,11 @@ class CpuSolver final : public Backend {
     args.rollingHistory = rollingHistory_;
     const simd::PairStage<Real> stage = batchedPairStage_;
     const int chunks = int(pairChunks_.size());
-#pragma omp parallel for num_threads(threads_) schedule(dynamic, 1)
+    // Static: each thread takes the owners it takes in the per-sphere
+    // passes around it (updateSpheres, sphereContacts), whose records and
+    // sums are then still in its core's L2; handing chunks out as threads
+    // came for them measured 7 % slower on two threads (dense pile).
+#pragma omp parallel for num_threads(threads_) schedule(static)
     for (int c = 0; c < chunks; ++c) stage(args, pairChunks_[size_t(c)]);
   }
 
@@ -977,7 +981,8 @@ class CpuSolver final : public Backend {
     const bool gateClosed = !gateOpen_;
     const Real gateZ = Real(scene_.funnel.outletHeightM);
     const Real gateR = Real(scene_.funnel.outletRadiusM + scene_.funnel.wallThicknessM);
-#pragma omp parallel for num_threads(threads_) schedule(dynamic, 256) reduction(+ : contacts, skipped) reduction(max : maxRatio)
+    // (static, for the cache: see pairForcesBatched)
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(+ : contacts, skipped) reduction(max : maxRatio)
     for (int a = 0; a < n; ++a) {
       const int s = awakeSpheres_[a];
       // The wall springs of a sphere a few ahead that touches a wall: they
