@@ -3,7 +3,8 @@
 //
 //   removeEscaped (and every 200 steps: reorder grains along the grid)
 //   -> insertDue (fill.mode continuous) -> [velocity-verlet: kick half, drift]
-//   -> updateSpheres -> buildGrid -> sphereContacts (+ walls) -> reduceToGrains
+//   -> updateSpheres -> buildGrid [lists: -> buildNeighbourLists when stale, -> pairForces]
+//   -> sphereContacts (+ walls) -> reduceToGrains
 //   -> integrate -> updateRegions -> updateSleep -> watchdog
 //
 // Savings (scene.savings): sleeping grains keep their place in the grid, as
@@ -11,9 +12,11 @@
 // (the awake-sphere list is what those loops walk); wall culling skips the
 // funnel test of a sphere that has moved less than its last measured gap.
 //
-// Forces are gathered per sphere (each sphere sums what acts on it), so no
-// two threads write the same memory and the summation order is fixed: the
-// result does not depend on the thread count.
+// Forces are summed per sphere in a fixed order, so the result does not
+// depend on the thread count: without lists each sphere gathers what acts
+// on it; with Verlet lists (pairForces) each pair adds both of its sides,
+// in owner chunks fixed by the sphere count alone, the sides that fall
+// past a chunk joined after it in chunk order (simd::PairChunk).
 //
 // Persistent contacts (contact.tangential mindlin / linear-spring, rolling
 // epsd): each grain-grain contact's history lives beside its Verlet-list
@@ -549,7 +552,7 @@ class CpuSolver final : public Backend {
     spillTarget_.resize(spillStart_.back());
     pairChunks_.resize(size_t(pairChunks));
     if (pairPath_) restoreHistory();
-    if (pairPath_) pairHeld_.assign(listPartner_.size(), std::uint8_t(1));  // any history or share may be non-zero until the batched stage looks
+    if (pairPath_) pairHeld_.assign(listPartner_.size(), std::uint8_t(1));  // any history may be non-zero until the batched stage looks
     listPos_ = spherePos_;
     ++listBuilds_;
   }
@@ -1504,8 +1507,8 @@ class CpuSolver final : public Backend {
   // The owners of a pair-stage chunk (simd::PairChunk), the same for every
   // thread count. Longer than the span of a sphere's partners in sphere
   // order (up to an xy-slab of the grid, ~2,000 spheres on the dense bench
-  // pile), or most partner sides spill; short enough that two threads
-  // share the chunks evenly.
+  // pile), or most partner sides spill (2,048 measured 0.93x on two
+  // threads, 8,192 1.00x; docs/performance.md, session 11).
   static constexpr int kPairChunkOwners = 4096;
   // SANDPILE_PAIR_CHUNK (for tests and benchmarks, like SANDPILE_SIMD):
   // another chunk length, 1 to 2^20 owners (a short one makes most partner
@@ -1528,7 +1531,7 @@ class CpuSolver final : public Backend {
   static constexpr int kParallelGrainPass = 32768;
   std::vector<std::vector<int>> chunkPartners_;  // buildNeighbourLists' per-chunk buffers
   std::vector<HistoryVector> pairSpring_, pairRolling_;  // beside the list entries
-  std::vector<std::uint8_t> pairHeld_;  // per list entry: 0 once the batched stage knows its histories and share are +0
+  std::vector<std::uint8_t> pairHeld_;  // per list entry: 0 once the batched stage knows its histories are +0
   std::vector<real3> wallSpring_, wallRolling_;
   // Per sphere, bit `part`: its wall history of that part may be non-zero
   // (sphereContacts keeps it; cleared, it is all set again, to be safe). An
