@@ -1064,8 +1064,23 @@ class CpuSolver final : public Backend {
           continue;
         }
       }
-      const real3 Xi = pos_[gi], Vi = vel_[gi], Wi = omega_[gi];
-      const Real mi = mass_[gi];
+      // The grain's pose and velocities: with lists, from the sphere's packed
+      // record (the same values, copied by updateSpheres this step), one
+      // line in sphere order instead of four arrays by grain.
+      real3 Xi, Vi, Wi;
+      Real mi;
+      if (useLists_) {
+        const SphereState& st = sphereState_[size_t(s)];
+        Xi = real3(st.centre.x, st.centre.y, st.centre.z);
+        Vi = real3(st.velocity.x, st.velocity.y, st.velocity.z);
+        Wi = real3(st.spin.x, st.spin.y, st.spin.z);
+        mi = st.velocity.w;
+      } else {
+        Xi = pos_[gi];
+        Vi = vel_[gi];
+        Wi = omega_[gi];
+        mi = mass_[gi];
+      }
       // Walls (static, so the partner's velocity is zero).
       const auto forgetWall = [&](int part) {  // an open contact forgets its history
         if (!(held & (1u << part))) return;
