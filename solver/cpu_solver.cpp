@@ -816,7 +816,7 @@ class CpuSolver final : public Backend {
         // they join the sphere's sum (the batched stage's order).
         if (!iAsleep) {
           const real3 torque = rolling ? cross(c - Xi, F) + couple : cross(c - Xi, F);
-          addSide(sums[s], ContactSums{F, pairRatio, torque, sjs.centre.w != Real(0) ? Real(1) : Real(0)});
+          simd::addSide(sums[s], ContactSums{F, pairRatio, torque, sjs.centre.w != Real(0) ? Real(1) : Real(0)});
           ++contacts;
         }
         if (!jAsleep) {
@@ -824,7 +824,7 @@ class CpuSolver final : public Backend {
           const real3 torque = rolling ? cross(c - Xj, Fj) + couple * Real(-1) : cross(c - Xj, Fj);
           const ContactSums side{Fj, pairRatio, torque, iPile};
           if (sj < ownerEnd) {
-            addSide(sums[sj], side);
+            simd::addSide(sums[sj], side);
           } else {
             chunk.spillRows[spills] = side;
             chunk.spillTarget[spills++] = sj;
@@ -835,19 +835,6 @@ class CpuSolver final : public Backend {
     }
     chunk.spills = spills;
     chunk.contacts = contacts;
-  }
-
-  // One contact's side joins a sphere's sums (the one rule of SumRows).
-  static void addSide(simd::ContactSums<Real>& sum, const simd::ContactSums<Real>& side) {
-    typename SumRows::row sumForce, sumTorque, force, torque;
-    SumRows::load(sumForce, &sum.force.x);
-    SumRows::load(sumTorque, &sum.torque.x);
-    SumRows::load(force, &side.force.x);
-    SumRows::load(torque, &side.torque.x);
-    SumRows::add(sumForce, force);
-    SumRows::add(sumTorque, torque);
-    SumRows::store(&sum.force.x, sumForce);
-    SumRows::store(&sum.torque.x, sumTorque);
   }
 
   bool batchedPairApplies() const { return batchedPairStage_ && uniformMass_ && !scene_.savings.sleep; }

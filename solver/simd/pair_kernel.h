@@ -175,24 +175,27 @@ struct PairChunk {
 template <class Real>
 using PairStage = void (*)(const PairStageArgs<Real>& args, PairChunk<Real>& chunk);
 
+/// One contact's side (its two rows) joins a sphere's sums by the one rule
+/// of SumRows (the scalar pair loop and the spills' join).
+template <class Real>
+inline void addSide(ContactSums<Real>& sum, const ContactSums<Real>& side) {
+  using Rows = SumRows<Real>;
+  typename Rows::row sumForce, sumTorque, force, torque;
+  Rows::load(sumForce, &sum.force.x);
+  Rows::load(sumTorque, &sum.torque.x);
+  Rows::load(force, &side.force.x);
+  Rows::load(torque, &side.torque.x);
+  Rows::add(sumForce, force);
+  Rows::add(sumTorque, torque);
+  Rows::store(&sum.force.x, sumForce);
+  Rows::store(&sum.torque.x, sumTorque);
+}
+
 /// Adds the chunk's spilled rows into their partners' sums, in order
-/// (the one rule of SumRows; CpuSolver calls it chunk after chunk).
+/// (CpuSolver calls it chunk after chunk).
 template <class Real>
 inline void joinSpills(const PairChunk<Real>& chunk, ContactSums<Real>* sums) {
-  using Rows = SumRows<Real>;
-  for (unsigned i = 0; i < chunk.spills; ++i) {
-    ContactSums<Real>& to = sums[chunk.spillTarget[i]];
-    const ContactSums<Real>& row = chunk.spillRows[i];
-    typename Rows::row sumForce, sumTorque, force, torque;
-    Rows::load(sumForce, &to.force.x);
-    Rows::load(sumTorque, &to.torque.x);
-    Rows::load(force, &row.force.x);
-    Rows::load(torque, &row.torque.x);
-    Rows::add(sumForce, force);
-    Rows::add(sumTorque, torque);
-    Rows::store(&to.force.x, sumForce);
-    Rows::store(&to.torque.x, sumTorque);
-  }
+  for (unsigned i = 0; i < chunk.spills; ++i) addSide(sums[chunk.spillTarget[i]], chunk.spillRows[i]);
 }
 
 /// The best batched pair stage this CPU runs, or nullptr (not x86-64); isa
