@@ -53,9 +53,21 @@ void BM_CpuDensePile(benchmark::State& state) {
     state.SkipWithError(backend->diagnostic().message().c_str());
     return;
   }
-  const std::int64_t before = backend->stats().sphereSteps, buildsBefore = backend->stats().neighbourListBuilds;
+  const sp::RunStats start = backend->stats();
+  const std::int64_t before = start.sphereSteps, buildsBefore = start.neighbourListBuilds;
   const std::int64_t stepsBefore = backend->stepCount();
   for (auto _ : state) backend->step(20);
+  // With SANDPILE_STAGE_TIMES=1: each stage's wall ms a step over the timed
+  // steps, and the pair stage's threads' busy ms a step.
+  const sp::RunStats end = backend->stats();
+  const double timedSteps = double(std::max<std::int64_t>(1, backend->stepCount() - stepsBefore));
+  for (size_t k = 0; k < end.stageWallS.size() && k < start.stageWallS.size(); ++k)
+    if (end.stageWallS[k].second > start.stageWallS[k].second)
+      state.counters["ms_" + end.stageWallS[k].first] = 1e3 * (end.stageWallS[k].second - start.stageWallS[k].second) / timedSteps;
+  for (size_t t = 0; t < end.pairStageThreadBusyS.size(); ++t) {
+    const double was = t < start.pairStageThreadBusyS.size() ? start.pairStageThreadBusyS[t] : 0.0;
+    state.counters["ms_pairStage_busy_thread" + std::to_string(t)] = 1e3 * (end.pairStageThreadBusyS[t] - was) / timedSteps;
+  }
   const double sphereSteps = double(backend->stats().sphereSteps - before);
   // Rebuilds are the serial part of a step: a run that has more of them scales worse.
   state.counters["list_builds_per_1000_steps"] =

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "solver/checkpoint.h"
@@ -68,6 +69,12 @@ struct RunStats {
   int insertedGrains = 0;       // inserted so far
   std::int64_t insertionWaitSteps = 0;  // steps in which a due grain found no room and waited
   double lastInsertionTimeS = -1;       // when the last grain so far went in (-1: none yet)
+  // CPU, with the environment variable SANDPILE_STAGE_TIMES=1 (else empty):
+  // wall seconds spent in each named stage of the step so far, in step
+  // order, and in the pair stage each thread's own busy seconds (the
+  // difference to the stage's wall time is its wait for the slowest thread).
+  std::vector<std::pair<std::string, double>> stageWallS;
+  std::vector<double> pairStageThreadBusyS;
 };
 
 class Backend {

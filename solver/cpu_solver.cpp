@@ -36,6 +36,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <random>
@@ -230,6 +231,10 @@ class CpuSolver final : public Backend {
     s.insertedGrains = int(nextQueued_);
     s.insertionWaitSteps = insertionWaits_;
     s.lastInsertionTimeS = lastInsertionS_;
+    if (timeStages_) {
+      for (int k = 0; k < kStageCount; ++k) s.stageWallS.emplace_back(kStageNames[k], stageWallS_[k]);
+      s.pairStageThreadBusyS = pairThreadBusyS_;
+    }
     return s;
   }
 
@@ -446,28 +451,67 @@ class CpuSolver final : public Backend {
     const bool verlet = scene_.integration.scheme == Integrator::VelocityVerlet;
     // Removal and reordering come first, so that the sphere arrays a
     // snapshot reads after the step belong to the grain order they show.
-    removeEscaped();
-    if (!queue_.empty()) insertDue();
-    if (verlet) kickAndDrift();
+    timed(kStageRemoveEscaped, [&] { removeEscaped(); });
+    if (!queue_.empty()) timed(kStageInsertDue, [&] { insertDue(); });
+    if (verlet) timed(kStageKickAndDrift, [&] { kickAndDrift(); });
     computeForces();
-    integrate(verlet);
+    timed(kStageIntegrate, [&] { integrate(verlet); });
     ++substepCount_;
     sphereSteps_ += std::int64_t(spherePos_.size());
     awakeSphereSteps_ += std::int64_t(awakeSpheres_.size());
-    updateRegions();
-    if (scene_.savings.sleep) updateSleep();
-    watchdog();
+    timed(kStageUpdateRegions, [&] { updateRegions(); });
+    if (scene_.savings.sleep) timed(kStageUpdateSleep, [&] { updateSleep(); });
+    timed(kStageWatchdog, [&] { watchdog(); });
   }
 
   void computeForces() {
-    updateSpheres();
-    if (!useLists_ || listsStale()) {
-      buildGrid();
-      if (useLists_) buildNeighbourLists();
+    timed(kStageUpdateSpheres, [&] { updateSpheres(); });
+    bool stale = true;
+    if (useLists_) timed(kStageListsStale, [&] { stale = listsStale(); });
+    if (stale) {
+      timed(kStageBuildGrid, [&] { buildGrid(); });
+      if (useLists_) timed(kStageBuildNeighbourLists, [&] { buildNeighbourLists(); });
     }
-    if (useLists_) pairForces();
-    sphereContacts();
-    reduceToGrains();
+    if (useLists_) pairForces();  // (times its pair stage and joins itself)
+    timed(kStageSphereContacts, [&] { sphereContacts(); });
+    timed(kStageReduceToGrains, [&] { reduceToGrains(); });
+  }
+
+  // ---- stage times (SANDPILE_STAGE_TIMES=1; RunStats::stageWallS) ------------------
+  enum Stage {
+    kStageRemoveEscaped,
+    kStageInsertDue,
+    kStageKickAndDrift,
+    kStageUpdateSpheres,
+    kStageListsStale,
+    kStageBuildGrid,
+    kStageBuildNeighbourLists,
+    kStagePairStage,
+    kStageJoinSpills,
+    kStageSphereContacts,
+    kStageReduceToGrains,
+    kStageIntegrate,
+    kStageUpdateRegions,
+    kStageUpdateSleep,
+    kStageWatchdog,
+    kStageCount
+  };
+  static constexpr const char* kStageNames[kStageCount] = {
+      "removeEscaped", "insertDue", "kickAndDrift", "updateSpheres", "listsStale", "buildGrid", "buildNeighbourLists", "pairStage",
+      "joinSpills", "sphereContacts", "reduceToGrains", "integrate", "updateRegions", "updateSleep", "watchdog"};
+  static bool stageTimesRequested() {
+    const char* v = std::getenv("SANDPILE_STAGE_TIMES");
+    return v && std::strcmp(v, "1") == 0;
+  }
+  template <class F>
+  void timed(Stage stage, F&& run) {
+    if (!timeStages_) {
+      run();
+      return;
+    }
+    const double start = omp_get_wtime();
+    run();
+    stageWallS_[stage] += omp_get_wtime() - start;
   }
 
   // Verlet lists hold every partner within reach + skin; they stay exact
@@ -528,25 +572,21 @@ class CpuSolver final : public Backend {
     // The owner of each listed pair, for the batched stage (its lanes span
     // owners), and the room each pair-stage chunk needs for its spilled
     // partner sides (its listed pairs whose partner lies past the chunk).
-    // Whether every spilled side lands in the next chunk, so that the
-    // chunks' joins touch disjoint sums and may run at once.
     pairOwner_.resize(listPartner_.size());
-    const int pairChunks = (n + pairChunkOwners_ - 1) / pairChunkOwners_;
+    layoutPairChunks(n);
+    const int pairChunks = int(pairChunkStart_.size()) - 1;
     spillStart_.assign(size_t(pairChunks) + 1, 0);
-    int farSpills = 0;
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : farSpills)
+#pragma omp parallel for num_threads(threads_) schedule(static)
     for (int c = 0; c < pairChunks; ++c) {
-      const int end = std::min(n, (c + 1) * pairChunkOwners_), nextEnd = std::min(n, (c + 2) * pairChunkOwners_);
+      const int end = pairChunkStart_[size_t(c) + 1];
       unsigned past = 0;
-      for (int s = c * pairChunkOwners_; s < end; ++s)
+      for (int s = pairChunkStart_[size_t(c)]; s < end; ++s)
         for (unsigned k = listStart_[size_t(s)]; k < listStart_[size_t(s) + 1]; ++k) {
           pairOwner_[k] = s;
           past += listPartner_[k] >= end ? 1u : 0u;
-          farSpills = std::max(farSpills, listPartner_[k] >= nextEnd ? 1 : 0);
         }
       spillStart_[size_t(c) + 1] = past;
     }
-    spillsNextChunkOnly_ = farSpills == 0;
     for (int c = 0; c < pairChunks; ++c) spillStart_[size_t(c) + 1] += spillStart_[size_t(c)];
     spillRows_.resize(spillStart_.back());
     spillTarget_.resize(spillStart_.back());
@@ -555,6 +595,16 @@ class CpuSolver final : public Backend {
     if (pairPath_) pairHeld_.assign(listPartner_.size(), std::uint8_t(1));  // any history may be non-zero until the batched stage looks
     listPos_ = spherePos_;
     ++listBuilds_;
+  }
+
+  // The pair stage's chunks of owners: pairChunkOwners_ spheres each (the
+  // last one shorter), a function of the sphere count alone (never of the
+  // thread count, so the sums keep one order; and a resumed run finds the
+  // same chunks).
+  void layoutPairChunks(int n) {
+    const int chunks = (n + pairChunkOwners_ - 1) / pairChunkOwners_;
+    pairChunkStart_.resize(size_t(chunks) + 1);
+    for (int c = 0; c <= chunks; ++c) pairChunkStart_[size_t(c)] = std::min(n, c * pairChunkOwners_);
   }
 
   // ---- persistent contacts ----------------------------------------------------------
@@ -704,31 +754,47 @@ class CpuSolver final : public Backend {
   // sleepers are skipped; a sleeper next to a moving sphere is woken.
   void pairForces() {
     const int chunks = int(pairChunks_.size());
-    const int n = int(spherePos_.size());
     for (int c = 0; c < chunks; ++c) {
       simd::PairChunk<Real>& chunk = pairChunks_[size_t(c)];
-      chunk.ownerBegin = c * pairChunkOwners_;
-      chunk.ownerEnd = std::min(n, (c + 1) * pairChunkOwners_);
+      chunk.ownerBegin = pairChunkStart_[size_t(c)];
+      chunk.ownerEnd = pairChunkStart_[size_t(c) + 1];
       chunk.spillRows = spillRows_.data() + spillStart_[size_t(c)];
       chunk.spillTarget = spillTarget_.data() + spillStart_[size_t(c)];
     }
     // The batched stage computes the same thing (bit for bit) where it
     // applies: one damping coefficient, no sleepers (it has no wake test).
-    if (batchedPairApplies()) {
-      pairForcesBatched();
-    } else {
+    timed(kStagePairStage, [&] {
+      if (batchedPairApplies()) {
+        pairForcesBatched();
+      } else {
 #pragma omp parallel for num_threads(threads_) schedule(dynamic, 1)
-      for (int c = 0; c < chunks; ++c) pairChunkScalar(pairChunks_[size_t(c)]);
-    }
-    // The spills, chunk after chunk; at once where each chunk's go only to
-    // the next one (no sum then takes rows from two chunks: the same order).
+        for (int c = 0; c < chunks; ++c) pairChunkScalar(pairChunks_[size_t(c)]);
+      }
+    });
+    // The spills, chunk after chunk, split by target: each thread adds the
+    // rows whose partner lies in the chunks it ran (the static split of the
+    // pair stage, so the sums are still in its cache), scanning every
+    // earlier chunk's rows in chunk order: each sum takes its rows in the
+    // one order whatever the thread count (a partner is past its owner, so
+    // only earlier chunks spill into a chunk).
     long contacts = 0;
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(+ : contacts) if (spillsNextChunkOnly_)
-    for (int c = 0; c < chunks; ++c) {
-      simd::joinSpills(pairChunks_[size_t(c)], sphereSums_.data());
-      contacts += pairChunks_[size_t(c)].contacts;
-    }
+    for (int c = 0; c < chunks; ++c) contacts += pairChunks_[size_t(c)].contacts;
     pairContacts_ = contacts;
+    timed(kStageJoinSpills, [&] { joinSpillsByTarget(chunks); });
+  }
+
+  void joinSpillsByTarget(int chunks) {
+#pragma omp parallel num_threads(threads_)
+    {
+      const int threads = omp_get_num_threads(), t = omp_get_thread_num();
+      // (libgomp's static split: the first chunks % threads threads take one more)
+      const int base = chunks / threads, extra = chunks % threads;
+      const int cBegin = t * base + std::min(t, extra), cEnd = cBegin + base + (t < extra ? 1 : 0);
+      if (cBegin < cEnd) {
+        const int lo = pairChunks_[size_t(cBegin)].ownerBegin, hi = pairChunks_[size_t(cEnd - 1)].ownerEnd;
+        for (int c = 0; c < cEnd; ++c) simd::joinSpills(pairChunks_[size_t(c)], sphereSums_.data(), lo, hi);
+      }
+    }
   }
 
   // The scalar loop over one chunk of owners (what the batched stage does,
@@ -860,9 +926,17 @@ class CpuSolver final : public Backend {
     // Static: each thread takes the owners it takes in the per-sphere
     // passes around it (updateSpheres, sphereContacts), whose records and
     // sums are then still in its core's L2; handing chunks out as threads
-    // came for them measured 7 % slower on two threads (dense pile).
-#pragma omp parallel for num_threads(threads_) schedule(static)
-    for (int c = 0; c < chunks; ++c) stage(args, pairChunks_[size_t(c)]);
+    // came for them measured 7 % slower on two threads (dense pile), and
+    // letting a thread done with its own chunks take the others' last
+    // ones (tried in session 12) did not pay either.
+    if (timeStages_) pairThreadBusyS_.resize(size_t(threads_), 0.0);
+#pragma omp parallel num_threads(threads_)
+    {
+      const double start = timeStages_ ? omp_get_wtime() : 0.0;
+#pragma omp for schedule(static) nowait
+      for (int c = 0; c < chunks; ++c) stage(args, pairChunks_[size_t(c)]);
+      if (timeStages_) pairThreadBusyS_[size_t(omp_get_thread_num())] += omp_get_wtime() - start;
+    }
   }
 
   // A sleeper (s or sj) is woken when the moving one of the pair comes
@@ -1343,6 +1417,10 @@ class CpuSolver final : public Backend {
     // Every so often, renumber grains along the grid so that neighbours in
     // space are neighbours in memory (the contact stage reads partners'
     // grain data at random otherwise). Results do not depend on the order.
+    // (Halves west and east of the median x, each from the floor up, were
+    // tried in session 12: they balance two threads' pair work, but gave
+    // +2 % on one thread and nothing measurable on two, and the GPU
+    // backend renumbers as this does, its tests grain for grain.)
     if (++stepsSinceReorder_ >= kReorderInterval) {
       stepsSinceReorder_ = 0;
       std::vector<std::pair<unsigned, int>> order(ng);
@@ -1485,7 +1563,6 @@ class CpuSolver final : public Backend {
   std::vector<unsigned> spillStart_;
   std::vector<ContactSums> spillRows_;
   std::vector<int> spillTarget_;
-  bool spillsNextChunkOnly_ = false;  // every spilled side lands in the chunk after its own
   std::vector<SphereState> sphereState_;
   bool uniformMass_ = false;  // every grain of the run (queued ones too) has the same mass
   Real uniformDamping_ = 0;   // then: the grain-grain damping coefficient of every pair
@@ -1526,6 +1603,7 @@ class CpuSolver final : public Backend {
     return kPairChunkOwners;
   }
   const int pairChunkOwners_ = pairChunkOwnersFromEnvironment();
+  std::vector<int> pairChunkStart_;  // the pair stage's chunks: owners pairChunkStart_[c] .. [c + 1] - 1 (layoutPairChunks)
   static constexpr int kWallPrefetchSpheres = 8;  // sphereContacts: how far ahead the wall springs are fetched
   static constexpr unsigned kPrefetchPairs = 6;  // pairForces reads partners' records this far ahead
   // Light per-grain passes go parallel only above this many grains: below,
@@ -1557,6 +1635,9 @@ class CpuSolver final : public Backend {
   std::vector<int> sortedGrain_;
   unsigned tableMask_ = 0;
   int stepsSinceReorder_ = 0;
+  const bool timeStages_ = stageTimesRequested();
+  double stageWallS_[kStageCount] = {};
+  std::vector<double> pairThreadBusyS_;
   // continuous fill: the grains still to pour (in order) and where they go
   std::vector<GrainInit> queue_;
   size_t nextQueued_ = 0;

@@ -191,11 +191,15 @@ inline void addSide(ContactSums<Real>& sum, const ContactSums<Real>& side) {
   Rows::store(&sum.torque.x, sumTorque);
 }
 
-/// Adds the chunk's spilled rows into their partners' sums, in order
-/// (CpuSolver calls it chunk after chunk).
+/// Adds the chunk's spilled rows whose partner is in [lo, hi) into their
+/// sums, in order (CpuSolver calls it chunk after chunk, each thread for
+/// the partners of its own chunks).
 template <class Real>
-inline void joinSpills(const PairChunk<Real>& chunk, ContactSums<Real>* sums) {
-  for (unsigned i = 0; i < chunk.spills; ++i) addSide(sums[chunk.spillTarget[i]], chunk.spillRows[i]);
+inline void joinSpills(const PairChunk<Real>& chunk, ContactSums<Real>* sums, int lo, int hi) {
+  for (unsigned i = 0; i < chunk.spills; ++i) {
+    const int target = chunk.spillTarget[i];
+    if (target >= lo && target < hi) addSide(sums[target], chunk.spillRows[i]);
+  }
 }
 
 /// The best batched pair stage this CPU runs, or nullptr (not x86-64); isa

@@ -90,8 +90,9 @@ Built buildWithChunk(const Scene& s, Precision p, int threads, const char* stage
 }
 
 // Short chunks: most partner sides spill, some past several chunks (37
-// owners; 1: every one), and are joined in chunk order; with 400 owners (3
-// chunks) every spill lands in the next chunk and the joins run at once.
+// owners; 1: every one), and each thread joins those whose partner is in
+// its own chunks, in chunk order; with 400 owners (3 chunks) every spill
+// lands in the next chunk.
 // The scalar loop and the batched stage, on one thread and on two, still
 // agree bit for bit, and the contacts are counted once per side as before.
 TEST(PairStage, SpilledPartnerSidesAreJoinedInOneOrder) {
@@ -133,6 +134,36 @@ TEST(PairStage, ChunkLengthChangesOnlyTheRounding) {
   std::printf("[ chunk length ] %g position components differ, by at most %.3g m\n", differing, largest);
   EXPECT_GT(differing, 0) << "the spilled sides were added in another order: some rounding should differ";
   EXPECT_LT(largest, 1e-12);  // 250 um grains: a quarter of a billionth of a diameter
+}
+
+// SANDPILE_STAGE_TIMES=1 reports each stage's wall time and the pair
+// stage's per-thread busy time, and changes nothing in the run.
+TEST(PairStage, StageTimesAreReportedAndChangeNothing) {
+  const Scene s = pouringScene(TangentialModel::Mindlin, RollingModel::Epsd);
+  Built plain = build(s, Precision::Double, 2);
+  setenv("SANDPILE_STAGE_TIMES", "1", 1);
+  Built timed = build(s, Precision::Double, 2);
+  unsetenv("SANDPILE_STAGE_TIMES");
+  plain.backend->step(300);
+  timed.backend->step(300);
+  expectSameRun(*plain.backend, *timed.backend, "stage times on");
+  EXPECT_TRUE(plain.backend->stats().stageWallS.empty());
+  const RunStats st = timed.backend->stats();
+  double pairStage = -1, integrate = -1, total = 0;
+  for (const auto& [name, seconds] : st.stageWallS) {
+    EXPECT_GE(seconds, 0.0) << name;
+    total += seconds;
+    if (name == "pairStage") pairStage = seconds;
+    if (name == "integrate") integrate = seconds;
+  }
+  EXPECT_GT(pairStage, 0.0);
+  EXPECT_GT(integrate, 0.0);
+  EXPECT_GT(total, pairStage);
+  ASSERT_EQ(st.pairStageThreadBusyS.size(), 2u);
+  for (double busy : st.pairStageThreadBusyS) {
+    EXPECT_GT(busy, 0.0);
+    EXPECT_LE(busy, pairStage * 1.01 + 1e-4);  // a thread is busy within the stage's wall time
+  }
 }
 
 TEST(PairStage, SleepingSetsUseTheScalarLoop) {
