@@ -573,14 +573,13 @@ class CpuSolver final : public Backend {
     // owners), and the room each pair-stage chunk needs for its spilled
     // partner sides (its listed pairs whose partner lies past the chunk).
     pairOwner_.resize(listPartner_.size());
-    layoutPairChunks(n);
-    const int pairChunks = int(pairChunkStart_.size()) - 1;
+    const int pairChunks = (n + pairChunkOwners_ - 1) / pairChunkOwners_;
     spillStart_.assign(size_t(pairChunks) + 1, 0);
 #pragma omp parallel for num_threads(threads_) schedule(static)
     for (int c = 0; c < pairChunks; ++c) {
-      const int end = pairChunkStart_[size_t(c) + 1];
+      const int end = std::min(n, (c + 1) * pairChunkOwners_);
       unsigned past = 0;
-      for (int s = pairChunkStart_[size_t(c)]; s < end; ++s)
+      for (int s = c * pairChunkOwners_; s < end; ++s)
         for (unsigned k = listStart_[size_t(s)]; k < listStart_[size_t(s) + 1]; ++k) {
           pairOwner_[k] = s;
           past += listPartner_[k] >= end ? 1u : 0u;
@@ -595,16 +594,6 @@ class CpuSolver final : public Backend {
     if (pairPath_) pairHeld_.assign(listPartner_.size(), std::uint8_t(1));  // any history may be non-zero until the batched stage looks
     listPos_ = spherePos_;
     ++listBuilds_;
-  }
-
-  // The pair stage's chunks of owners: pairChunkOwners_ spheres each (the
-  // last one shorter), a function of the sphere count alone (never of the
-  // thread count, so the sums keep one order; and a resumed run finds the
-  // same chunks).
-  void layoutPairChunks(int n) {
-    const int chunks = (n + pairChunkOwners_ - 1) / pairChunkOwners_;
-    pairChunkStart_.resize(size_t(chunks) + 1);
-    for (int c = 0; c <= chunks; ++c) pairChunkStart_[size_t(c)] = std::min(n, c * pairChunkOwners_);
   }
 
   // ---- persistent contacts ----------------------------------------------------------
@@ -754,10 +743,11 @@ class CpuSolver final : public Backend {
   // sleepers are skipped; a sleeper next to a moving sphere is woken.
   void pairForces() {
     const int chunks = int(pairChunks_.size());
+    const int n = int(spherePos_.size());
     for (int c = 0; c < chunks; ++c) {
       simd::PairChunk<Real>& chunk = pairChunks_[size_t(c)];
-      chunk.ownerBegin = pairChunkStart_[size_t(c)];
-      chunk.ownerEnd = pairChunkStart_[size_t(c) + 1];
+      chunk.ownerBegin = c * pairChunkOwners_;
+      chunk.ownerEnd = std::min(n, (c + 1) * pairChunkOwners_);
       chunk.spillRows = spillRows_.data() + spillStart_[size_t(c)];
       chunk.spillTarget = spillTarget_.data() + spillStart_[size_t(c)];
     }
@@ -772,8 +762,8 @@ class CpuSolver final : public Backend {
       }
     });
     // The spills, chunk after chunk, split by target: each thread adds the
-    // rows whose partner lies in the chunks it ran (the static split of the
-    // pair stage, so the sums are still in its cache), scanning every
+    // rows whose partner lies in its chunks of the static split (those the
+    // batched stage ran on it, so the sums are still in its cache), scanning every
     // earlier chunk's rows in chunk order: each sum takes its rows in the
     // one order whatever the thread count (a partner is past its owner, so
     // only earlier chunks spill into a chunk).
@@ -1603,7 +1593,6 @@ class CpuSolver final : public Backend {
     return kPairChunkOwners;
   }
   const int pairChunkOwners_ = pairChunkOwnersFromEnvironment();
-  std::vector<int> pairChunkStart_;  // the pair stage's chunks: owners pairChunkStart_[c] .. [c + 1] - 1 (layoutPairChunks)
   static constexpr int kWallPrefetchSpheres = 8;  // sphereContacts: how far ahead the wall springs are fetched
   static constexpr unsigned kPrefetchPairs = 6;  // pairForces reads partners' records this far ahead
   // Light per-grain passes go parallel only above this many grains: below,
