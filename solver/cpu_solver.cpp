@@ -593,8 +593,58 @@ class CpuSolver final : public Backend {
     if (pairPath_) restoreHistory();
     if (pairPath_) pairHeld_.assign(listPartner_.size(), std::uint8_t(1));  // any history may be non-zero until the batched stage looks
     listPos_ = spherePos_;
+    buildWallCandidates();
     ++listBuilds_;
   }
+
+  // With wall culling: the spheres that may touch a wall before the lists
+  // go stale, the only ones sphereContacts visits (LAMMPS' neighbour lists
+  // for fix wall/gran, in effect). Until then no sphere moves more than half
+  // the skin from where it is now, and a wall's overlap changes no faster
+  // than the sphere moves (the floor's and the funnel's are a distance), so
+  // a sphere whose overlap with every wall is below minus half the skin
+  // cannot touch one. The gate's overlap jumps at its rim, so its test is a
+  // box around the disc. A sphere left out forgets its wall histories now,
+  // as sphereContacts would have at this step (it touches no wall here) and
+  // at every step to the next build.
+  void buildWallCandidates() {
+    wallCandidatesValid_ = false;
+    if (!wallCandidatesApply()) return;
+    const int n = int(spherePos_.size());
+    if (pairPath_ && wallHeld_.size() != size_t(n)) wallHeld_.assign(size_t(n), std::uint8_t((1u << kWallParts) - 1));
+    wallCandidate_.resize(size_t(n));
+    const Real margin = Real(0.5) * skin_ * Real(1.01);  // a hair over half the skin: rounding never lets a contact through
+    const bool gateClosed = !gateOpen_, rollingHistory = rollingHistory_, pairPath = pairPath_;
+    const Real gateZ = Real(scene_.funnel.outletHeightM);
+    const Real gateR = Real(scene_.funnel.outletRadiusM + scene_.funnel.wallThicknessM) + margin;
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (int s = 0; s < n; ++s) {
+      const real3 xi = spherePos_[s];
+      const Real ri = radius_[s];
+      bool near = L::floorContact(xi, ri).overlap > -margin;
+      if (funnel_.enabled) near = near || L::funnelContact(funnel_, xi, ri).overlap > -margin;
+      if (gateClosed) {
+        const Real dx = xi.x - funnel_.centreX, dy = xi.y - funnel_.centreY;
+        near = near || (dx * dx + dy * dy <= gateR * gateR && xi.z >= gateZ - margin && xi.z - gateZ < ri + margin);
+      }
+      wallCandidate_[size_t(s)] = near ? 1 : 0;
+      if (near || !pairPath) continue;
+      const unsigned held = wallHeld_[size_t(s)];
+      for (int part = 0; part < kWallParts; ++part) {
+        if (!(held & (1u << part))) continue;
+        const size_t slot = size_t(s) * kWallParts + size_t(part);
+        simd::forgetHistory(wallSpring_[slot]);
+        if (rollingHistory) simd::forgetHistory(wallRolling_[slot]);
+      }
+      wallHeld_[size_t(s)] = 0;
+    }
+    wallCandidates_.clear();
+    for (int s = 0; s < n; ++s)
+      if (wallCandidate_[size_t(s)]) wallCandidates_.push_back(s);
+    wallCandidatesValid_ = true;
+  }
+  // (Sleepers leave and join the awake list between builds: not with sleep.)
+  bool wallCandidatesApply() const { return useLists_ && scene_.savings.wallCulling && !scene_.savings.sleep; }
 
   // ---- persistent contacts ----------------------------------------------------------
   // A sphere's stable identity: grain id and child index.
@@ -1022,28 +1072,31 @@ class CpuSolver final : public Backend {
   // Stage: everything that acts on each sphere: other grains' spheres, then
   // floor, funnel and gate. Writes only sphere s's own slots.
   void sphereContacts() {
-    const int n = int(awakeSpheres_.size());
+    // With wall culling and lists, only the spheres near a wall (the rest
+    // have their pair sums as they stand, and skip the funnel's test).
+    const bool candidatesOnly = wallCandidatesValid_ && wallCandidatesApply();
+    const std::vector<int>& visit = candidatesOnly ? wallCandidates_ : awakeSpheres_;
+    const int n = int(visit.size());
     const bool sleeping = scene_.savings.sleep;
     const bool culling = scene_.savings.wallCulling && funnel_.enabled;
     const bool pairPath = pairPath_, rollingHistory = rollingHistory_;
     if (pairPath && wallHeld_.size() != spherePos_.size()) wallHeld_.assign(spherePos_.size(), std::uint8_t((1u << kWallParts) - 1));
     const Real dt = dt_;
     const Real wake2 = sleepSpeed_ * sleepSpeed_;
-    long contacts = 0, skipped = 0;
-    Real maxRatio = 0;
+    long contacts = 0, skipped = candidatesOnly && funnel_.enabled ? long(awakeSpheres_.size() - visit.size()) : 0;
     const PairLaw lawGG = laws_[kGrainGrain], lawGW = laws_[kGrainFunnel], lawGF = laws_[kGrainFloor];
     const bool gateClosed = !gateOpen_;
     const Real gateZ = Real(scene_.funnel.outletHeightM);
     const Real gateR = Real(scene_.funnel.outletRadiusM + scene_.funnel.wallThicknessM);
     // (static, for the cache: see pairForcesBatched)
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(+ : contacts, skipped) reduction(max : maxRatio)
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(+ : contacts, skipped)
     for (int a = 0; a < n; ++a) {
-      const int s = awakeSpheres_[a];
+      const int s = visit[a];
       // The wall springs of a sphere a few ahead that touches a wall: they
       // are read once a step and scattered over the sphere array, so without
       // this each wall contact waited on a miss.
       if (pairPath && a + kWallPrefetchSpheres < n) {
-        const int ahead = awakeSpheres_[a + kWallPrefetchSpheres];
+        const int ahead = visit[a + kWallPrefetchSpheres];
         const unsigned aheadHeld = wallHeld_[size_t(ahead)];
         if (aheadHeld) __builtin_prefetch(&wallSpring_[size_t(ahead) * kWallParts + size_t(std::countr_zero(aheadHeld))]);
       }
@@ -1111,7 +1164,6 @@ class CpuSolver final : public Backend {
         }
         if (funnelOutOfReach) {
           if (funnel_.enabled) ++skipped;
-          maxRatio = std::max(maxRatio, ratio);
           continue;
         }
       }
@@ -1200,20 +1252,20 @@ class CpuSolver final : public Backend {
       }
       if (pairPath) wallHeld_[size_t(s)] = held;
       sphereSums_[s] = ContactSums{f, ratio, t, pile ? Real(1) : Real(0)};
-      maxRatio = std::max(maxRatio, ratio);
     }
     if (useLists_) contacts += pairContacts_;  // both sides of the pairs (their overlap ratios are in sphereSums_ already)
     contactSum_ += contacts;
     funnelSkipped_ += skipped;
-    stepMaxOverlap_ = double(maxRatio);
-    sampleMaxOverlap_ = std::max(sampleMaxOverlap_, stepMaxOverlap_);
-    runMaxOverlap_ = std::max(runMaxOverlap_, stepMaxOverlap_);
   }
 
   // Stage: sum the children's forces and torques per grain, add gravity.
+  // The largest overlap ratio of the step (pairs and walls: each sphere's
+  // sums hold its own) is taken here too, where every awake sphere's sums
+  // are read anyway (sphereContacts visits only the spheres near a wall).
   void reduceToGrains() {
     const int ng = int(awakeGrains_.size());
-#pragma omp parallel for num_threads(threads_) schedule(static)
+    Real maxRatio = 0;
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : maxRatio)
     for (int a = 0; a < ng; ++a) {
       const int g = awakeGrains_[a];
       real3 f = gravity_ * mass_[g], t(Real(0));
@@ -1222,11 +1274,15 @@ class CpuSolver final : public Backend {
         f += sphereSums_[s].force;
         t += sphereSums_[s].torque;
         pile |= sphereSums_[s].touchesPile != Real(0) ? 1 : 0;
+        maxRatio = std::max(maxRatio, sphereSums_[s].overlapRatio);
       }
       force_[g] = f;
       torque_[g] = t;
       touchedPile_[g] = std::uint8_t(pile);
     }
+    stepMaxOverlap_ = double(maxRatio);
+    sampleMaxOverlap_ = std::max(sampleMaxOverlap_, stepMaxOverlap_);
+    runMaxOverlap_ = std::max(runMaxOverlap_, stepMaxOverlap_);
   }
 
   // velocity-verlet first half: kick by the previous forces, drift. The
@@ -1270,12 +1326,19 @@ class CpuSolver final : public Backend {
     omega_[g] = L::angularVelocityFromMomentum(quat_[g], invInertia_[g], angMom_[g]);
   }
 
-  // Stage: advance velocities and poses with the chosen scheme.
+  // Stage: advance velocities and poses with the chosen scheme. Each grain's
+  // new state is also checked here, while it is in registers, for what the
+  // watchdog and the next step's removeEscaped look for (a value that is not
+  // finite, a centre outside the domain box): those passes over every grain
+  // then read two numbers. A sleeper's state does not change, so the awake
+  // grains are all there is to check.
   void integrate(bool verlet) {
     const int ng = int(awakeGrains_.size());
     const Real dt = dt_, h = Real(0.5) * dt_;
     const Integrator scheme = scene_.integration.scheme;
-#pragma omp parallel for num_threads(threads_) schedule(static)
+    const real3 lo(scene_.domain.minM), hi(scene_.domain.maxM);
+    int firstBad = int(pos_.size()), outside = 0;
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(min : firstBad) reduction(max : outside)
     for (int k = 0; k < ng; ++k) {
       const int g = awakeGrains_[k];
       const real3 a = force_[g] / mass_[g];
@@ -1297,7 +1360,15 @@ class CpuSolver final : public Backend {
         quat_[g] = L::integrateOrientation(quat_[g], w, dt);
       }
       omega_[g] = L::angularVelocityFromMomentum(quat_[g], invInertia_[g], angMom_[g]);
+      if (notFinite(pos_[g]) || notFinite(vel_[g]) || notFinite(angMom_[g])) firstBad = std::min(firstBad, g);
+      if (outsideBox(pos_[g], lo, hi)) outside = 1;
     }
+    checked_ = {true, firstBad, outside != 0};
+  }
+
+  static bool notFinite(const real3& v) { return !std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z); }
+  static bool outsideBox(const real3& p, const real3& lo, const real3& hi) {
+    return p.x < lo.x || p.y < lo.y || p.z < lo.z || p.x > hi.x || p.y > hi.y || p.z > hi.z;
   }
 
   // Stage: funnel -> stream by position; pile is sticky and set by contact
@@ -1359,11 +1430,15 @@ class CpuSolver final : public Backend {
   // Stage: stop on NaN/Inf or an overlap beyond the allowed fraction of a radius.
   void watchdog() {
     const int ng = int(pos_.size());
-    const auto bad = [](const real3& v) { return !std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z); };
+    const auto bad = [](const real3& v) { return notFinite(v); };
     int firstBad = ng;  // the lowest index, so the diagnostic does not depend on the thread count
+    if (checked_.valid) {
+      firstBad = checked_.firstNotFinite;  // integrate looked (the grains have not changed since)
+    } else {
 #pragma omp parallel for num_threads(threads_) schedule(static) reduction(min : firstBad)
-    for (int g = 0; g < ng; ++g)
-      if (bad(pos_[g]) || bad(vel_[g]) || bad(angMom_[g])) firstBad = std::min(firstBad, g);
+      for (int g = 0; g < ng; ++g)
+        if (bad(pos_[g]) || bad(vel_[g]) || bad(angMom_[g])) firstBad = std::min(firstBad, g);
+    }
     if (firstBad < ng) {
       const int g = firstBad;
       fail(g, bad(pos_[g]) ? "position" : bad(vel_[g]) ? "velocity" : "angular momentum", std::numeric_limits<double>::quiet_NaN());
@@ -1390,12 +1465,17 @@ class CpuSolver final : public Backend {
   void removeEscaped() {
     const real3 lo(scene_.domain.minM), hi(scene_.domain.maxM);
     const int ng = int(pos_.size());
-    const auto outside = [&](const real3& p) { return p.x < lo.x || p.y < lo.y || p.z < lo.z || p.x > hi.x || p.y > hi.y || p.z > hi.z; };
+    const auto outside = [&](const real3& p) { return outsideBox(p, lo, hi); };
     std::vector<int> keep;
     int any = 0;
+    if (checked_.valid) {
+      any = checked_.anyOutside ? 1 : 0;  // the last integrate looked at every grain that moved
+    } else {
 #pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : any) if (ng > kParallelGrainPass)
-    for (int g = 0; g < ng; ++g)
-      if (outside(pos_[g])) any = 1;
+      for (int g = 0; g < ng; ++g)
+        if (outside(pos_[g])) any = 1;
+    }
+    checked_.valid = false;  // the grains change from here on (insertion, kick and drift)
     if (any) {
       for (int g = 0; g < ng; ++g) {
         if (outside(pos_[g])) ++removed_;
@@ -1607,6 +1687,20 @@ class CpuSolver final : public Backend {
   // open wall contact with the bit clear has nothing to forget: the slots of
   // the spheres away from the walls are not read at all.
   std::vector<std::uint8_t> wallHeld_;
+  // What integrate found in the grains it moved: the lowest index of a grain
+  // whose state is not finite (the grain count: none) and whether a centre
+  // left the domain. Valid from integrate to the next removeEscaped (sleep
+  // changes only zero velocities); a checkpoint, sample or snapshot between
+  // them changes nothing.
+  struct GrainCheck {
+    bool valid = false;
+    int firstNotFinite = 0;
+    bool anyOutside = false;
+  } checked_;
+  // The spheres that may touch a wall until the lists go stale (buildWallCandidates).
+  std::vector<int> wallCandidates_;
+  std::vector<std::uint8_t> wallCandidate_;
+  bool wallCandidatesValid_ = false;
   std::vector<CarriedContact> carried_;
   std::vector<real3> listPos_;
   std::int64_t listBuilds_ = 0, wakeUps_ = 0;

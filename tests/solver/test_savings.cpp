@@ -54,6 +54,77 @@ TEST(Savings, WallCullingReproducesThePlainRunBitForBitAndSkipsTests) {
   EXPECT_EQ(a.backend->stats().funnelTestsSkipped, 0);
 }
 
+// Every grain's velocity and spin too: a wall history kept or forgotten
+// one step apart shows in them first.
+double maxVelocityDifference(Backend& a, Backend& b) {
+  const Snapshot sa = a.snapshot(), sb = b.snapshot();
+  double d = 0;
+  for (size_t g = 0; g < sa.grainId.size() && g < sb.grainId.size(); ++g) {
+    const Vec3d dv = sa.grainVelocityMps[g] - sb.grainVelocityMps[g], dw = sa.grainAngularVelocityRadps[g] - sb.grainAngularVelocityRadps[g];
+    d = std::max({d, std::abs(dv.x), std::abs(dv.y), std::abs(dv.z), std::abs(dw.x), std::abs(dw.y), std::abs(dw.z)});
+  }
+  return d;
+}
+
+// With Verlet lists, wall culling visits only the spheres that were within
+// half the skin of a wall at the last list build (the others skip every wall
+// test and forget their wall springs at the build): the run must be the full
+// pass's bit for bit, through the gate's opening, the stream's landing on
+// the floor and the funnel, with springs and rolling springs on all walls.
+TEST(Savings, WallCandidatesReproduceTheFullWallPassBitForBit) {
+  const std::pair<double, Precision> cases[] = {{0.0, Precision::Double}, {0.2, Precision::Double}, {1.0, Precision::Float}};
+  for (const auto& [skin, precision] : cases) {
+      Scene plain = funnelScene(160, 0.004);
+      plain.funnel.outletHeightM = 2e-3;  // a short drop: grains reach the floor within the run
+      plain.contact.tangential = TangentialModel::Mindlin;
+      plain.contact.rolling = RollingModel::Epsd;
+      plain.savings.neighbourSkinRatio = skin;
+      Scene culled = plain;
+      culled.savings.wallCulling = true;
+      auto a = test::build(plain, precision), b = test::build(culled, precision, 2);
+      for (int k = 0; k < 6; ++k) {
+        a.backend->step(500);
+        b.backend->step(500);
+        ASSERT_EQ(maxPositionDifference(*a.backend, *b.backend), 0.0) << "skin " << skin << ", after " << 500 * (k + 1) << " steps";
+        ASSERT_EQ(maxVelocityDifference(*a.backend, *b.backend), 0.0) << "skin " << skin << ", after " << 500 * (k + 1) << " steps";
+      }
+      EXPECT_EQ(a.backend->stats().contactsPerStep, b.backend->stats().contactsPerStep);
+      EXPECT_EQ(a.backend->stats().maxOverlapRatio, b.backend->stats().maxOverlapRatio);
+      // Grains did land on the floor, and most spheres were left out of the wall pass.
+      EXPECT_GT(a.backend->sample().grainsPerRegion[kRegionPile], 10);
+      EXPECT_GT(double(b.backend->stats().funnelTestsSkipped), 0.3 * double(b.backend->sphereCount()) * 3000);
+    }
+}
+
+// Fast spheres thrown at the floor move more than half the skin in a step,
+// so they leave a floor contact between two list builds with a spring to
+// forget: the build must forget it as the wall pass would have.
+TEST(Savings, WallCandidatesForgetTheFloorSpringsOfFastSpheres) {
+  Scene plain = test::explicitScene(0.5);
+  plain.gravityMps2 = {0, 0, -3000};  // strong: a bounce comes back within ~100 steps, onto a stale spring if one is left
+  plain.grainFloor = {0.6, 0.5, 1e-3};
+  plain.contact.tangential = TangentialModel::Mindlin;
+  plain.contact.rolling = RollingModel::Epsd;
+  plain.savings.neighbourSkinRatio = 0.1;
+  plain.savings.wallCulling = false;
+  for (int i = 0; i < 24; ++i) {
+    const double x = -6e-3 + 5e-4 * i, vx = (i % 5 - 2) * 0.7, vz = -2.0 - 0.25 * (i % 7);
+    plain.grains.push_back(test::sphereAt({x, 0.3e-3 * (i % 3), 0.2e-3 + 0.05e-3 * (i % 4)}, {vx, 0.3 * (i % 2), vz}, {0, 40.0 * (i % 3), 0}));
+  }
+  Scene culled = plain;
+  culled.savings.wallCulling = true;
+  auto a = test::build(plain), b = test::build(culled);
+  for (int k = 0; k < 20; ++k) {
+    a.backend->step(50);
+    b.backend->step(50);
+    ASSERT_EQ(maxPositionDifference(*a.backend, *b.backend), 0.0) << "after " << 50 * (k + 1) << " steps";
+    ASSERT_EQ(maxVelocityDifference(*a.backend, *b.backend), 0.0) << "after " << 50 * (k + 1) << " steps";
+  }
+  EXPECT_EQ(a.backend->stats().contactsPerStep, b.backend->stats().contactsPerStep);
+  EXPECT_GT(a.backend->stats().contactsPerStep, 0.03);  // they did hit the floor (a few steps each)
+  EXPECT_GT(b.backend->stats().neighbourListBuilds, 20);
+}
+
 TEST(Savings, VerletListsFindTheSameContactsAsTheGridEveryStep) {
   Scene plain = funnelScene(150, 0.0);  // pouring at once: grains move fast, lists are rebuilt often
   for (double skin : {0.2, 1.0}) {
