@@ -35,6 +35,11 @@ namespace {
 TEST(GuiRun, StartPauseAndStepChangeTheSimulatedTime) {
   auto w = makeWindow();
   ASSERT_TRUE(w);
+  // Long enough that the run cannot end before the pause below: the small
+  // scene's 0.05 s (5,000 steps) once ran out between two polls of the wait.
+  Scene longer = w->document()->scene();
+  longer.integration.durationS = 5.0;
+  ASSERT_TRUE(w->document()->trySet(longer).empty());
   Simulation* sim = w->simulation();
   auto* step = w->runDock()->findChild<QPushButton*>("step");
   auto* start = w->runDock()->findChild<QPushButton*>("start");
