@@ -1294,6 +1294,7 @@ class CpuSolver final : public Backend {
     if (batchedKick_) {
       simd::KickArgs<Real> args;
       args.grains = awakeGrains_.data();
+      args.consecutive = awakeGrains_.size() == pos_.size();  // (awakeGrains_ lists the grains in order, the sleepers left out)
       args.velocity = vel_.data();
       args.position = pos_.data();
       args.angularMomentum = angMom_.data();
@@ -1326,19 +1327,12 @@ class CpuSolver final : public Backend {
     omega_[g] = L::angularVelocityFromMomentum(quat_[g], invInertia_[g], angMom_[g]);
   }
 
-  // Stage: advance velocities and poses with the chosen scheme. Each grain's
-  // new state is also checked here, while it is in registers, for what the
-  // watchdog and the next step's removeEscaped look for (a value that is not
-  // finite, a centre outside the domain box): those passes over every grain
-  // then read two numbers. A sleeper's state does not change, so the awake
-  // grains are all there is to check.
+  // Stage: advance velocities and poses with the chosen scheme.
   void integrate(bool verlet) {
     const int ng = int(awakeGrains_.size());
     const Real dt = dt_, h = Real(0.5) * dt_;
     const Integrator scheme = scene_.integration.scheme;
-    const real3 lo(scene_.domain.minM), hi(scene_.domain.maxM);
-    int firstBad = int(pos_.size()), outside = 0;
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(min : firstBad) reduction(max : outside)
+#pragma omp parallel for num_threads(threads_) schedule(static)
     for (int k = 0; k < ng; ++k) {
       const int g = awakeGrains_[k];
       const real3 a = force_[g] / mass_[g];
@@ -1360,15 +1354,7 @@ class CpuSolver final : public Backend {
         quat_[g] = L::integrateOrientation(quat_[g], w, dt);
       }
       omega_[g] = L::angularVelocityFromMomentum(quat_[g], invInertia_[g], angMom_[g]);
-      if (notFinite(pos_[g]) || notFinite(vel_[g]) || notFinite(angMom_[g])) firstBad = std::min(firstBad, g);
-      if (outsideBox(pos_[g], lo, hi)) outside = 1;
     }
-    checked_ = {true, firstBad, outside != 0};
-  }
-
-  static bool notFinite(const real3& v) { return !std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z); }
-  static bool outsideBox(const real3& p, const real3& lo, const real3& hi) {
-    return p.x < lo.x || p.y < lo.y || p.z < lo.z || p.x > hi.x || p.y > hi.y || p.z > hi.z;
   }
 
   // Stage: funnel -> stream by position; pile is sticky and set by contact
@@ -1430,15 +1416,11 @@ class CpuSolver final : public Backend {
   // Stage: stop on NaN/Inf or an overlap beyond the allowed fraction of a radius.
   void watchdog() {
     const int ng = int(pos_.size());
-    const auto bad = [](const real3& v) { return notFinite(v); };
+    const auto bad = [](const real3& v) { return !std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z); };
     int firstBad = ng;  // the lowest index, so the diagnostic does not depend on the thread count
-    if (checked_.valid) {
-      firstBad = checked_.firstNotFinite;  // integrate looked (the grains have not changed since)
-    } else {
 #pragma omp parallel for num_threads(threads_) schedule(static) reduction(min : firstBad)
-      for (int g = 0; g < ng; ++g)
-        if (bad(pos_[g]) || bad(vel_[g]) || bad(angMom_[g])) firstBad = std::min(firstBad, g);
-    }
+    for (int g = 0; g < ng; ++g)
+      if (bad(pos_[g]) || bad(vel_[g]) || bad(angMom_[g])) firstBad = std::min(firstBad, g);
     if (firstBad < ng) {
       const int g = firstBad;
       fail(g, bad(pos_[g]) ? "position" : bad(vel_[g]) ? "velocity" : "angular momentum", std::numeric_limits<double>::quiet_NaN());
@@ -1465,17 +1447,12 @@ class CpuSolver final : public Backend {
   void removeEscaped() {
     const real3 lo(scene_.domain.minM), hi(scene_.domain.maxM);
     const int ng = int(pos_.size());
-    const auto outside = [&](const real3& p) { return outsideBox(p, lo, hi); };
+    const auto outside = [&](const real3& p) { return p.x < lo.x || p.y < lo.y || p.z < lo.z || p.x > hi.x || p.y > hi.y || p.z > hi.z; };
     std::vector<int> keep;
     int any = 0;
-    if (checked_.valid) {
-      any = checked_.anyOutside ? 1 : 0;  // the last integrate looked at every grain that moved
-    } else {
 #pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : any) if (ng > kParallelGrainPass)
-      for (int g = 0; g < ng; ++g)
-        if (outside(pos_[g])) any = 1;
-    }
-    checked_.valid = false;  // the grains change from here on (insertion, kick and drift)
+    for (int g = 0; g < ng; ++g)
+      if (outside(pos_[g])) any = 1;
     if (any) {
       for (int g = 0; g < ng; ++g) {
         if (outside(pos_[g])) ++removed_;
@@ -1687,16 +1664,6 @@ class CpuSolver final : public Backend {
   // open wall contact with the bit clear has nothing to forget: the slots of
   // the spheres away from the walls are not read at all.
   std::vector<std::uint8_t> wallHeld_;
-  // What integrate found in the grains it moved: the lowest index of a grain
-  // whose state is not finite (the grain count: none) and whether a centre
-  // left the domain. Valid from integrate to the next removeEscaped (sleep
-  // changes only zero velocities); a checkpoint, sample or snapshot between
-  // them changes nothing.
-  struct GrainCheck {
-    bool valid = false;
-    int firstNotFinite = 0;
-    bool anyOutside = false;
-  } checked_;
   // The spheres that may touch a wall until the lists go stale (buildWallCandidates).
   std::vector<int> wallCandidates_;
   std::vector<std::uint8_t> wallCandidate_;

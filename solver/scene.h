@@ -132,9 +132,12 @@ struct Savings {
   double sleepSpeedMps = 1e-3;   // [m/s]
   double sleepTimeS = 2e-3;      // [s]
   double wakeMarginRatio = 0.5;  // [-] gap, in sphere radii, within which a moving neighbour wakes a sleeper
-  /// Funnel wall tests only for spheres that could have reached the wall:
-  /// a sphere that has moved less than its last measured gap to the funnel
-  /// skips the test. Exact (a bound, not an approximation). CPU backend only.
+  /// Wall tests only for spheres that could have reached a wall: a sphere
+  /// that has moved less than its last measured gap to the funnel skips the
+  /// funnel's test; with Verlet lists (and without sleep), only the spheres
+  /// within half the skin of the floor, the funnel or the closed gate at the
+  /// last list build are visited by the wall pass at all. Exact (bounds, not
+  /// approximations). CPU backend only.
   bool wallCulling = true;
   /// Verlet neighbour lists: each sphere's partners within reach + skin
   /// (skin = this times the largest sphere radius) are kept until some

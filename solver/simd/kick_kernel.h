@@ -15,6 +15,7 @@ namespace sp::simd {
 template <class Real>
 struct KickArgs {
   const int* grains = nullptr;  // the awake grains
+  bool consecutive = false;      // grains[k] == k for every k (none asleep): a batch's entries are one run of memory
   Vec3<Real>* velocity = nullptr;
   Vec3<Real>* position = nullptr;
   Vec3<Real>* angularMomentum = nullptr;

@@ -2,6 +2,9 @@
 // The batched kick (kick_kernel.h), written once for every instruction set:
 // each pair_kernel_<isa>.cpp includes this and instantiates it for its
 // xsimd architecture (built without FMA contraction, like the pair stage).
+#include <array>
+#include <cstdint>
+#include <type_traits>
 #include <xsimd/xsimd.hpp>
 
 #include "solver/contact_law.h"
@@ -9,6 +12,121 @@
 #include "solver/simd/lanes.h"
 
 namespace sp::simd {
+
+#if XSIMD_WITH_AVX512BW
+// W consecutive Vec3 entries (3 W reals, three registers) to and from one
+// register per component, by permutes: lane l's component c is real 3 l + c
+// of the run. Each component takes the reals it needs from the first two
+// registers in one two-source permute and the rest from the third in a
+// masked one; the store is the same read the other way. (The generic path
+// goes through a buffer, and a vector load of W scalar stores waits for
+// them to retire: the kick's gathers cost half its time on the dense pile.)
+template <class Real>
+struct Avx512Runs {
+  static constexpr int W = 64 / int(sizeof(Real));
+  using Index = std::conditional_t<sizeof(Real) == 8, std::int64_t, std::int32_t>;
+  using Mask = std::conditional_t<sizeof(Real) == 8, __mmask8, __mmask16>;
+  struct Table {
+    std::array<Index, W> firstTwo, third;
+    Mask fromThird;
+  };
+  // component c of each lane: from the run's registers 0/1 and 2
+  static constexpr Table loadTable(int c) {
+    Table t{};
+    unsigned bits = 0;
+    for (int l = 0; l < W; ++l) {
+      const int e = 3 * l + c;
+      t.firstTwo[size_t(l)] = Index(e < 2 * W ? e : 0);
+      t.third[size_t(l)] = Index(e >= 2 * W ? e - 2 * W : 0);
+      if (e >= 2 * W) bits |= 1u << l;
+    }
+    t.fromThird = Mask(bits);
+    return t;
+  }
+  // register v of the run: x and y from a two-source permute of x and y, z masked in
+  static constexpr Table storeTable(int v) {
+    Table t{};
+    unsigned bits = 0;
+    for (int j = 0; j < W; ++j) {
+      const int e = v * W + j, l = e / 3, c = e % 3;
+      t.firstTwo[size_t(j)] = Index(c < 2 ? l + c * W : 0);
+      t.third[size_t(j)] = Index(c == 2 ? l : 0);
+      if (c == 2) bits |= 1u << j;
+    }
+    t.fromThird = Mask(bits);
+    return t;
+  }
+  // Vec4 runs (4 W reals, four registers): component c of lane l is real
+  // 4 l + c, in registers 0/1 for the first half of the lanes and 2/3 for
+  // the rest; and back, register v from components (v / 2) * ... by the
+  // same two-source permutes of (x, y) and (z, w).
+  static constexpr Table load4Table(int c) {
+    Table t{};
+    unsigned bits = 0;
+    for (int l = 0; l < W; ++l) {
+      const int e = 4 * l + c;
+      t.firstTwo[size_t(l)] = Index(e % (2 * W));
+      t.third[size_t(l)] = Index(e % (2 * W));
+      if (e >= 2 * W) bits |= 1u << l;
+    }
+    t.fromThird = Mask(bits);
+    return t;
+  }
+  static constexpr Table store4Table(int v) {
+    Table t{};
+    unsigned bits = 0;
+    for (int j = 0; j < W; ++j) {
+      const int e = v * W + j, l = e / 4, c = e % 4;
+      t.firstTwo[size_t(j)] = Index(l + (c % 2) * W);  // from (x, y) or (z, w): lane l of the first or second
+      t.third[size_t(j)] = t.firstTwo[size_t(j)];
+      if (c >= 2) bits |= 1u << j;
+    }
+    t.fromThird = Mask(bits);
+    return t;
+  }
+  static constexpr Table kLoad4[4] = {load4Table(0), load4Table(1), load4Table(2), load4Table(3)};
+  static constexpr Table kStore4[4] = {store4Table(0), store4Table(1), store4Table(2), store4Table(3)};
+  [[gnu::always_inline]] static __m512d pick4(__m512d a, __m512d b, __m512d c, __m512d d, const Table& t) {
+    return _mm512_mask_blend_pd(t.fromThird, _mm512_permutex2var_pd(a, indices(t.firstTwo), b), _mm512_permutex2var_pd(c, indices(t.third), d));
+  }
+  [[gnu::always_inline]] static __m512 pick4(__m512 a, __m512 b, __m512 c, __m512 d, const Table& t) {
+    return _mm512_mask_blend_ps(t.fromThird, _mm512_permutex2var_ps(a, indices(t.firstTwo), b), _mm512_permutex2var_ps(c, indices(t.third), d));
+  }
+  template <class Lane>
+  [[gnu::always_inline]] static void load4(const Real* run, Lane& x, Lane& y, Lane& z, Lane& w) {
+    const Lane p = Lane::load_unaligned(run), q = Lane::load_unaligned(run + W), r = Lane::load_unaligned(run + 2 * W),
+               u = Lane::load_unaligned(run + 3 * W);
+    x = Lane(pick4(p, q, r, u, kLoad4[0]));
+    y = Lane(pick4(p, q, r, u, kLoad4[1]));
+    z = Lane(pick4(p, q, r, u, kLoad4[2]));
+    w = Lane(pick4(p, q, r, u, kLoad4[3]));
+  }
+  template <class Lane>
+  [[gnu::always_inline]] static void store4(Real* run, const Lane& x, const Lane& y, const Lane& z, const Lane& w) {
+    for (int v = 0; v < 4; ++v) Lane(pick4(x, y, z, w, kStore4[v])).store_unaligned(run + v * W);
+  }
+  static constexpr Table kLoad[3] = {loadTable(0), loadTable(1), loadTable(2)};
+  static constexpr Table kStore[3] = {storeTable(0), storeTable(1), storeTable(2)};
+  static __m512i indices(const std::array<Index, W>& i) { return _mm512_loadu_si512(i.data()); }
+  [[gnu::always_inline]] static __m512d pick(__m512d a, __m512d b, __m512d c, const Table& t) {
+    return _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(a, indices(t.firstTwo), b), t.fromThird, indices(t.third), c);
+  }
+  [[gnu::always_inline]] static __m512 pick(__m512 a, __m512 b, __m512 c, const Table& t) {
+    return _mm512_mask_permutexvar_ps(_mm512_permutex2var_ps(a, indices(t.firstTwo), b), t.fromThird, indices(t.third), c);
+  }
+  template <class Lane>
+  [[gnu::always_inline]] static void load(const Real* run, Lane& x, Lane& y, Lane& z) {
+    const Lane p = Lane::load_unaligned(run), q = Lane::load_unaligned(run + W), r = Lane::load_unaligned(run + 2 * W);
+    x = Lane(pick(p, q, r, kLoad[0]));
+    y = Lane(pick(p, q, r, kLoad[1]));
+    z = Lane(pick(p, q, r, kLoad[2]));
+  }
+  template <class Lane>
+  [[gnu::always_inline]] static void store(Real* run, const Lane& x, const Lane& y, const Lane& z) {
+    for (int v = 0; v < 3; ++v) Lane(pick(x, y, z, kStore[v])).store_unaligned(run + v * W);
+  }
+};
+#endif
 
 template <class Real, class Arch>
 int kickBatched(const KickArgs<Real>& a, int begin, int end) {
@@ -24,7 +142,18 @@ int kickBatched(const KickArgs<Real>& a, int begin, int end) {
   int scalar = 0;
   // Lanes from the grains' array entries (through an aligned buffer: the
   // arrays are of Vec3, 12 or 24 bytes apart) and back.
+  // (Consecutive grains: on AVX-512, one run of memory by permutes.)
+  [[maybe_unused]] const bool runs = a.consecutive && sizeof(Vec3<Real>) == 3 * sizeof(Real) && sizeof(Vec4<Real>) == 4 * sizeof(Real);
   const auto gather3 = [&](const Vec3<Real>* v, const int* g) {
+#if XSIMD_WITH_AVX512BW
+    if constexpr (std::is_same_v<Arch, xsimd::avx512bw>) {
+      if (runs) {
+        lane3 x;
+        Avx512Runs<Real>::load(&v[g[0]].x, x.x, x.y, x.z);
+        return x;
+      }
+    }
+#endif
     alignas(64) Real b[3][W];
     for (int l = 0; l < W; ++l) {
       b[0][l] = v[g[l]].x;
@@ -34,6 +163,14 @@ int kickBatched(const KickArgs<Real>& a, int begin, int end) {
     return lane3(lane::load_aligned(b[0]), lane::load_aligned(b[1]), lane::load_aligned(b[2]));
   };
   const auto scatter3 = [&](const lane3& x, Vec3<Real>* v, const int* g) {
+#if XSIMD_WITH_AVX512BW
+    if constexpr (std::is_same_v<Arch, xsimd::avx512bw>) {
+      if (runs) {
+        Avx512Runs<Real>::store(&v[g[0]].x, x.x, x.y, x.z);
+        return;
+      }
+    }
+#endif
     alignas(64) Real b[3][W];
     x.x.store_aligned(b[0]);
     x.y.store_aligned(b[1]);
@@ -43,19 +180,34 @@ int kickBatched(const KickArgs<Real>& a, int begin, int end) {
   int k = begin;
   for (; k + W <= end; k += W) {
     const int* g = a.grains + k;
-    alignas(64) Real massBuffer[W], q[4][W];
-    for (int l = 0; l < W; ++l) {
-      massBuffer[l] = a.mass[g[l]];
-      const Vec4<Real>& o = a.orientation[g[l]];
-      q[0][l] = o.x;
-      q[1][l] = o.y;
-      q[2][l] = o.z;
-      q[3][l] = o.w;
+    alignas(64) Real q[4][W];
+    lane mass;
+    lane4 previous;
+#if XSIMD_WITH_AVX512BW
+    if constexpr (std::is_same_v<Arch, xsimd::avx512bw>) {
+      if (runs) {
+        mass = lane::load_unaligned(a.mass + g[0]);
+        Avx512Runs<Real>::load4(&a.orientation[g[0]].x, previous.x, previous.y, previous.z, previous.w);
+      }
+    }
+#endif
+    if (!runs || !std::is_same_v<Arch, xsimd::avx512bw>) {
+      alignas(64) Real massBuffer[W];
+      for (int l = 0; l < W; ++l) {
+        massBuffer[l] = a.mass[g[l]];
+        const Vec4<Real>& o = a.orientation[g[l]];
+        q[0][l] = o.x;
+        q[1][l] = o.y;
+        q[2][l] = o.z;
+        q[3][l] = o.w;
+      }
+      mass = lane::load_aligned(massBuffer);
+      previous = lane4(lane::load_aligned(q[0]), lane::load_aligned(q[1]), lane::load_aligned(q[2]), lane::load_aligned(q[3]));
     }
     const lane3 inverseInertia = gather3(a.inverseInertia, g);
     // (the scalar kick: vel += force * (h / mass), pos += vel * dt, L += torque * h)
     const lane3 force = gather3(a.force, g);
-    const lane kickScale = lane(h) / lane::load_aligned(massBuffer);
+    const lane kickScale = lane(h) / mass;
     const lane3 velocity = gather3(a.velocity, g) + force * kickScale;
     const lane3 position = gather3(a.position, g) + velocity * lane(dt);
     const lane3 angularMomentum = gather3(a.angularMomentum, g) + gather3(a.torque, g) * lane(h);
@@ -64,7 +216,6 @@ int kickBatched(const KickArgs<Real>& a, int begin, int end) {
     const lane3 spin = angularMomentum * inverseInertia.x;
     // integrateOrientation's series path, then renormalise's near-unit one
     const lane x2 = L::dot(spin, spin) * lane(h * h);
-    const lane4 previous(lane::load_aligned(q[0]), lane::load_aligned(q[1]), lane::load_aligned(q[2]), lane::load_aligned(q[3]));
     const lane4 turned = L::quaternionProduct(L::orientationIncrementSeries(spin, x2, h), previous);
     const lane norm2 = L::dot(turned, turned);
     const mask common = isotropic && (x2 > lane(Real(1e-24))) && (x2 < lane(Real(0.0025))) &&
@@ -78,11 +229,22 @@ int kickBatched(const KickArgs<Real>& a, int begin, int end) {
     scatter3(velocity, a.velocity, g);
     scatter3(position, a.position, g);
     scatter3(angularMomentum, a.angularMomentum, g);
-    orientation.x.store_aligned(q[0]);
-    orientation.y.store_aligned(q[1]);
-    orientation.z.store_aligned(q[2]);
-    orientation.w.store_aligned(q[3]);
-    for (int l = 0; l < W; ++l) a.orientation[g[l]] = Vec4<Real>(q[0][l], q[1][l], q[2][l], q[3][l]);
+    bool orientationStored = false;
+#if XSIMD_WITH_AVX512BW
+    if constexpr (std::is_same_v<Arch, xsimd::avx512bw>) {
+      if (runs) {
+        Avx512Runs<Real>::store4(&a.orientation[g[0]].x, orientation.x, orientation.y, orientation.z, orientation.w);
+        orientationStored = true;
+      }
+    }
+#endif
+    if (!orientationStored) {
+      orientation.x.store_aligned(q[0]);
+      orientation.y.store_aligned(q[1]);
+      orientation.z.store_aligned(q[2]);
+      orientation.w.store_aligned(q[3]);
+      for (int l = 0; l < W; ++l) a.orientation[g[l]] = Vec4<Real>(q[0][l], q[1][l], q[2][l], q[3][l]);
+    }
     // omega from the new orientation: L / I again for equal moments
     scatter3(angularMomentum * inverseInertia.x, a.angularVelocity, g);
   }

@@ -38,9 +38,12 @@ struct Grains {
     omega[g] = L::angularVelocityFromMomentum(quat[g], invInertia[g], angMom[g]);
   }
 
+  bool consecutive = false;  // order is 0, 1, 2, ... (KickArgs::consecutive)
+
   simd::KickArgs<Real> args() {
     simd::KickArgs<Real> a;
     a.grains = order.data();
+    a.consecutive = consecutive;
     a.velocity = vel.data();
     a.position = pos.data();
     a.angularMomentum = angMom.data();
@@ -60,7 +63,7 @@ struct Grains {
 // n grains in a shuffled order, most of them on the common path; every
 // `rare`-th one is off it in one of four ways.
 template <class Real>
-Grains<Real> randomGrains(int n, int rare, unsigned seed) {
+Grains<Real> randomGrains(int n, int rare, unsigned seed, bool shuffled = true) {
   Grains<Real> s;
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -88,7 +91,7 @@ Grains<Real> randomGrains(int n, int rare, unsigned seed) {
       }
     }
   }
-  std::shuffle(s.order.begin(), s.order.end(), rng);
+  if (shuffled) std::shuffle(s.order.begin(), s.order.end(), rng);
   return s;
 }
 
@@ -106,15 +109,16 @@ void expectBitIdentical(const Grains<Real>& a, const Grains<Real>& b, const std:
 }
 
 template <class Real>
-void checkKick(const char* isa) {
+void checkKick(const char* isa, bool consecutive) {
   const simd::KickStage<Real> stage = simd::kickStageFor<Real>(isa);
   if (!stage) {
     std::printf("[ kick ] %s not on this CPU\n", isa);
     return;
   }
-  const std::string what = std::string(isa) + (sizeof(Real) == 8 ? ", double" : ", float");
+  const std::string what = std::string(isa) + (sizeof(Real) == 8 ? ", double" : ", float") + (consecutive ? ", consecutive grains" : "");
   const int n = 1003, rare = 37;  // a partial batch at the end, and rare grains in some batches only
-  Grains<Real> scalar = randomGrains<Real>(n, rare, 7), batched = scalar;
+  Grains<Real> scalar = randomGrains<Real>(n, rare, 7, !consecutive), batched = scalar;
+  batched.consecutive = consecutive;
   for (int step = 0; step < 5; ++step) {
     for (int k = 0; k < n; ++k) scalar.kickGrain(scalar.order[k]);
     const simd::KickArgs<Real> args = batched.args();
@@ -128,10 +132,13 @@ void checkKick(const char* isa) {
 }
 
 TEST(KickStage, BatchedKickIsBitIdenticalToTheScalarKick) {
-  for (const char* isa : {"avx512", "avx2", "sse2"}) {
-    checkKick<double>(isa);
-    checkKick<float>(isa);
-  }
+  // Shuffled grains, and the grains in order (no sleepers: the runs of
+  // memory that AVX-512 reads and writes by permutes).
+  for (const char* isa : {"avx512", "avx2", "sse2"})
+    for (bool consecutive : {false, true}) {
+      checkKick<double>(isa, consecutive);
+      checkKick<float>(isa, consecutive);
+    }
 }
 
 TEST(KickStage, AllOnLanesWhenEveryGrainIsOnTheCommonPath) {
