@@ -30,62 +30,37 @@ struct Avx512Runs {
     std::array<Index, W> firstTwo, third;
     Mask fromThird;
   };
-  // component c of each lane: from the run's registers 0/1 and 2
-  static constexpr Table loadTable(int c) {
+  // Runs of N = 3 (Vec3) or 4 (Vec4) reals an entry, N registers. Loads:
+  // component c of lane l is real N l + c, taken from registers 0/1 by a
+  // two-source permute, or past them from register 2 (or 2/3): the same
+  // index modulo 2 W, the lane's bit set in the mask.
+  static constexpr Table loadTable(int c, int N) {
     Table t{};
     unsigned bits = 0;
     for (int l = 0; l < W; ++l) {
-      const int e = 3 * l + c;
-      t.firstTwo[size_t(l)] = Index(e < 2 * W ? e : 0);
-      t.third[size_t(l)] = Index(e >= 2 * W ? e - 2 * W : 0);
+      const int e = N * l + c;
+      t.firstTwo[size_t(l)] = t.third[size_t(l)] = Index(e % (2 * W));
       if (e >= 2 * W) bits |= 1u << l;
     }
     t.fromThird = Mask(bits);
     return t;
   }
-  // register v of the run: x and y from a two-source permute of x and y, z masked in
-  static constexpr Table storeTable(int v) {
+  // Stores: real j of register v is component c of lane l; x and y come
+  // from a two-source permute of (x, y), z (and w) from z alone (of (z, w)),
+  // lane l of the first or the second.
+  static constexpr Table storeTable(int v, int N) {
     Table t{};
     unsigned bits = 0;
     for (int j = 0; j < W; ++j) {
-      const int e = v * W + j, l = e / 3, c = e % 3;
-      t.firstTwo[size_t(j)] = Index(c < 2 ? l + c * W : 0);
-      t.third[size_t(j)] = Index(c == 2 ? l : 0);
-      if (c == 2) bits |= 1u << j;
-    }
-    t.fromThird = Mask(bits);
-    return t;
-  }
-  // Vec4 runs (4 W reals, four registers): component c of lane l is real
-  // 4 l + c, in registers 0/1 for the first half of the lanes and 2/3 for
-  // the rest; and back, register v from components (v / 2) * ... by the
-  // same two-source permutes of (x, y) and (z, w).
-  static constexpr Table load4Table(int c) {
-    Table t{};
-    unsigned bits = 0;
-    for (int l = 0; l < W; ++l) {
-      const int e = 4 * l + c;
-      t.firstTwo[size_t(l)] = Index(e % (2 * W));
-      t.third[size_t(l)] = Index(e % (2 * W));
-      if (e >= 2 * W) bits |= 1u << l;
-    }
-    t.fromThird = Mask(bits);
-    return t;
-  }
-  static constexpr Table store4Table(int v) {
-    Table t{};
-    unsigned bits = 0;
-    for (int j = 0; j < W; ++j) {
-      const int e = v * W + j, l = e / 4, c = e % 4;
-      t.firstTwo[size_t(j)] = Index(l + (c % 2) * W);  // from (x, y) or (z, w): lane l of the first or second
-      t.third[size_t(j)] = t.firstTwo[size_t(j)];
+      const int e = v * W + j, l = e / N, c = e % N;
+      t.firstTwo[size_t(j)] = t.third[size_t(j)] = Index(l + (c % 2) * W);
       if (c >= 2) bits |= 1u << j;
     }
     t.fromThird = Mask(bits);
     return t;
   }
-  static constexpr Table kLoad4[4] = {load4Table(0), load4Table(1), load4Table(2), load4Table(3)};
-  static constexpr Table kStore4[4] = {store4Table(0), store4Table(1), store4Table(2), store4Table(3)};
+  static constexpr Table kLoad4[4] = {loadTable(0, 4), loadTable(1, 4), loadTable(2, 4), loadTable(3, 4)};
+  static constexpr Table kStore4[4] = {storeTable(0, 4), storeTable(1, 4), storeTable(2, 4), storeTable(3, 4)};
   [[gnu::always_inline]] static __m512d pick4(__m512d a, __m512d b, __m512d c, __m512d d, const Table& t) {
     return _mm512_mask_blend_pd(t.fromThird, _mm512_permutex2var_pd(a, indices(t.firstTwo), b), _mm512_permutex2var_pd(c, indices(t.third), d));
   }
@@ -105,8 +80,8 @@ struct Avx512Runs {
   [[gnu::always_inline]] static void store4(Real* run, const Lane& x, const Lane& y, const Lane& z, const Lane& w) {
     for (int v = 0; v < 4; ++v) Lane(pick4(x, y, z, w, kStore4[v])).store_unaligned(run + v * W);
   }
-  static constexpr Table kLoad[3] = {loadTable(0), loadTable(1), loadTable(2)};
-  static constexpr Table kStore[3] = {storeTable(0), storeTable(1), storeTable(2)};
+  static constexpr Table kLoad[3] = {loadTable(0, 3), loadTable(1, 3), loadTable(2, 3)};
+  static constexpr Table kStore[3] = {storeTable(0, 3), storeTable(1, 3), storeTable(2, 3)};
   static __m512i indices(const std::array<Index, W>& i) { return _mm512_loadu_si512(i.data()); }
   [[gnu::always_inline]] static __m512d pick(__m512d a, __m512d b, __m512d c, const Table& t) {
     return _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(a, indices(t.firstTwo), b), t.fromThird, indices(t.third), c);
