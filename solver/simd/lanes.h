@@ -33,6 +33,17 @@ struct BatchLanes {
   static lane min(const lane& a, const lane& b) { return xsimd::select(a < b, a, b); }
   static lane max(const lane& a, const lane& b) { return xsimd::select(a > b, a, b); }
   static lane select(const mask& c, const lane& a, const lane& b) { return xsimd::select(c, a, b); }
+  // Bit l set where lane l of c is true (xsimd 8 has no such call): a mask
+  // register on AVX-512, a sign-bit gather (MOVMSK) on AVX2 and SSE2.
+  static unsigned bits(const mask& c) {
+    using Register = typename mask::register_type;
+    const Register r = c;
+    if constexpr (sizeof(Register) <= 8) return unsigned(r);  // __mmask8, __mmask16
+    else if constexpr (sizeof(Register) == 32 && sizeof(Real) == 8) return unsigned(_mm256_movemask_pd(r));
+    else if constexpr (sizeof(Register) == 32) return unsigned(_mm256_movemask_ps(r));
+    else if constexpr (sizeof(Real) == 8) return unsigned(_mm_movemask_pd(r));
+    else return unsigned(_mm_movemask_ps(r));
+  }
 };
 
 }  // namespace sp::simd

@@ -228,13 +228,16 @@ struct RecordLoader<float, xsimd::avx512bw> {
 };
 #endif
 
+// What a lane that continues its owner's sums reads in place of them (pairStageBatched).
+template <class Real>
+inline constexpr ContactSums<Real> kNothingTaken{};
+
 template <class Real, class Arch>
 void pairStageBatched(const PairStageArgs<Real>& a, PairChunk<Real>& chunk) {
   using Lanes = BatchLanes<Real, Arch>;
   using L = Law<Real, Lanes>;
   using lane = typename L::lane;
   using lane3 = typename L::lane3;
-  using mask = typename L::lmask;
   constexpr int W = Lanes::kWidth;
   constexpr int kPrefetchBatches = 3;
   using Index = std::ptrdiff_t;  // a record's first real
@@ -284,17 +287,24 @@ void pairStageBatched(const PairStageArgs<Real>& a, PairChunk<Real>& chunk) {
   // the second runs the law on the touching ones only, W at a time, in list
   // order.
   constexpr int kBlock = 256;
-  unsigned touchingPairs[kBlock];
+  unsigned touchingPairs[kBlock + W];
   for (unsigned b0 = kBegin; b0 < kEnd; b0 += unsigned(kBlock)) {
     const unsigned b1 = std::min(kEnd, b0 + unsigned(kBlock));
     int m = 0;
     for (unsigned k0 = b0; k0 < b1; k0 += unsigned(W)) {
       const int count = int(std::min<unsigned>(unsigned(W), b1 - k0));
       Index ownerAt[W], partnerAt[W];
-      for (int l = 0; l < W; ++l) {
-        const unsigned k = k0 + unsigned(std::min(l, count - 1));  // spare lanes repeat the last pair
-        ownerAt[l] = Index(pairOwner[k]) * kStride;
-        partnerAt[l] = Index(listPartner[k]) * kStride;
+      if (count == W) {
+        for (int l = 0; l < W; ++l) {
+          ownerAt[l] = Index(pairOwner[k0 + unsigned(l)]) * kStride;
+          partnerAt[l] = Index(listPartner[k0 + unsigned(l)]) * kStride;
+        }
+      } else {
+        for (int l = 0; l < W; ++l) {
+          const unsigned k = k0 + unsigned(std::min(l, count - 1));  // spare lanes repeat the last pair
+          ownerAt[l] = Index(pairOwner[k]) * kStride;
+          partnerAt[l] = Index(listPartner[k]) * kStride;
+        }
       }
       // Partner records a few batches ahead (the second pass reads them too).
       for (int l = 0; l < W; ++l) {
@@ -310,28 +320,35 @@ void pairStageBatched(const PairStageArgs<Real>& a, PairChunk<Real>& chunk) {
       Loader::load(records, partnerAt, 0, xj.x, xj.y, xj.z, rj);
       const lane3 d(xj.x - xi.x, xj.y - xi.y, xj.z - xi.z);
       const lane reach = ri + rj;
-      const mask touching = !(L::dot(d, d) >= reach * reach);
-      alignas(64) Real touchingLane[W];
-      Lanes::select(touching, lane(Real(1)), lane(Real(0))).store_aligned(touchingLane);
-      const auto sortLane = [&](int l) {
-        const unsigned k = k0 + unsigned(l);
-        if (touchingLane[l] > Real(0)) {
-          touchingPairs[m++] = k;
-          return;
+      const unsigned lanes = count == W ? ~0u : (1u << count) - 1u;
+      const unsigned touching = Lanes::bits(!(L::dot(d, d) >= reach * reach)) & lanes;
+      // The touching pairs join the list without a branch: about a third of
+      // a dense pile's listed pairs are apart, at random, and a branch on
+      // it mispredicted (it was a fifth of the stage). Each lane writes its
+      // pair at the end of the list and advances the end by its bit.
+      for (int l = 0; l < W; ++l) {
+        touchingPairs[m] = k0 + unsigned(l);
+        m += int((touching >> l) & 1u);
+      }
+      // Not in contact: an open contact forgets its history. A pair apart
+      // since it last did so has zero histories already, and they are
+      // neither read nor written again (pairHeld is 0: only the pairs that
+      // have just come apart are visited).
+      if (history) {
+        unsigned forget = 0;
+        if (count == W) {
+          for (int l = 0; l < W; ++l) forget |= unsigned(pairHeld[k0 + unsigned(l)] != 0) << l;
+        } else {
+          for (int l = 0; l < count; ++l) forget |= unsigned(pairHeld[k0 + unsigned(l)] != 0) << l;
         }
-        // Not in contact: an open contact forgets its history. A pair apart
-        // since it last did so has zero histories already, and they are
-        // neither read nor written again.
-        if (!history || !pairHeld[k]) return;
-        forgetHistory(pairSpring[k]);
-        if (rollingHistory) forgetHistory(pairRolling[k]);
-        pairHeld[k] = 0;
-      };
-      if (count == W) {
-#pragma GCC unroll 8
-        for (int l = 0; l < W; ++l) sortLane(l);
-      } else {
-        for (int l = 0; l < count; ++l) sortLane(l);
+        forget &= ~touching;
+        while (forget != 0) {
+          const unsigned k = k0 + unsigned(std::countr_zero(forget));
+          forget &= forget - 1u;
+          forgetHistory(pairSpring[k]);
+          if (rollingHistory) forgetHistory(pairRolling[k]);
+          pairHeld[k] = 0;
+        }
       }
     }
     for (int q0 = 0; q0 < m; q0 += W) {
@@ -411,8 +428,13 @@ void pairStageBatched(const PairStageArgs<Real>& a, PairChunk<Real>& chunk) {
         current = owner;
         // (the pile flags are 0 or 1, so the larger of two is their or)
         typename Rows::row forceRow, torqueRow, takenForce, takenTorque;
-        Rows::load(takenForce, &sums[owner].force.x);
-        Rows::load(takenTorque, &sums[owner].torque.x);
+        // A lane of the same owner takes nothing up, and reads a row of
+        // zeros instead of the sums the lane before it has just stored: a
+        // load from there waited for that store, every lane (the select
+        // needs both operands), which chained the lanes.
+        const ContactSums<Real>* const taken = fresh ? &sums[owner] : &kNothingTaken<Real>;
+        Rows::load(takenForce, &taken->force.x);
+        Rows::load(takenTorque, &taken->torque.x);
         Rows::select(sumForce, fresh, takenForce);
         Rows::select(sumTorque, fresh, takenTorque);
         Rows::load(forceRow, ownForce[l]);
