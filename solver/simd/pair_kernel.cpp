@@ -82,13 +82,11 @@ PairStage<Real> bestPairStage(const char** isa) {
   if (isa) *isa = "scalar";
   const char* want = requested();
   if (std::strcmp(want, "off") == 0) return nullptr;
-  // The widest unit first for doubles. Floats take AVX2 before AVX-512:
-  // on the dense pile (AMD Zen 5, 2026-12-20) 16 float lanes ran at 0.92x
-  // of AVX2's 8, doubles on 8 lanes at 1.04x of 4 (docs/performance.md):
-  // the stage is bound by its per-pair loads and stores, which wider lanes
-  // do not make fewer.
-  const auto order = sizeof(Real) == 8 ? std::array<const char*, 3>{"avx512", "avx2", "sse2"}
-                                       : std::array<const char*, 3>{"avx2", "avx512", "sse2"};
+  // The widest unit first. (Floats took AVX2 before AVX-512 until the
+  // first pass listed the touching pairs without a branch: 16 float lanes
+  // ran at 0.92x of AVX2's 8 then, 1.15x since; AMD Zen 5, dense pile,
+  // docs/performance.md.)
+  const auto order = std::array<const char*, 3>{"avx512", "avx2", "sse2"};
   for (const char* candidate : order) {
     if (std::strcmp(want, "auto") != 0 && std::strcmp(want, candidate) != 0) continue;
     if (PairStage<Real> stage = pairStageFor<Real>(candidate)) {

@@ -205,8 +205,8 @@ inline void joinSpills(const PairChunk<Real>& chunk, ContactSums<Real>* sums, in
 /// The best batched pair stage this CPU runs, or nullptr (not x86-64); isa
 /// names it ("avx512", "avx2", "sse2", else "scalar"). The environment
 /// variable SANDPILE_SIMD picks one: off (the scalar loop), sse2, avx2,
-/// avx512, auto (default: for doubles the widest this CPU has, for floats
-/// AVX2 before AVX-512, as measured; pair_kernel.cpp).
+/// avx512, auto (default: the widest this CPU has, as measured;
+/// pair_kernel.cpp).
 template <class Real>
 PairStage<Real> bestPairStage(const char** isa = nullptr);
 
