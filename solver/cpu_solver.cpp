@@ -575,16 +575,20 @@ class CpuSolver final : public Backend {
     pairOwner_.resize(listPartner_.size());
     const int pairChunks = (n + pairChunkOwners_ - 1) / pairChunkOwners_;
     spillStart_.assign(size_t(pairChunks) + 1, 0);
+    spillReach_.assign(size_t(pairChunks), -1);
 #pragma omp parallel for num_threads(threads_) schedule(static)
     for (int c = 0; c < pairChunks; ++c) {
       const int end = std::min(n, (c + 1) * pairChunkOwners_);
       unsigned past = 0;
+      int reach = -1;
       for (int s = c * pairChunkOwners_; s < end; ++s)
         for (unsigned k = listStart_[size_t(s)]; k < listStart_[size_t(s) + 1]; ++k) {
           pairOwner_[k] = s;
           past += listPartner_[k] >= end ? 1u : 0u;
+          reach = std::max(reach, listPartner_[k]);
         }
       spillStart_[size_t(c) + 1] = past;
+      spillReach_[size_t(c)] = past ? reach : -1;
     }
     for (int c = 0; c < pairChunks; ++c) spillStart_[size_t(c) + 1] += spillStart_[size_t(c)];
     spillRows_.resize(spillStart_.back());
@@ -832,7 +836,12 @@ class CpuSolver final : public Backend {
       const int cBegin = t * base + std::min(t, extra), cEnd = cBegin + base + (t < extra ? 1 : 0);
       if (cBegin < cEnd) {
         const int lo = pairChunks_[size_t(cBegin)].ownerBegin, hi = pairChunks_[size_t(cEnd - 1)].ownerEnd;
-        for (int c = 0; c < cEnd; ++c) simd::joinSpills(pairChunks_[size_t(c)], sphereSums_.data(), lo, hi);
+        // Only the chunks whose spills may land here: one that reaches no
+        // partner from lo on has none for this thread, and reading its
+        // spilled targets took their lines from the core that writes them
+        // every step (the first thread's pair stage ran 10 % slower for it).
+        for (int c = 0; c < cEnd; ++c)
+          if (spillReach_[size_t(c)] >= lo) simd::joinSpills(pairChunks_[size_t(c)], sphereSums_.data(), lo, hi);
       }
     }
   }
@@ -1608,6 +1617,7 @@ class CpuSolver final : public Backend {
   // (simd::PairChunk): chunk c's room starts at spillStart_[c].
   std::vector<simd::PairChunk<Real>> pairChunks_;
   std::vector<unsigned> spillStart_;
+  std::vector<int> spillReach_;  // per chunk: the highest partner of its listed pairs, -1 if none lies past the chunk
   std::vector<ContactSums> spillRows_;
   std::vector<int> spillTarget_;
   std::vector<SphereState> sphereState_;

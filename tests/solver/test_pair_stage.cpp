@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "resting_pile.h"
 #include "scene_builders.h"
 
 namespace sp::test {
@@ -89,6 +90,26 @@ Built buildWithChunk(const Scene& s, Precision p, int threads, const char* stage
   return b;
 }
 
+// A block of 1,200 spheres on a cubic lattice, each pressed 0.5 % of a
+// diameter into its six neighbours and the bottom layer into the floor, so
+// that every sphere has contacts from the first step (a pour's grains touch
+// only once they land: its first 300 steps had none, and a test of spills
+// on them compared nothing). The default sand's parameters (resting_pile.h).
+Scene pressedBlock() {
+  Scene s = floorPileScene(0.5, DampingSource::Restitution);
+  s.contact.tangential = TangentialModel::Mindlin;
+  s.contact.rolling = RollingModel::Epsd;
+  const double d = s.shape.sphereDiameterM, pitch = 0.9995 * d;
+  for (int iz = 0; iz < 12; ++iz)
+    for (int iy = 0; iy < 10; ++iy)
+      for (int ix = 0; ix < 10; ++ix) {
+        // (a small shear, so that the tangential springs and the rolling
+        // springs are loaded too)
+        s.grains.push_back(sphereAt({(ix - 4.5) * pitch, (iy - 4.5) * pitch, 0.49975 * d + iz * pitch}, {0.01 * iz, 0, 0}, {0, 5.0 * iy, 0}));
+      }
+  return s;
+}
+
 // Short chunks: most partner sides spill, some past several chunks (37
 // owners; 1: every one), and each thread joins those whose partner is in
 // its own chunks, in chunk order; with 400 owners (3 chunks) every spill
@@ -96,16 +117,20 @@ Built buildWithChunk(const Scene& s, Precision p, int threads, const char* stage
 // The scalar loop and the batched stage, on one thread and on two, still
 // agree bit for bit, and the contacts are counted once per side as before.
 TEST(PairStage, SpilledPartnerSidesAreJoinedInOneOrder) {
-  const Scene s = pouringScene(TangentialModel::Mindlin, RollingModel::Epsd);
+  const Scene s = pressedBlock();
+  constexpr int kSteps = 300;
   for (int chunk : {1, 37, 400})
     for (Precision p : {Precision::Double, Precision::Float}) {
       Built reference = buildWithChunk(s, p, 1, "off", chunk);
-      reference.backend->step(300);
+      reference.backend->step(kSteps);
+      // (three touching pairs a sphere at first, more than one on average
+      // over the run: both sides of each are counted)
+      ASSERT_GT(reference.backend->stats().contactsPerStep, 2400) << "chunk " << chunk;
       for (const char* stage : {"off", "auto"})
         for (int threads : {1, 2}) {
           if (std::string(stage) == "off" && threads == 1) continue;
           Built b = buildWithChunk(s, p, threads, stage, chunk);
-          b.backend->step(300);
+          b.backend->step(kSteps);
           expectSameRun(*reference.backend, *b.backend,
                         "chunk " + std::to_string(chunk) + ", " + stage + ", " + std::to_string(threads) + " thread(s), " + b.backend->name());
         }
