@@ -1301,21 +1301,8 @@ class CpuSolver final : public Backend {
   void kickAndDrift() {
     const int ng = int(awakeGrains_.size());
     if (batchedKick_) {
-      simd::KickArgs<Real> args;
-      args.grains = awakeGrains_.data();
-      args.consecutive = awakeGrains_.size() == pos_.size();  // (awakeGrains_ lists the grains in order, the sleepers left out)
-      args.velocity = vel_.data();
-      args.position = pos_.data();
-      args.angularMomentum = angMom_.data();
-      args.orientation = quat_.data();
-      args.angularVelocity = omega_.data();
-      args.force = force_.data();
-      args.torque = torque_.data();
-      args.mass = mass_.data();
-      args.inverseInertia = invInertia_.data();
-      args.dt = dt_;
+      simd::KickArgs<Real> args = kickArgs();
       args.scalarKick = [](void* solver, int g) { static_cast<CpuSolver*>(solver)->kickGrain(g); };
-      args.context = this;
       const simd::KickStage<Real> stage = batchedKick_;
       const int chunks = (ng + kKickChunk - 1) / kKickChunk;
 #pragma omp parallel for num_threads(threads_) schedule(static)
@@ -1324,6 +1311,25 @@ class CpuSolver final : public Backend {
     }
 #pragma omp parallel for num_threads(threads_) schedule(static)
     for (int a = 0; a < ng; ++a) kickGrain(awakeGrains_[a]);
+  }
+
+  // The grain arrays for the batched kicks (the scalar kick is set by each).
+  simd::KickArgs<Real> kickArgs() {
+    simd::KickArgs<Real> args;
+    args.grains = awakeGrains_.data();
+    args.consecutive = awakeGrains_.size() == pos_.size();  // (awakeGrains_ lists the grains in order, the sleepers left out)
+    args.velocity = vel_.data();
+    args.position = pos_.data();
+    args.angularMomentum = angMom_.data();
+    args.orientation = quat_.data();
+    args.angularVelocity = omega_.data();
+    args.force = force_.data();
+    args.torque = torque_.data();
+    args.mass = mass_.data();
+    args.inverseInertia = invInertia_.data();
+    args.dt = dt_;
+    args.context = this;
+    return args;
   }
 
   void kickGrain(int g) {
@@ -1336,18 +1342,37 @@ class CpuSolver final : public Backend {
     omega_[g] = L::angularVelocityFromMomentum(quat_[g], invInertia_[g], angMom_[g]);
   }
 
+  // velocity-verlet second half: the kick by the new forces.
+  void closingKickGrain(int g) {
+    const Real h = Real(0.5) * dt_;
+    const real3 a = force_[g] / mass_[g];
+    vel_[g] += a * h;
+    angMom_[g] += torque_[g] * h;
+    omega_[g] = L::angularVelocityFromMomentum(quat_[g], invInertia_[g], angMom_[g]);
+  }
+
   // Stage: advance velocities and poses with the chosen scheme.
   void integrate(bool verlet) {
     const int ng = int(awakeGrains_.size());
-    const Real dt = dt_, h = Real(0.5) * dt_;
+    const Real dt = dt_;
     const Integrator scheme = scene_.integration.scheme;
+    if (verlet && batchedClosingKick_) {
+      // (on lanes, as the kick: the same result bit for bit)
+      simd::KickArgs<Real> args = kickArgs();
+      args.scalarKick = [](void* solver, int g) { static_cast<CpuSolver*>(solver)->closingKickGrain(g); };
+      const simd::KickStage<Real> stage = batchedClosingKick_;
+      const int chunks = (ng + kKickChunk - 1) / kKickChunk;
+#pragma omp parallel for num_threads(threads_) schedule(static)
+      for (int c = 0; c < chunks; ++c) stage(args, c * kKickChunk, std::min(ng, (c + 1) * kKickChunk));
+      return;
+    }
 #pragma omp parallel for num_threads(threads_) schedule(static)
     for (int k = 0; k < ng; ++k) {
       const int g = awakeGrains_[k];
       const real3 a = force_[g] / mass_[g];
       if (verlet) {
-        vel_[g] += a * h;
-        angMom_[g] += torque_[g] * h;
+        closingKickGrain(g);
+        continue;
       } else if (scheme == Integrator::Euler) {
         // Forward Euler: positions move with the old velocities.
         pos_[g] += vel_[g] * dt;
@@ -1639,6 +1664,7 @@ class CpuSolver final : public Backend {
   const char* pairStageIsa_ = "scalar";
   simd::PairStage<Real> batchedPairStage_ = simd::bestPairStage<Real>(&pairStageIsa_);
   simd::KickStage<Real> batchedKick_ = simd::bestKickStage<Real>();
+  simd::KickStage<Real> batchedClosingKick_ = simd::bestClosingKickStage<Real>();
   static constexpr int kKickChunk = 1024;  // grains a task of the batched kick
   // The owners of a pair-stage chunk (simd::PairChunk), the same for every
   // thread count. Longer than the span of a sphere's partners in sphere

@@ -44,4 +44,15 @@ KickStage<Real> bestKickStage();
 template <class Real>
 KickStage<Real> kickStageFor(const char* isa);
 
+/// Velocity-verlet's second half, the closing kick by the new forces
+/// (CpuSolver::integrate): a = force / mass, vel += a dt/2, L += torque dt/2,
+/// omega from L, on lanes where every grain of a batch has equal principal
+/// moments (omega = L / I), else grain by grain by `scalarKick`, which is
+/// then the scalar closing kick (position and orientation are not read).
+/// The same choice of instruction set as the kick.
+template <class Real>
+KickStage<Real> bestClosingKickStage();
+template <class Real>
+KickStage<Real> closingKickStageFor(const char* isa);
+
 }  // namespace sp::simd

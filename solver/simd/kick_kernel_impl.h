@@ -103,23 +103,19 @@ struct Avx512Runs {
 };
 #endif
 
+// Lanes from the grains' array entries (through an aligned buffer: the
+// arrays are of Vec3, 12 or 24 bytes apart) and back. (Consecutive grains:
+// on AVX-512, one run of memory by permutes.)
 template <class Real, class Arch>
-int kickBatched(const KickArgs<Real>& a, int begin, int end) {
-  using Lanes = BatchLanes<Real, Arch>;
-  using L = Law<Real, Lanes>;
-  using lane = typename L::lane;
-  using lane3 = typename L::lane3;
-  using lane4 = typename L::lane4;
-  using mask = typename L::lmask;
-  constexpr int W = Lanes::kWidth;
-  // half a step: the kick's, and integrateOrientation's halfDt
-  const Real dt = a.dt, h = Real(0.5) * a.dt;
-  int scalar = 0;
-  // Lanes from the grains' array entries (through an aligned buffer: the
-  // arrays are of Vec3, 12 or 24 bytes apart) and back.
-  // (Consecutive grains: on AVX-512, one run of memory by permutes.)
-  [[maybe_unused]] const bool runs = a.consecutive && sizeof(Vec3<Real>) == 3 * sizeof(Real) && sizeof(Vec4<Real>) == 4 * sizeof(Real);
-  const auto gather3 = [&](const Vec3<Real>* v, const int* g) {
+struct GrainEntries {
+  using lane = xsimd::batch<Real, Arch>;
+  using lane3 = Vec3<lane>;
+  static constexpr int W = int(lane::size);
+  bool runs = false;  // the batch's grains are g[0], g[0] + 1, ... (and the arrays are packed)
+  static bool runsOf(const KickArgs<Real>& a) {
+    return a.consecutive && sizeof(Vec3<Real>) == 3 * sizeof(Real) && sizeof(Vec4<Real>) == 4 * sizeof(Real);
+  }
+  lane3 gather3(const Vec3<Real>* v, const int* g) const {
 #if XSIMD_WITH_AVX512BW
     if constexpr (std::is_same_v<Arch, xsimd::avx512bw>) {
       if (runs) {
@@ -136,8 +132,14 @@ int kickBatched(const KickArgs<Real>& a, int begin, int end) {
       b[2][l] = v[g[l]].z;
     }
     return lane3(lane::load_aligned(b[0]), lane::load_aligned(b[1]), lane::load_aligned(b[2]));
-  };
-  const auto scatter3 = [&](const lane3& x, Vec3<Real>* v, const int* g) {
+  }
+  lane gather1(const Real* v, const int* g) const {
+    if (runs) return lane::load_unaligned(v + g[0]);
+    alignas(64) Real b[W];
+    for (int l = 0; l < W; ++l) b[l] = v[g[l]];
+    return lane::load_aligned(b);
+  }
+  void scatter3(const lane3& x, Vec3<Real>* v, const int* g) const {
 #if XSIMD_WITH_AVX512BW
     if constexpr (std::is_same_v<Arch, xsimd::avx512bw>) {
       if (runs) {
@@ -151,7 +153,25 @@ int kickBatched(const KickArgs<Real>& a, int begin, int end) {
     x.y.store_aligned(b[1]);
     x.z.store_aligned(b[2]);
     for (int l = 0; l < W; ++l) v[g[l]] = Vec3<Real>(b[0][l], b[1][l], b[2][l]);
-  };
+  }
+};
+
+template <class Real, class Arch>
+int kickBatched(const KickArgs<Real>& a, int begin, int end) {
+  using Lanes = BatchLanes<Real, Arch>;
+  using L = Law<Real, Lanes>;
+  using lane = typename L::lane;
+  using lane3 = typename L::lane3;
+  using lane4 = typename L::lane4;
+  using mask = typename L::lmask;
+  constexpr int W = Lanes::kWidth;
+  // half a step: the kick's, and integrateOrientation's halfDt
+  const Real dt = a.dt, h = Real(0.5) * a.dt;
+  int scalar = 0;
+  [[maybe_unused]] const bool runs = GrainEntries<Real, Arch>::runsOf(a);
+  const GrainEntries<Real, Arch> entries{runs};
+  const auto gather3 = [&](const Vec3<Real>* v, const int* g) { return entries.gather3(v, g); };
+  const auto scatter3 = [&](const lane3& x, Vec3<Real>* v, const int* g) { entries.scatter3(x, v, g); };
   int k = begin;
   for (; k + W <= end; k += W) {
     const int* g = a.grains + k;
@@ -222,6 +242,41 @@ int kickBatched(const KickArgs<Real>& a, int begin, int end) {
     }
     // omega from the new orientation: L / I again for equal moments
     scatter3(angularMomentum * inverseInertia.x, a.angularVelocity, g);
+  }
+  for (; k < end; ++k, ++scalar) a.scalarKick(a.context, a.grains[k]);
+  return scalar;
+}
+
+// Velocity-verlet's second half (closingKick in kick_kernel.h): the scalar
+// integrate's formulas, a = force / mass, vel += a h, L += torque h, and
+// omega = L / I for equal principal moments; a batch with a grain of
+// unequal moments goes to the scalar closing kick.
+template <class Real, class Arch>
+int closingKickBatched(const KickArgs<Real>& a, int begin, int end) {
+  using Lanes = BatchLanes<Real, Arch>;
+  using L = Law<Real, Lanes>;
+  using lane = typename L::lane;
+  using lane3 = typename L::lane3;
+  using mask = typename L::lmask;
+  constexpr int W = Lanes::kWidth;
+  const Real h = Real(0.5) * a.dt;
+  const GrainEntries<Real, Arch> entries{GrainEntries<Real, Arch>::runsOf(a)};
+  int scalar = 0;
+  int k = begin;
+  for (; k + W <= end; k += W) {
+    const int* g = a.grains + k;
+    const lane3 inverseInertia = entries.gather3(a.inverseInertia, g);
+    const mask isotropic = (inverseInertia.x == inverseInertia.y) && (inverseInertia.y == inverseInertia.z);
+    if (!xsimd::all(isotropic)) {
+      for (int l = 0; l < W; ++l) a.scalarKick(a.context, g[l]);
+      scalar += W;
+      continue;
+    }
+    const lane3 acceleration = entries.gather3(a.force, g) / entries.gather1(a.mass, g);
+    entries.scatter3(entries.gather3(a.velocity, g) + acceleration * lane(h), a.velocity, g);
+    const lane3 angularMomentum = entries.gather3(a.angularMomentum, g) + entries.gather3(a.torque, g) * lane(h);
+    entries.scatter3(angularMomentum, a.angularMomentum, g);
+    entries.scatter3(angularMomentum * inverseInertia.x, a.angularVelocity, g);
   }
   for (; k < end; ++k, ++scalar) a.scalarKick(a.context, a.grains[k]);
   return scalar;

@@ -26,6 +26,12 @@ int kickAvx2Double(const KickArgs<double>&, int, int);
 int kickAvx2Float(const KickArgs<float>&, int, int);
 int kickSse2Double(const KickArgs<double>&, int, int);
 int kickSse2Float(const KickArgs<float>&, int, int);
+int closingKickAvx512Double(const KickArgs<double>&, int, int);
+int closingKickAvx512Float(const KickArgs<float>&, int, int);
+int closingKickAvx2Double(const KickArgs<double>&, int, int);
+int closingKickAvx2Float(const KickArgs<float>&, int, int);
+int closingKickSse2Double(const KickArgs<double>&, int, int);
+int closingKickSse2Float(const KickArgs<float>&, int, int);
 #endif
 
 namespace {
@@ -115,6 +121,27 @@ KickStage<Real> bestKickStage() {
   return kickStageFor<Real>(isa);
 }
 
+template <class Real>
+KickStage<Real> closingKickStageFor(const char* isa) {
+#if defined(SANDPILE_SIMD_X86)
+  if constexpr (sizeof(Real) == 8) return unitFor<KickStage<Real>>(isa, &closingKickAvx512Double, &closingKickAvx2Double, &closingKickSse2Double);
+  else return unitFor<KickStage<Real>>(isa, &closingKickAvx512Float, &closingKickAvx2Float, &closingKickSse2Float);
+#else
+  return unitFor<KickStage<Real>>(isa, nullptr, nullptr, nullptr);
+#endif
+}
+
+template <class Real>
+KickStage<Real> bestClosingKickStage() {
+  const char* isa = "scalar";
+  if (!bestPairStage<Real>(&isa)) return nullptr;
+  return closingKickStageFor<Real>(isa);
+}
+
+template KickStage<double> closingKickStageFor<double>(const char*);
+template KickStage<float> closingKickStageFor<float>(const char*);
+template KickStage<double> bestClosingKickStage<double>();
+template KickStage<float> bestClosingKickStage<float>();
 template KickStage<double> kickStageFor<double>(const char*);
 template KickStage<float> kickStageFor<float>(const char*);
 template KickStage<double> bestKickStage<double>();

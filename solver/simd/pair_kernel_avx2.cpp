@@ -12,4 +12,7 @@ void pairStageAvx2Float(const PairStageArgs<float>& a, PairChunk<float>& c) { pa
 int kickAvx2Double(const KickArgs<double>& a, int b, int e) { return kickBatched<double, xsimd::avx2>(a, b, e); }
 int kickAvx2Float(const KickArgs<float>& a, int b, int e) { return kickBatched<float, xsimd::avx2>(a, b, e); }
 
+int closingKickAvx2Double(const KickArgs<double>& a, int b, int e) { return closingKickBatched<double, xsimd::avx2>(a, b, e); }
+int closingKickAvx2Float(const KickArgs<float>& a, int b, int e) { return closingKickBatched<float, xsimd::avx2>(a, b, e); }
+
 }  // namespace sp::simd

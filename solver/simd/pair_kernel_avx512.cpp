@@ -13,4 +13,7 @@ void pairStageAvx512Float(const PairStageArgs<float>& a, PairChunk<float>& c) { 
 int kickAvx512Double(const KickArgs<double>& a, int b, int e) { return kickBatched<double, xsimd::avx512bw>(a, b, e); }
 int kickAvx512Float(const KickArgs<float>& a, int b, int e) { return kickBatched<float, xsimd::avx512bw>(a, b, e); }
 
+int closingKickAvx512Double(const KickArgs<double>& a, int b, int e) { return closingKickBatched<double, xsimd::avx512bw>(a, b, e); }
+int closingKickAvx512Float(const KickArgs<float>& a, int b, int e) { return closingKickBatched<float, xsimd::avx512bw>(a, b, e); }
+
 }  // namespace sp::simd

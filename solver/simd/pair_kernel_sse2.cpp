@@ -11,4 +11,7 @@ void pairStageSse2Float(const PairStageArgs<float>& a, PairChunk<float>& c) { pa
 int kickSse2Double(const KickArgs<double>& a, int b, int e) { return kickBatched<double, xsimd::sse2>(a, b, e); }
 int kickSse2Float(const KickArgs<float>& a, int b, int e) { return kickBatched<float, xsimd::sse2>(a, b, e); }
 
+int closingKickSse2Double(const KickArgs<double>& a, int b, int e) { return closingKickBatched<double, xsimd::sse2>(a, b, e); }
+int closingKickSse2Float(const KickArgs<float>& a, int b, int e) { return closingKickBatched<float, xsimd::sse2>(a, b, e); }
+
 }  // namespace sp::simd

@@ -38,6 +38,16 @@ struct Grains {
     omega[g] = L::angularVelocityFromMomentum(quat[g], invInertia[g], angMom[g]);
   }
 
+  // The scalar closing kick (velocity-verlet's second half): the solver's
+  // closingKickGrain.
+  void closingKickGrain(int g) {
+    const Real h = Real(0.5) * dt;
+    const Vec3<Real> a = force[g] / mass[g];
+    vel[g] += a * h;
+    angMom[g] += torque[g] * h;
+    omega[g] = L::angularVelocityFromMomentum(quat[g], invInertia[g], angMom[g]);
+  }
+
   bool consecutive = false;  // order is 0, 1, 2, ... (KickArgs::consecutive)
 
   simd::KickArgs<Real> args() {
@@ -138,6 +148,35 @@ TEST(KickStage, BatchedKickIsBitIdenticalToTheScalarKick) {
     for (bool consecutive : {false, true}) {
       checkKick<double>(isa, consecutive);
       checkKick<float>(isa, consecutive);
+    }
+}
+
+// The closing kick on lanes against the scalar one: a batch with a grain
+// of unequal moments (every 37th grain in four is one) goes grain by grain.
+template <class Real>
+void checkClosingKick(const char* isa, bool consecutive) {
+  const simd::KickStage<Real> stage = simd::closingKickStageFor<Real>(isa);
+  if (!stage) return;
+  const std::string what = std::string(isa) + (sizeof(Real) == 8 ? ", double" : ", float") + (consecutive ? ", consecutive grains" : "");
+  const int n = 1003, rare = 37;
+  Grains<Real> scalar = randomGrains<Real>(n, rare, 11, !consecutive), batched = scalar;
+  batched.consecutive = consecutive;
+  for (int step = 0; step < 5; ++step) {
+    for (int k = 0; k < n; ++k) scalar.closingKickGrain(scalar.order[k]);
+    simd::KickArgs<Real> args = batched.args();
+    args.scalarKick = [](void* self, int g) { static_cast<Grains<Real>*>(self)->closingKickGrain(g); };
+    const int toScalar = stage(args, 0, 500) + stage(args, 500, n);
+    EXPECT_GT(toScalar, 0) << what;  // the unequal moments' batches and the partial last ones
+    EXPECT_LT(toScalar, n / 2) << what;
+  }
+  expectBitIdentical(scalar, batched, what);
+}
+
+TEST(KickStage, BatchedClosingKickIsBitIdenticalToTheScalarOne) {
+  for (const char* isa : {"avx512", "avx2", "sse2"})
+    for (bool consecutive : {false, true}) {
+      checkClosingKick<double>(isa, consecutive);
+      checkClosingKick<float>(isa, consecutive);
     }
 }
 
