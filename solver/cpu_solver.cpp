@@ -1448,13 +1448,29 @@ class CpuSolver final : public Backend {
   }
 
   // Stage: stop on NaN/Inf or an overlap beyond the allowed fraction of a radius.
+  // Non-zero if a component is an infinity or a NaN: x - x is +0 for
+  // every finite x and a NaN for the others, so the or of its bits is 0
+  // while all are finite; no branch (isfinite's tests, a branch each, cost
+  // the float watchdog half again as much). GCC keeps x - x: without
+  // -ffinite-math-only it may not fold it to 0.
+  using Bits = std::conditional_t<sizeof(Real) == 8, std::uint64_t, std::uint32_t>;
+  static Bits nonFiniteBits(const real3& v) {
+    const Real zeroIfFinite[3] = {v.x - v.x, v.y - v.y, v.z - v.z};
+    Bits bits[3];
+    std::memcpy(bits, zeroIfFinite, sizeof bits);
+    return bits[0] | bits[1] | bits[2];
+  }
+
   void watchdog() {
     const int ng = int(pos_.size());
     const auto bad = [](const real3& v) { return !std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z); };
+    Bits anyBad = 0;
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(| : anyBad) if (ng > kParallelGrainPass)
+    for (int g = 0; g < ng; ++g) anyBad |= nonFiniteBits(pos_[g]) | nonFiniteBits(vel_[g]) | nonFiniteBits(angMom_[g]);
     int firstBad = ng;  // the lowest index, so the diagnostic does not depend on the thread count
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(min : firstBad)
-    for (int g = 0; g < ng; ++g)
-      if (bad(pos_[g]) || bad(vel_[g]) || bad(angMom_[g])) firstBad = std::min(firstBad, g);
+    if (anyBad)
+      for (int g = 0; g < ng && firstBad == ng; ++g)
+        if (bad(pos_[g]) || bad(vel_[g]) || bad(angMom_[g])) firstBad = g;
     if (firstBad < ng) {
       const int g = firstBad;
       fail(g, bad(pos_[g]) ? "position" : bad(vel_[g]) ? "velocity" : "angular momentum", std::numeric_limits<double>::quiet_NaN());
