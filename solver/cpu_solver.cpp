@@ -633,20 +633,26 @@ class CpuSolver final : public Backend {
       }
       wallCandidate_[size_t(s)] = near ? 1 : 0;
       if (near || !pairPath) continue;
-      const unsigned held = wallHeld_[size_t(s)];
-      for (int part = 0; part < kWallParts; ++part) {
-        if (!(held & (1u << part))) continue;
-        const size_t slot = size_t(s) * kWallParts + size_t(part);
-        simd::forgetHistory(wallSpring_[slot]);
-        if (rollingHistory) simd::forgetHistory(wallRolling_[slot]);
-      }
-      wallHeld_[size_t(s)] = 0;
+      std::uint8_t held = wallHeld_[size_t(s)];
+      for (int part = 0; part < kWallParts; ++part) forgetWall(s, part, held, rollingHistory);
+      wallHeld_[size_t(s)] = held;
     }
     wallCandidates_.clear();
     for (int s = 0; s < n; ++s)
       if (wallCandidate_[size_t(s)]) wallCandidates_.push_back(s);
     wallCandidatesValid_ = true;
   }
+  // An open wall contact forgets its history: sphere s's slot of wall part
+  // `part`, if `held` (the sphere's wallHeld_ bits, updated) says it may be
+  // non-zero.
+  void forgetWall(int s, int part, std::uint8_t& held, bool rollingHistory) {
+    if (!(held & (1u << part))) return;
+    const size_t slot = size_t(s) * kWallParts + size_t(part);
+    simd::forgetHistory(wallSpring_[slot]);
+    if (rollingHistory) simd::forgetHistory(wallRolling_[slot]);
+    held = std::uint8_t(held & ~(1u << part));
+  }
+
   // (Sleepers leave and join the awake list between builds: not with sleep.)
   bool wallCandidatesApply() const { return useLists_ && scene_.savings.wallCulling && !scene_.savings.sleep; }
 
@@ -1194,13 +1200,7 @@ class CpuSolver final : public Backend {
         mi = mass_[gi];
       }
       // Walls (static, so the partner's velocity is zero).
-      const auto forgetWall = [&](int part) {  // an open contact forgets its history
-        if (!(held & (1u << part))) return;
-        const size_t slot = size_t(s) * kWallParts + size_t(part);
-        simd::forgetHistory(wallSpring_[slot]);
-        if (rollingHistory) simd::forgetHistory(wallRolling_[slot]);
-        held = std::uint8_t(held & ~(1u << part));
-      };
+      const auto forgetWall = [&](int part) { this->forgetWall(s, part, held, rollingHistory); };
       // A wall contact (apart from the test, which `wall` below makes
       // inline: nine in ten of the three tests per sphere find no contact).
       const auto wallContact = [&](const typename L::WallHit& hit, const PairLaw& law, int kind, int part) {
@@ -1301,16 +1301,23 @@ class CpuSolver final : public Backend {
   void kickAndDrift() {
     const int ng = int(awakeGrains_.size());
     if (batchedKick_) {
-      simd::KickArgs<Real> args = kickArgs();
-      args.scalarKick = [](void* solver, int g) { static_cast<CpuSolver*>(solver)->kickGrain(g); };
-      const simd::KickStage<Real> stage = batchedKick_;
-      const int chunks = (ng + kKickChunk - 1) / kKickChunk;
-#pragma omp parallel for num_threads(threads_) schedule(static)
-      for (int c = 0; c < chunks; ++c) stage(args, c * kKickChunk, std::min(ng, (c + 1) * kKickChunk));
+      runBatchedKick(batchedKick_, [](void* solver, int g) { static_cast<CpuSolver*>(solver)->kickGrain(g); });
       return;
     }
 #pragma omp parallel for num_threads(threads_) schedule(static)
     for (int a = 0; a < ng; ++a) kickGrain(awakeGrains_[a]);
+  }
+
+  // A batched kick stage over the awake grains, kKickChunk at a time, each
+  // thread the grains of its static part; `scalarKick` takes the grains the
+  // lanes hand back.
+  void runBatchedKick(simd::KickStage<Real> stage, void (*scalarKick)(void*, int)) {
+    const int ng = int(awakeGrains_.size());
+    simd::KickArgs<Real> args = kickArgs();
+    args.scalarKick = scalarKick;
+    const int chunks = (ng + kKickChunk - 1) / kKickChunk;
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (int c = 0; c < chunks; ++c) stage(args, c * kKickChunk, std::min(ng, (c + 1) * kKickChunk));
   }
 
   // The grain arrays for the batched kicks (the scalar kick is set by each).
@@ -1358,12 +1365,7 @@ class CpuSolver final : public Backend {
     const Integrator scheme = scene_.integration.scheme;
     if (verlet && batchedClosingKick_) {
       // (on lanes, as the kick: the same result bit for bit)
-      simd::KickArgs<Real> args = kickArgs();
-      args.scalarKick = [](void* solver, int g) { static_cast<CpuSolver*>(solver)->closingKickGrain(g); };
-      const simd::KickStage<Real> stage = batchedClosingKick_;
-      const int chunks = (ng + kKickChunk - 1) / kKickChunk;
-#pragma omp parallel for num_threads(threads_) schedule(static)
-      for (int c = 0; c < chunks; ++c) stage(args, c * kKickChunk, std::min(ng, (c + 1) * kKickChunk));
+      runBatchedKick(batchedClosingKick_, [](void* solver, int g) { static_cast<CpuSolver*>(solver)->closingKickGrain(g); });
       return;
     }
 #pragma omp parallel for num_threads(threads_) schedule(static)
