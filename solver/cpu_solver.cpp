@@ -1363,19 +1363,21 @@ class CpuSolver final : public Backend {
     const int ng = int(awakeGrains_.size());
     const Real dt = dt_;
     const Integrator scheme = scene_.integration.scheme;
-    if (verlet && batchedClosingKick_) {
-      // (on lanes, as the kick: the same result bit for bit)
-      runBatchedKick(batchedClosingKick_, [](void* solver, int g) { static_cast<CpuSolver*>(solver)->closingKickGrain(g); });
+    if (verlet) {
+      // (on lanes where they apply, as the kick: the same result bit for bit)
+      if (batchedClosingKick_) {
+        runBatchedKick(batchedClosingKick_, [](void* solver, int g) { static_cast<CpuSolver*>(solver)->closingKickGrain(g); });
+      } else {
+#pragma omp parallel for num_threads(threads_) schedule(static)
+        for (int k = 0; k < ng; ++k) closingKickGrain(awakeGrains_[k]);
+      }
       return;
     }
 #pragma omp parallel for num_threads(threads_) schedule(static)
     for (int k = 0; k < ng; ++k) {
       const int g = awakeGrains_[k];
       const real3 a = force_[g] / mass_[g];
-      if (verlet) {
-        closingKickGrain(g);
-        continue;
-      } else if (scheme == Integrator::Euler) {
+      if (scheme == Integrator::Euler) {
         // Forward Euler: positions move with the old velocities.
         pos_[g] += vel_[g] * dt;
         quat_[g] = L::integrateOrientation(quat_[g], omega_[g], dt);
@@ -1449,7 +1451,6 @@ class CpuSolver final : public Backend {
     if (changed) rebuildAwakeList();
   }
 
-  // Stage: stop on NaN/Inf or an overlap beyond the allowed fraction of a radius.
   // Non-zero if a component is an infinity or a NaN: x - x is +0 for
   // every finite x and a NaN for the others, so the or of its bits is 0
   // while all are finite; no branch (isfinite's tests, a branch each, cost
@@ -1463,6 +1464,7 @@ class CpuSolver final : public Backend {
     return bits[0] | bits[1] | bits[2];
   }
 
+  // Stage: stop on NaN/Inf or an overlap beyond the allowed fraction of a radius.
   void watchdog() {
     const int ng = int(pos_.size());
     const auto bad = [](const real3& v) { return !std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z); };

@@ -176,27 +176,21 @@ int kickBatched(const KickArgs<Real>& a, int begin, int end) {
   for (; k + W <= end; k += W) {
     const int* g = a.grains + k;
     alignas(64) Real q[4][W];
-    lane mass;
+    const lane mass = entries.gather1(a.mass, g);
     lane4 previous;
 #if XSIMD_WITH_AVX512BW
     if constexpr (std::is_same_v<Arch, xsimd::avx512bw>) {
-      if (runs) {
-        mass = lane::load_unaligned(a.mass + g[0]);
-        Avx512Runs<Real>::load4(&a.orientation[g[0]].x, previous.x, previous.y, previous.z, previous.w);
-      }
+      if (runs) Avx512Runs<Real>::load4(&a.orientation[g[0]].x, previous.x, previous.y, previous.z, previous.w);
     }
 #endif
     if (!runs || !std::is_same_v<Arch, xsimd::avx512bw>) {
-      alignas(64) Real massBuffer[W];
       for (int l = 0; l < W; ++l) {
-        massBuffer[l] = a.mass[g[l]];
         const Vec4<Real>& o = a.orientation[g[l]];
         q[0][l] = o.x;
         q[1][l] = o.y;
         q[2][l] = o.z;
         q[3][l] = o.w;
       }
-      mass = lane::load_aligned(massBuffer);
       previous = lane4(lane::load_aligned(q[0]), lane::load_aligned(q[1]), lane::load_aligned(q[2]), lane::load_aligned(q[3]));
     }
     const lane3 inverseInertia = gather3(a.inverseInertia, g);

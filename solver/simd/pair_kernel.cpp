@@ -113,12 +113,18 @@ KickStage<Real> kickStageFor(const char* isa) {
 #endif
 }
 
-// The pair stage's instruction set (and SANDPILE_SIMD's choice) for the kick too.
+// The pair stage's instruction set (and SANDPILE_SIMD's choice), which the
+// kicks take too; nullptr where the pair stage is the scalar loop.
+template <class Real>
+static const char* pairStageIsa() {
+  const char* isa = "scalar";
+  return bestPairStage<Real>(&isa) ? isa : nullptr;
+}
+
 template <class Real>
 KickStage<Real> bestKickStage() {
-  const char* isa = "scalar";
-  if (!bestPairStage<Real>(&isa)) return nullptr;
-  return kickStageFor<Real>(isa);
+  const char* isa = pairStageIsa<Real>();
+  return isa ? kickStageFor<Real>(isa) : nullptr;
 }
 
 template <class Real>
@@ -133,9 +139,8 @@ KickStage<Real> closingKickStageFor(const char* isa) {
 
 template <class Real>
 KickStage<Real> bestClosingKickStage() {
-  const char* isa = "scalar";
-  if (!bestPairStage<Real>(&isa)) return nullptr;
-  return closingKickStageFor<Real>(isa);
+  const char* isa = pairStageIsa<Real>();
+  return isa ? closingKickStageFor<Real>(isa) : nullptr;
 }
 
 template KickStage<double> closingKickStageFor<double>(const char*);
