@@ -16,6 +16,7 @@
 // into the chunk's spill rows (PairChunk).
 #include <algorithm>
 #include <bit>
+#include <cstdint>
 #include <type_traits>
 
 #include "solver/simd/lanes.h"
@@ -61,8 +62,10 @@ struct RecordLoader {
     for (int l = 0; l < W; ++l)
       for (int c = 0; c < 4; ++c) rows[l][c] = buffer[c][l];
   }
-  // The same rows stored straight to to[l] (aligned to four reals).
-  [[gnu::always_inline]] static void storeRows(const lane& x, const lane& y, const lane& z, const lane& w, Real* const* to) {
+  // The same rows stored straight to to[l] (aligned to four reals; `to` is
+  // an array of pointers or a RowsAt).
+  template <class To>
+  [[gnu::always_inline]] static void storeRows(const lane& x, const lane& y, const lane& z, const lane& w, const To& to) {
     alignas(64) Real buffer[W][4];
     rows(x, y, z, w, buffer);
     for (int l = 0; l < W; ++l) __builtin_memcpy(to[l], buffer[l], 4 * sizeof(Real));
@@ -92,7 +95,8 @@ struct RecordLoader<double, xsimd::avx2> {
     z = c;
     w = d;
   }
-  [[gnu::always_inline]] static void storeRows(const lane& x, const lane& y, const lane& z, const lane& w, double* const* to) {
+  template <class To>
+  [[gnu::always_inline]] static void storeRows(const lane& x, const lane& y, const lane& z, const lane& w, const To& to) {
     __m256d r0, r1, r2, r3;
     transpose(x, y, z, w, r0, r1, r2, r3);
     _mm256_store_pd(to[0], r0);
@@ -124,7 +128,8 @@ struct RecordLoader<float, xsimd::avx2> {
     z = _mm256_shuffle_ps(t1, t3, 0x44);
     w = _mm256_shuffle_ps(t1, t3, 0xEE);
   }
-  [[gnu::always_inline]] static void storeRows(const lane& x, const lane& y, const lane& z, const lane& w, float* const* to) {
+  template <class To>
+  [[gnu::always_inline]] static void storeRows(const lane& x, const lane& y, const lane& z, const lane& w, const To& to) {
     const __m256 t0 = _mm256_unpacklo_ps(x, y), t1 = _mm256_unpackhi_ps(x, y);  // x0 y0 x1 y1, x2 y2 x3 y3 (| 4-7)
     const __m256 t2 = _mm256_unpacklo_ps(z, w), t3 = _mm256_unpackhi_ps(z, w);
     const __m256 r[4] = {_mm256_shuffle_ps(t0, t2, 0x44), _mm256_shuffle_ps(t0, t2, 0xEE), _mm256_shuffle_ps(t1, t3, 0x44),
@@ -164,7 +169,8 @@ struct RecordLoader<double, xsimd::avx512bw> {
     z = _mm512_shuffle_f64x2(t0, t2, 0xDD);  // blocks 1, 3 of each
     w = _mm512_shuffle_f64x2(t1, t3, 0xDD);
   }
-  [[gnu::always_inline]] static void storeRows(const lane& x, const lane& y, const lane& z, const lane& w, double* const* to) {
+  template <class To>
+  [[gnu::always_inline]] static void storeRows(const lane& x, const lane& y, const lane& z, const lane& w, const To& to) {
     const __m512d xyEven = _mm512_unpacklo_pd(x, y), xyOdd = _mm512_unpackhi_pd(x, y);  // x0 y0 | x2 y2 | x4 y4 | x6 y6, x1 y1 | ..
     const __m512d zwEven = _mm512_unpacklo_pd(z, w), zwOdd = _mm512_unpackhi_pd(z, w);
     const __m512i first = _mm512_setr_epi64(0, 1, 8, 9, 2, 3, 10, 11), second = _mm512_setr_epi64(4, 5, 12, 13, 6, 7, 14, 15);
@@ -208,7 +214,8 @@ struct RecordLoader<float, xsimd::avx512bw> {
     z = _mm512_shuffle_ps(t1, t3, 0x44);
     w = _mm512_shuffle_ps(t1, t3, 0xEE);
   }
-  [[gnu::always_inline]] static void storeRows(const lane& x, const lane& y, const lane& z, const lane& w, float* const* to) {
+  template <class To>
+  [[gnu::always_inline]] static void storeRows(const lane& x, const lane& y, const lane& z, const lane& w, const To& to) {
     const __m512 t0 = _mm512_unpacklo_ps(x, y), t1 = _mm512_unpackhi_ps(x, y);  // x0 y0 x1 y1, x2 y2 x3 y3 (a block)
     const __m512 t2 = _mm512_unpacklo_ps(z, w), t3 = _mm512_unpackhi_ps(z, w);
     const __m512 r[4] = {_mm512_shuffle_ps(t0, t2, 0x44), _mm512_shuffle_ps(t0, t2, 0xEE), _mm512_shuffle_ps(t1, t3, 0x44),
@@ -231,6 +238,164 @@ struct RecordLoader<float, xsimd::avx512bw> {
 // What a lane that continues its owner's sums reads in place of them (pairStageBatched).
 template <class Real>
 inline constexpr ContactSums<Real> kNothingTaken{};
+
+/// `take ? a : b` computed with masks, behind an empty asm statement that
+/// the optimiser cannot see through, so that it stays a conditional move of
+/// addresses and is never made a branch.
+template <class T>
+[[gnu::always_inline]] inline T* chooseWithoutBranch(bool take, T* a, T* b) {
+  std::uintptr_t mask = std::uintptr_t(0) - std::uintptr_t(take);
+  asm("" : "+r"(mask));
+  return reinterpret_cast<T*>((reinterpret_cast<std::uintptr_t>(a) & mask) | (reinterpret_cast<std::uintptr_t>(b) & ~mask));
+}
+
+/// A destination of rows for RecordLoader::storeRows: row l goes to
+/// base + at[l] (the springs, by the pairs' history offsets).
+template <class Real>
+struct RowsAt {
+  Real* base;
+  const int* at;
+  [[gnu::always_inline]] Real* operator[](int l) const { return base + at[l]; }
+};
+
+/// The listed pairs' indices on W lanes: the record offsets the first pass
+/// loads (a sphere's record is 16 reals), the touching pairs it keeps (list
+/// entry, owner, partner), the pairs' held flags, and the second pass's
+/// record and history offsets (a history is 4 reals). Offsets are ints:
+/// 16 reals a sphere leave room for 134 million spheres. The generic form
+/// goes lane by lane; AVX-512 loads, compresses and stores them as vectors.
+template <class Arch, int W>
+struct PairIndices {
+  static void listed(const int* pairOwner, const int* listPartner, unsigned k0, int count, int* ownerAt, int* partnerAt) {
+    if (count == W) {
+      for (int l = 0; l < W; ++l) {
+        ownerAt[l] = pairOwner[k0 + unsigned(l)] * 16;
+        partnerAt[l] = listPartner[k0 + unsigned(l)] * 16;
+      }
+    } else {
+      for (int l = 0; l < W; ++l) {
+        const unsigned k = k0 + unsigned(std::min(l, count - 1));  // spare lanes repeat the last pair
+        ownerAt[l] = pairOwner[k] * 16;
+        partnerAt[l] = listPartner[k] * 16;
+      }
+    }
+  }
+  /// Appends the touching lanes' pairs at m, in lane order; the new m.
+  static int keepTouching(unsigned touching, unsigned k0, int count, const int* pairOwner, const int* listPartner, unsigned* pairs,
+                          int* owners, int* partners, int m) {
+    // (each lane writes at the end of the list and advances it by its bit;
+    // lanes past count have no bit)
+    const auto keep = [&](int l) {
+      pairs[m] = k0 + unsigned(l);
+      owners[m] = pairOwner[k0 + unsigned(l)];
+      partners[m] = listPartner[k0 + unsigned(l)];
+      m += int((touching >> l) & 1u);
+    };
+    if (count == W) {
+      for (int l = 0; l < W; ++l) keep(l);
+    } else {
+      for (int l = 0; l < count; ++l) keep(l);
+    }
+    return m;
+  }
+  /// Bit l set where pairHeld of pair k0 + l is not 0 (l < count).
+  static unsigned held(const std::uint8_t* pairHeld, unsigned k0, int count) {
+    unsigned bits = 0;
+    if (count == W) {
+      for (int l = 0; l < W; ++l) bits |= unsigned(pairHeld[k0 + unsigned(l)] != 0) << l;
+    } else {
+      for (int l = 0; l < count; ++l) bits |= unsigned(pairHeld[k0 + unsigned(l)] != 0) << l;
+    }
+    return bits;
+  }
+  /// pairHeld of pair k0 + l is 1 where `touching` has bit l, else 0.
+  static void setHeld(std::uint8_t* pairHeld, unsigned k0, int count, unsigned touching) {
+    for (int l = 0; l < count; ++l) pairHeld[k0 + unsigned(l)] = std::uint8_t((touching >> l) & 1u);
+  }
+  static void batch(const unsigned* pairs, const int* owners, const int* partners, int* ownerAt, int* partnerAt, int* historyAt) {
+    for (int l = 0; l < W; ++l) {
+      ownerAt[l] = owners[l] * 16;
+      partnerAt[l] = partners[l] * 16;
+      historyAt[l] = int(pairs[l]) * 4;
+    }
+  }
+  /// f(partner) for the W list entries from `ahead` that are before end.
+  template <class F>
+  [[gnu::always_inline]] static void prefetchAhead(const int* listPartner, unsigned ahead, unsigned end, F&& f) {
+    if (ahead + unsigned(W) <= end) {
+      for (int l = 0; l < W; ++l) f(listPartner[ahead + unsigned(l)]);
+    } else {
+      for (unsigned k = ahead; k < end; ++k) f(listPartner[k]);
+    }
+  }
+};
+
+#if XSIMD_WITH_AVX512BW
+template <int W>
+struct PairIndices<xsimd::avx512bw, W> {
+  static_assert(W == 8 || W == 16, "8 doubles or 16 floats a batch");
+  using Generic = PairIndices<void, W>;
+  static __mmask16 valid(int count) { return __mmask16(count >= W ? (1u << W) - 1u : (1u << count) - 1u); }
+  // W ints: a zmm of 16 or a ymm of 8 (AVX-512VL), loaded under a mask
+  // (lanes past count read 0, sphere 0's record: loaded, never used).
+  [[gnu::always_inline]] static auto load(__mmask16 m, const void* from) {
+    if constexpr (W == 16) return _mm512_maskz_loadu_epi32(m, from);
+    else return _mm256_maskz_loadu_epi32(__mmask8(m), from);
+  }
+  template <class V>
+  [[gnu::always_inline]] static void store(void* to, V v) {
+    if constexpr (W == 16) _mm512_storeu_si512(to, v);
+    else _mm256_storeu_si256(static_cast<__m256i*>(to), v);
+  }
+  template <int Shift, class V>
+  [[gnu::always_inline]] static V shifted(V v) {
+    if constexpr (W == 16) return _mm512_slli_epi32(v, Shift);
+    else return _mm256_slli_epi32(v, Shift);
+  }
+  template <class V>
+  [[gnu::always_inline]] static V compressed(unsigned bits, V v) {
+    if constexpr (W == 16) return _mm512_maskz_compress_epi32(__mmask16(bits), v);
+    else return _mm256_maskz_compress_epi32(__mmask8(bits), v);
+  }
+  static void listed(const int* pairOwner, const int* listPartner, unsigned k0, int count, int* ownerAt, int* partnerAt) {
+    const __mmask16 m = valid(count);
+    store(ownerAt, shifted<4>(load(m, pairOwner + k0)));
+    store(partnerAt, shifted<4>(load(m, listPartner + k0)));
+  }
+  static int keepTouching(unsigned touching, unsigned k0, int, const int* pairOwner, const int* listPartner, unsigned* pairs,
+                          int* owners, int* partners, int m) {
+    // (only touching lanes are kept, and they are before count)
+    const __mmask16 all = valid(W);
+    if constexpr (W == 16) {
+      const __m512i k = _mm512_add_epi32(_mm512_set1_epi32(int(k0)), _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
+      store(pairs + m, compressed(touching, k));
+    } else {
+      const __m256i k = _mm256_add_epi32(_mm256_set1_epi32(int(k0)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+      store(pairs + m, compressed(touching, k));
+    }
+    store(owners + m, compressed(touching, load(__mmask16(touching) & all, pairOwner + k0)));
+    store(partners + m, compressed(touching, load(__mmask16(touching) & all, listPartner + k0)));
+    return m + std::popcount(touching);
+  }
+  static unsigned held(const std::uint8_t* pairHeld, unsigned k0, int count) {
+    const __m128i h = _mm_maskz_loadu_epi8(valid(count), pairHeld + k0);
+    return unsigned(_mm_test_epi8_mask(h, h));
+  }
+  static void setHeld(std::uint8_t* pairHeld, unsigned k0, int count, unsigned touching) {
+    _mm_mask_storeu_epi8(pairHeld + k0, valid(count), _mm_maskz_set1_epi8(__mmask16(touching), 1));
+  }
+  static void batch(const unsigned* pairs, const int* owners, const int* partners, int* ownerAt, int* partnerAt, int* historyAt) {
+    const __mmask16 all = valid(W);
+    store(ownerAt, shifted<4>(load(all, owners)));
+    store(partnerAt, shifted<4>(load(all, partners)));
+    store(historyAt, shifted<2>(load(all, pairs)));
+  }
+  template <class F>
+  [[gnu::always_inline]] static void prefetchAhead(const int* listPartner, unsigned ahead, unsigned end, F&& f) {
+    Generic::prefetchAhead(listPartner, ahead, end, static_cast<F&&>(f));
+  }
+};
+#endif
 
 template <class Real, class Arch>
 void pairStageBatched(const PairStageArgs<Real>& a, PairChunk<Real>& chunk) {
@@ -257,8 +422,8 @@ void pairStageBatched(const PairStageArgs<Real>& a, PairChunk<Real>& chunk) {
   std::uint8_t* const pairHeld = a.pairHeld;
   ContactSums<Real>* const sums = a.sums;
   const Real* records = reinterpret_cast<const Real*>(state);
-  const Real* springs = reinterpret_cast<const Real*>(pairSpring);
-  const Real* rollingSprings = reinterpret_cast<const Real*>(pairRolling);
+  Real* const springs = reinterpret_cast<Real*>(pairSpring);
+  Real* const rollingSprings = reinterpret_cast<Real*>(pairRolling);
   const Real damping = a.damping, dt = a.dt;
   const bool history = a.history, rolling = a.rolling, rollingHistory = a.history && a.rollingHistory;
 
@@ -287,89 +452,68 @@ void pairStageBatched(const PairStageArgs<Real>& a, PairChunk<Real>& chunk) {
   // the second runs the law on the touching ones only, W at a time, in list
   // order.
   constexpr int kBlock = 256;
-  unsigned touchingPairs[kBlock + W];
+  using Indices = PairIndices<Arch, W>;
+  // The touching pairs of a block (their list entries, owners and
+  // partners), and room for a batch's spare lanes past the last.
+  alignas(64) unsigned touchingPairs[kBlock + W];
+  alignas(64) int touchingOwners[kBlock + W], touchingPartners[kBlock + W];
   for (unsigned b0 = kBegin; b0 < kEnd; b0 += unsigned(kBlock)) {
     const unsigned b1 = std::min(kEnd, b0 + unsigned(kBlock));
     int m = 0;
     for (unsigned k0 = b0; k0 < b1; k0 += unsigned(W)) {
       const int count = int(std::min<unsigned>(unsigned(W), b1 - k0));
-      Index ownerAt[W], partnerAt[W];
-      if (count == W) {
-        for (int l = 0; l < W; ++l) {
-          ownerAt[l] = Index(pairOwner[k0 + unsigned(l)]) * kStride;
-          partnerAt[l] = Index(listPartner[k0 + unsigned(l)]) * kStride;
-        }
-      } else {
-        for (int l = 0; l < W; ++l) {
-          const unsigned k = k0 + unsigned(std::min(l, count - 1));  // spare lanes repeat the last pair
-          ownerAt[l] = Index(pairOwner[k]) * kStride;
-          partnerAt[l] = Index(listPartner[k]) * kStride;
-        }
-      }
+      alignas(64) int ownerAt[W], partnerAt[W];
+      Indices::listed(pairOwner, listPartner, k0, count, ownerAt, partnerAt);
       // Partner records a few batches ahead (the second pass reads them too).
-      for (int l = 0; l < W; ++l) {
-        const unsigned ahead = k0 + unsigned(kPrefetchBatches * W + l);
-        if (ahead < kEnd) {
-          __builtin_prefetch(state + listPartner[ahead]);
-          if constexpr (sizeof(SphereState<Real>) > 64) __builtin_prefetch(reinterpret_cast<const char*>(state + listPartner[ahead]) + 64);
-        }
-      }
+      Indices::prefetchAhead(listPartner, k0 + unsigned(kPrefetchBatches * W), kEnd, [&](int partner) {
+        __builtin_prefetch(state + partner);
+        if constexpr (sizeof(SphereState<Real>) > 64) __builtin_prefetch(reinterpret_cast<const char*>(state + partner) + 64);
+      });
       lane3 xi, xj;
       lane ri, rj;
       Loader::load(records, ownerAt, 0, xi.x, xi.y, xi.z, ri);
       Loader::load(records, partnerAt, 0, xj.x, xj.y, xj.z, rj);
       const lane3 d(xj.x - xi.x, xj.y - xi.y, xj.z - xi.z);
       const lane reach = ri + rj;
-      const unsigned lanes = count == W ? ~0u : (1u << count) - 1u;
+      const unsigned lanes = count == W ? ~0u >> (32 - W) : (1u << count) - 1u;
       const unsigned touching = Lanes::bits(!(L::dot(d, d) >= reach * reach)) & lanes;
       // The touching pairs join the list without a branch: about a third of
       // a dense pile's listed pairs are apart, at random, and a branch on
-      // it mispredicted (it was a fifth of the stage). Each lane writes its
-      // pair at the end of the list and advances the end by its bit.
-      for (int l = 0; l < W; ++l) {
-        touchingPairs[m] = k0 + unsigned(l);
-        m += int((touching >> l) & 1u);
-      }
+      // it mispredicted (it was a fifth of the stage).
+      m = Indices::keepTouching(touching, k0, count, pairOwner, listPartner, touchingPairs, touchingOwners, touchingPartners, m);
       // Not in contact: an open contact forgets its history. A pair apart
       // since it last did so has zero histories already, and they are
       // neither read nor written again (pairHeld is 0: only the pairs that
-      // have just come apart are visited).
+      // have just come apart are visited). Then pairHeld is 1 for exactly
+      // the touching pairs, whose springs the second pass writes.
       if (history) {
-        unsigned forget = 0;
-        if (count == W) {
-          for (int l = 0; l < W; ++l) forget |= unsigned(pairHeld[k0 + unsigned(l)] != 0) << l;
-        } else {
-          for (int l = 0; l < count; ++l) forget |= unsigned(pairHeld[k0 + unsigned(l)] != 0) << l;
-        }
-        forget &= ~touching;
+        unsigned forget = Indices::held(pairHeld, k0, count) & ~touching;
         while (forget != 0) {
           const unsigned k = k0 + unsigned(std::countr_zero(forget));
           forget &= forget - 1u;
           forgetHistory(pairSpring[k]);
           if (rollingHistory) forgetHistory(pairRolling[k]);
-          pairHeld[k] = 0;
         }
+        Indices::setHeld(pairHeld, k0, count, touching);
       }
     }
-    for (int q0 = 0; q0 < m; q0 += W) {
-      const unsigned* pairs = touchingPairs + q0;
-      const int count = std::min(W, m - q0);
-      Index ownerAt[W], partnerAt[W], historyAt[W];
-      int ownerOf[W], partnerOf[W];
-      // Where each lane's springs go (a spare lane repeats the last pair, so
-      // it stores the same springs to the same places again; its sums are
-      // not added).
-      Real *springAt[W], *rollingSpringAt[W];
-      for (int l = 0; l < W; ++l) {
-        const unsigned k = pairs[std::min(l, count - 1)];
-        ownerOf[l] = pairOwner[k];
-        partnerOf[l] = listPartner[k];
-        ownerAt[l] = Index(ownerOf[l]) * kStride;
-        partnerAt[l] = Index(partnerOf[l]) * kStride;
-        historyAt[l] = Index(k) * kHistoryStride;
-        springAt[l] = history ? &pairSpring[k].v.x : nullptr;
-        rollingSpringAt[l] = rollingHistory ? &pairRolling[k].v.x : nullptr;
+    // A last batch's spare lanes repeat its last pair: they gather and
+    // store the same springs to the same places again; their sums are not
+    // added.
+    if (m % W != 0)
+      for (int q = m; q < (m / W + 1) * W; ++q) {
+        touchingPairs[q] = touchingPairs[m - 1];
+        touchingOwners[q] = touchingOwners[m - 1];
+        touchingPartners[q] = touchingPartners[m - 1];
       }
+    for (int q0 = 0; q0 < m; q0 += W) {
+      const int count = std::min(W, m - q0);
+      const int* const ownerOf = touchingOwners + q0;
+      const int* const partnerOf = touchingPartners + q0;
+      alignas(64) int ownerAt[W], partnerAt[W], historyAt[W];
+      Indices::batch(touchingPairs + q0, ownerOf, partnerOf, ownerAt, partnerAt, historyAt);
+      const RowsAt<Real> springAt{history ? springs : nullptr, historyAt};
+      const RowsAt<Real> rollingSpringAt{rollingHistory ? rollingSprings : nullptr, historyAt};
       lane3 xi, xj, Xi, Xj, Vi, Vj, Wi, Wj;
       lane ri, rj, pileI, pileJ, unused;
       Loader::load(records, ownerAt, 0, xi.x, xi.y, xi.z, ri);
@@ -406,7 +550,6 @@ void pairStageBatched(const PairStageArgs<Real>& a, PairChunk<Real>& chunk) {
         Loader::storeRows(r.history.spring.x, r.history.spring.y, r.history.spring.z, lane(Real(0)), springAt);
         if (rollingHistory)
           Loader::storeRows(r.history.rollingSpring.x, r.history.rollingSpring.y, r.history.rollingSpring.z, lane(Real(0)), rollingSpringAt);
-        for (int l = 0; l < count; ++l) pairHeld[pairs[l]] = 1;
       } else {
         F = L::contactForce(law, damping, normal, overlap, vcj - vci);
       }
@@ -432,7 +575,11 @@ void pairStageBatched(const PairStageArgs<Real>& a, PairChunk<Real>& chunk) {
         // zeros instead of the sums the lane before it has just stored: a
         // load from there waited for that store, every lane (the select
         // needs both operands), which chained the lanes.
-        const ContactSums<Real>* const taken = fresh ? &sums[owner] : &kNothingTaken<Real>;
+        // (The address is chosen by arithmetic, hidden from the optimiser:
+        // GCC had turned the choice back into a branch, zeroing the rows
+        // when the owner continues, and that branch is as random as the
+        // owner's run of pairs.)
+        const ContactSums<Real>* const taken = chooseWithoutBranch<const ContactSums<Real>>(fresh, &sums[owner], &kNothingTaken<Real>);
         Rows::load(takenForce, &taken->force.x);
         Rows::load(takenTorque, &taken->torque.x);
         Rows::select(sumForce, fresh, takenForce);
