@@ -249,6 +249,33 @@ template <class T>
   return reinterpret_cast<T*>((reinterpret_cast<std::uintptr_t>(a) & mask) | (reinterpret_cast<std::uintptr_t>(b) & ~mask));
 }
 
+/// The sums' rows of the batched stage: SumRows, and on AVX-512 its add
+/// under masks (x, y, z added, w taken from the row where the sum is less:
+/// a compare, a masked add and a masked move, where SumRows needs an add,
+/// a compare, a blend and two shuffles). The same IEEE operations lane by
+/// lane, so the same bits.
+template <class Real, class Arch, int Bytes>
+struct StageRows : SumRows<Real, Bytes> {};
+
+#if XSIMD_WITH_AVX512BW
+template <>
+struct StageRows<float, xsimd::avx512bw, 16> : SumRows<float, 16> {
+  [[gnu::always_inline]] static void add(row& sum, const row& x) {
+    const __m128 s = sum.p[0], v = x.p[0];
+    const __mmask8 less = _mm_mask_cmp_ps_mask(0x8, s, v, _CMP_LT_OQ);
+    sum.p[0] = _mm_mask_mov_ps(_mm_mask_add_ps(s, 0x7, s, v), less, v);
+  }
+};
+template <>
+struct StageRows<double, xsimd::avx512bw, 32> : SumRows<double, 32> {
+  [[gnu::always_inline]] static void add(row& sum, const row& x) {
+    const __m256d s = sum.p[0], v = x.p[0];
+    const __mmask8 less = _mm256_mask_cmp_pd_mask(0x8, s, v, _CMP_LT_OQ);
+    sum.p[0] = _mm256_mask_mov_pd(_mm256_mask_add_pd(s, 0x7, s, v), less, v);
+  }
+};
+#endif
+
 /// A destination of rows for RecordLoader::storeRows: row l goes to
 /// base + at[l] (the springs, by the pairs' history offsets).
 template <class Real>
@@ -441,7 +468,7 @@ void pairStageBatched(const PairStageArgs<Real>& a, PairChunk<Real>& chunk) {
   for (int o = ownerBegin; o < ownerEnd; ++o) sums[o] = ContactSums<Real>{};
   // The owner whose sums are open (none yet), and its sums as two rows
   // (the scalar loop's force and ratio, torque and pile flag).
-  using Rows = SumRows<Real, std::is_same_v<Arch, xsimd::sse2> ? 16 : int(4 * sizeof(Real))>;
+  using Rows = StageRows<Real, Arch, std::is_same_v<Arch, xsimd::sse2> ? 16 : int(4 * sizeof(Real))>;
   int current = -1;
   typename Rows::row sumForce{}, sumTorque{};
   long contacts = 0;
