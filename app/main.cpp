@@ -17,13 +17,20 @@
 #endif
 
 int main(int argc, char** argv) {
-  // libgomp reads OMP_WAIT_POLICY when it loads, before main. Its default
-  // spins at every barrier, which on a shared 2-core machine (CI, a laptop
-  // running anything else) makes 2 threads several times slower than 1.
-  // Passive waiting costs ~1 % when the cores are free, so make it the
-  // default by re-executing once with it set; a user's own setting wins.
-  if (std::getenv("OMP_WAIT_POLICY") == nullptr) {
-    setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+  // libgomp reads OMP_WAIT_POLICY and GOMP_SPINCOUNT when it loads, before
+  // main. Its default spins 300,000 times at every barrier, which on a
+  // shared 2-core machine (CI, a laptop running anything else) makes 2
+  // threads several times slower than 1. Not spinning at all (passive) cost
+  // 11 % on 2 free cores once a step took ~2 ms: a step has a dozen
+  // parallel stages, and a thread that sleeps between two of them is woken
+  // by an interrupt to its core (dense pile, 2 threads: 16.7e6
+  // sphere-steps/s passive, 18.0e6 spinning 300 times, 18.5e6 spinning
+  // without end; with a busy loop on the other core 9.7e6 passive, 9.5e6
+  // at 300, 7.6e6 at 3,000; docs/performance.md). So a short spin that
+  // bridges the gaps between stages, then sleep; set by re-executing once,
+  // and a user's own setting of either wins.
+  if (std::getenv("OMP_WAIT_POLICY") == nullptr && std::getenv("GOMP_SPINCOUNT") == nullptr) {
+    setenv("GOMP_SPINCOUNT", "300", 1);
     execv("/proc/self/exe", argv);  // returns only on failure: carry on as we are
   }
   CLI::App app{"Sandpile: DEM simulation of a sand pile poured from a funnel"};
