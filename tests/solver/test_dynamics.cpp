@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "scene_builders.h"
 #include "solver/contact_law.h"
@@ -85,6 +86,32 @@ TEST(Orientation, RenormaliseRestoresUnitNormNearOneAndFarFromIt) {
     EXPECT_NEAR(dot(q, q), 1.0, 1e-12) << "scale " << scale;
     EXPECT_NEAR(q.y, unit.y, 1e-12) << "scale " << scale;
   }
+}
+
+// CpuSolver::updateSpheres skips the rotation of a sphere at its grain's
+// centre (offset +0) and sets its lever to +0: the rotation of +0 by any
+// unit quaternion is +0 bit for bit (every term a product of +0, and +0
+// plus -0 is +0), in both precisions, for quaternions with negative and
+// zero components (which make -0 products inside).
+template <class Real>
+int nonPositiveZeroLevers() {
+  using L = Law<Real>;
+  int wrong = 0;
+  const Vec3<Real> centre{};
+  for (int k = 0; k < 2000; ++k) {
+    const double a = 0.37 * k, b = 1.3 * k + 0.2;
+    Vec4<double> q(std::sin(a) * std::cos(b), std::sin(a) * std::sin(b), std::cos(a) * std::sin(2 * b), std::cos(a) * std::cos(2 * b));
+    if (k % 7 == 0) q.x = 0;
+    if (k % 11 == 0) q = Vec4<double>(0, 0, 0, k % 2 ? 1.0 : -1.0);
+    const Vec3<Real> lever = L::rotateVector(Vec4<Real>(normalize(q)), centre);
+    wrong += std::memcmp(&lever, &centre, sizeof lever) != 0;
+  }
+  return wrong;
+}
+
+TEST(Orientation, TheCentreRotatesToPositiveZeroBitForBit) {
+  EXPECT_EQ(nonPositiveZeroLevers<double>(), 0);
+  EXPECT_EQ(nonPositiveZeroLevers<float>(), 0);
 }
 
 TEST(EnergyConservation, BouncingSpheresVelocityVerletDriftBelowPointOnePercent) {
