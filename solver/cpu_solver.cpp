@@ -519,6 +519,10 @@ class CpuSolver final : public Backend {
   // spheres closing in then cover at most the whole skin).
   bool listsStale() {
     if (listStart_.size() != spherePos_.size() + 1) return true;
+    if (staleTestedWithSpheres_) {  // (updateSpheres has just tested every sphere)
+      staleTestedWithSpheres_ = false;
+      return staleSeenWithSpheres_;
+    }
     const int n = int(spherePos_.size());
     const Real limit2 = Real(0.25) * skin_ * skin_;
     int stale = 0;
@@ -1018,7 +1022,12 @@ class CpuSolver final : public Backend {
     const bool pack = useLists_;
     if (pack) sphereState_.resize(size_t(n));
     const bool sleeping = scene_.savings.sleep;
-#pragma omp parallel for num_threads(threads_) schedule(static)
+    // listsStale's test as each sphere's new position is made (the same
+    // test: one pass over the spheres and one parallel stage fewer).
+    const bool testStale = useLists_ && listStart_.size() == size_t(n) + 1 && listPos_.size() == size_t(n);
+    const Real limit2 = Real(0.25) * skin_ * skin_;
+    int stale = 0;
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : stale)
     for (int s = 0; s < n; ++s) {
       const int g = sphereGrain_[s];
       // A sphere at its grain's centre (a one-sphere grain: its offset is
@@ -1029,6 +1038,10 @@ class CpuSolver final : public Backend {
       static constexpr real3 kCentre{};
       lever_[s] = std::memcmp(&bodyOffset_[s], &kCentre, sizeof kCentre) == 0 ? kCentre : L::rotateVector(quat_[g], bodyOffset_[s]);
       spherePos_[s] = pos_[g] + lever_[s];
+      if (testStale) {
+        const real3 d = spherePos_[s] - listPos_[s];
+        if (dot(d, d) > limit2) stale = 1;
+      }
       if (!pack) continue;
       SphereState& st = sphereState_[size_t(s)];
       st.position = real4(spherePos_[s], radius_[s]);
@@ -1036,6 +1049,8 @@ class CpuSolver final : public Backend {
       st.spin = real4(omega_[g], sleeping && asleep_[g] ? Real(1) : Real(0));
       st.centre = real4(pos_[g], region_[g] == kRegionPile ? Real(1) : Real(0));
     }
+    staleTestedWithSpheres_ = testStale;
+    staleSeenWithSpheres_ = stale != 0;
   }
 
   int cellCoord(Real x, Real o) const {
@@ -1732,6 +1747,7 @@ class CpuSolver final : public Backend {
   bool wallCandidatesValid_ = false;
   std::vector<CarriedContact> carried_;
   std::vector<real3> listPos_;
+  bool staleTestedWithSpheres_ = false, staleSeenWithSpheres_ = false;  // updateSpheres' listsStale test of this step
   std::int64_t listBuilds_ = 0, wakeUps_ = 0;
   // wall culling (savings.wall_culling): where each sphere's funnel gap was measured
   std::vector<real3> wallCheckPos_;
