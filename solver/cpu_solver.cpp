@@ -690,6 +690,8 @@ class CpuSolver final : public Backend {
     carriedPending_ = true;
     carriedReady_ = false;
     parkedUid_.clear();
+    parkedSphereOf_.clear();
+    parkedSphereOfValid_ = false;
     const int n = int(spherePos_.size());
     if (listStart_.size() != size_t(n) + 1 || pairSpring_.size() != listPartner_.size()) {
       carriedReady_ = true;  // nothing to carry
@@ -762,6 +764,8 @@ class CpuSolver final : public Backend {
             }
         }
       }
+    } else if (parkedSphereOfValid_ && !carriedReady_ && !keyedHistoryOnly_) {
+      restoreRenumberedHistory();
     } else {
       ensureCarried();
       if (!carried_.empty()) {
@@ -782,8 +786,47 @@ class CpuSolver final : public Backend {
     }
     carried_.clear();
     parkedUid_.clear();
+    parkedSphereOf_.clear();
+    parkedSphereOfValid_ = false;
     carriedPending_ = false;
     carriedReady_ = false;
+  }
+
+  // After a renumbering (permuteGrains) with the parked lists in the old
+  // numbering: each new list entry finds its pair in the old owner's parked
+  // list through parkedSphereOf_ (a short scan, as without renumbering),
+  // in place of sorting every parked history by the pair's stable key and a
+  // binary search per entry (ensureCarried; serial, and a third of a
+  // rebuild's time on a dense pile, which renumbers every 200 steps). The
+  // same values bit for bit: the keyed way stores a history as seen from the
+  // lower identity and gives it back as seen from the new owner, which
+  // multiplies it by +1 or -1 twice (exact): +1 when the new owner was the
+  // parked owner, -1 when it was the partner; and it carries only the
+  // histories that are not zero by that test, the others stay +0.
+  void restoreRenumberedHistory() {
+    const int n = int(spherePos_.size());
+    const int mapped = int(parkedSphereOf_.size());
+    const auto parkedOf = [&](int s) { return s < mapped ? parkedSphereOf_[size_t(s)] : -1; };  // (appended since: none)
+#pragma omp parallel for num_threads(threads_) schedule(dynamic, 256)
+    for (int s = 0; s < n; ++s) {
+      const int a = parkedOf(s);
+      if (a < 0) continue;
+      for (unsigned k = listStart_[size_t(s)], e = listStart_[size_t(s) + 1]; k < e; ++k) {
+        const int b = parkedOf(listPartner_[k]);
+        if (b < 0) continue;
+        const int owner = std::min(a, b), partner = std::max(a, b);
+        for (unsigned q = parkedStart_[size_t(owner)], qe = parkedStart_[size_t(owner) + 1]; q < qe; ++q) {
+          if (parkedPartner_[q] != partner) continue;
+          const real3 spring = parkedSpring_[q].v, rollingSpring = parkedRolling_[q].v;
+          if (!(dot(spring, spring) == Real(0) && dot(rollingSpring, rollingSpring) == Real(0))) {
+            const Real sign = a < b ? Real(1) : Real(-1);
+            pairSpring_[k].v = spring * sign;
+            pairRolling_[k].v = rollingSpring * sign;
+          }
+          break;
+        }
+      }
+    }
   }
 
   void clearHistory() {
@@ -1604,7 +1647,25 @@ class CpuSolver final : public Backend {
 
   // Rebuilds the grain and sphere arrays in the order given (a subset drops grains).
   void permuteGrains(const std::vector<int>& order) {
+    const bool parkedAlready = carriedPending_;
     harvestHistory();  // while the lists still match the old numbering
+    // Where each new sphere's parked record is (restoreRenumberedHistory):
+    // through the mapping of an earlier renumbering since the parking, or
+    // straight when the lists were parked just now.
+    if (carriedPending_ && !carriedReady_ && (!parkedAlready || parkedSphereOfValid_)) {
+      std::vector<int> parkedOf;
+      const int mapped = int(parkedSphereOf_.size());
+      for (int g : order)
+        for (int k = 0; k < sphereCountOf_[size_t(g)]; ++k) {
+          const int old = firstSphere_[size_t(g)] + k;
+          parkedOf.push_back(!parkedAlready ? old : old < mapped ? parkedSphereOf_[size_t(old)] : -1);
+        }
+      parkedSphereOf_.swap(parkedOf);
+      parkedSphereOfValid_ = true;
+    } else {
+      parkedSphereOf_.clear();
+      parkedSphereOfValid_ = false;
+    }
     const auto gather = [&](auto& v) {
       std::remove_reference_t<decltype(v)> out;
       out.reserve(order.size());
@@ -1700,6 +1761,8 @@ class CpuSolver final : public Backend {
   std::vector<int> parkedPartner_;
   std::vector<HistoryVector> parkedSpring_, parkedRolling_;
   std::vector<std::uint32_t> parkedUid_;
+  std::vector<int> parkedSphereOf_;  // after a renumbering: each sphere's index in the parked lists (-1: none)
+  bool parkedSphereOfValid_ = false;
   static constexpr int kListChunk = 256;
   // The batched pair stage of this CPU (nullptr: the scalar loop).
   const char* pairStageIsa_ = "scalar";
@@ -1727,6 +1790,13 @@ class CpuSolver final : public Backend {
     return kPairChunkOwners;
   }
   const int pairChunkOwners_ = pairChunkOwnersFromEnvironment();
+  // SANDPILE_KEYED_HISTORY=1 (for tests): after a renumbering, restore the
+  // histories by the pairs' stable keys (the checkpoint's way) instead of
+  // through the renumbering (restoreRenumberedHistory).
+  const bool keyedHistoryOnly_ = [] {
+    const char* v = std::getenv("SANDPILE_KEYED_HISTORY");
+    return v && std::strcmp(v, "1") == 0;
+  }();
   static constexpr int kWallPrefetchSpheres = 8;  // sphereContacts: how far ahead the wall springs are fetched
   static constexpr unsigned kPrefetchPairs = 6;  // pairForces reads partners' records this far ahead
   // Light per-grain passes go parallel only above this many grains: below,

@@ -137,6 +137,31 @@ TEST(PairStage, SpilledPartnerSidesAreJoinedInOneOrder) {
     }
 }
 
+// After a renumbering (every 200 steps, and when grains leave), each entry
+// of the rebuilt lists takes its pair's history through the renumbering,
+// from the old owner's parked list (CpuSolver::restoreRenumberedHistory),
+// where it was taken by the pair's stable key (SANDPILE_KEYED_HISTORY=1
+// still does): the same run bit for bit. The pressed block's grains are
+// given in reverse order, so that the first renumbering moves every one of
+// them and half of the pairs change owner (their springs change sign).
+TEST(ContactHistory, RenumberedListsTakeTheSameHistoriesAsByKey) {
+  Scene s = pressedBlock();
+  std::reverse(s.grains.begin(), s.grains.end());
+  constexpr int kSteps = 450;  // two renumberings
+  for (Precision p : {Precision::Double, Precision::Float}) {
+    setenv("SANDPILE_KEYED_HISTORY", "1", 1);
+    Built keyed = build(s, p, 1);
+    unsetenv("SANDPILE_KEYED_HISTORY");
+    keyed.backend->step(kSteps);
+    ASSERT_GT(keyed.backend->stats().contactsPerStep, 2400);
+    for (int threads : {1, 2}) {
+      Built b = build(s, p, threads);
+      b.backend->step(kSteps);
+      expectSameRun(*keyed.backend, *b.backend, std::to_string(threads) + " thread(s), " + b.backend->name());
+    }
+  }
+}
+
 // The chunk length changes only the order in which a sphere's contacts are
 // added: the same pour with every side spilled and with none (one chunk)
 // stays within rounding of itself (the pour is chaotic, so not for long:
