@@ -1005,7 +1005,13 @@ class CpuSolver final : public Backend {
     chunk.contacts = contacts;
   }
 
-  bool batchedPairApplies() const { return batchedPairStage_ && uniformMass_ && !scene_.savings.sleep; }
+  // (The batched stage addresses records and histories by int offsets in
+  // reals, 16 a sphere and 4 a listed pair: below 2^27 spheres and 2^29
+  // listed pairs, a hundred million spheres; beyond, the scalar loop.)
+  bool batchedPairApplies() const {
+    return batchedPairStage_ && uniformMass_ && !scene_.savings.sleep && spherePos_.size() < (size_t(1) << 27) &&
+           listPartner_.size() < (size_t(1) << 29);
+  }
 
   void pairForcesBatched() {
     simd::PairStageArgs<Real> args;
