@@ -1567,17 +1567,48 @@ class CpuSolver final : public Backend {
     diag_.value = value;
   }
 
+  // Whether some grain's centre is outside [lo, hi] (a NaN is not: the
+  // watchdog names it). In float the centres are read as one flat array of
+  // reals, kGrainsABlock grains a block against the box's bounds repeated
+  // x, y, z as they lie, so that the compiler makes vector compares of the
+  // block: 0.067 -> 0.031 ms a step on the dense pile, where the grain by
+  // grain test takes six compares and branches a grain (which never miss).
+  // In double the block's compares (two a vector in the baseline build)
+  // measured slower, 0.076 -> 0.126 ms, so doubles go grain by grain.
+  static constexpr int kGrainsABlock = 16;
+  bool anyOutside(const real3& lo, const real3& hi) const {
+    static_assert(sizeof(real3) == 3 * sizeof(Real), "centres packed as x, y, z");
+    const int ng = int(pos_.size());
+    const int blocks = sizeof(Real) == 4 ? ng / kGrainsABlock : 0;
+    constexpr int kReals = 3 * kGrainsABlock;
+    Real low[kReals], high[kReals];
+    for (int j = 0; j < kReals; ++j) {
+      low[j] = j % 3 == 0 ? lo.x : j % 3 == 1 ? lo.y : lo.z;
+      high[j] = j % 3 == 0 ? hi.x : j % 3 == 1 ? hi.y : hi.z;
+    }
+    const Real* centres = &pos_.data()->x;
+    int any = 0;
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(| : any) if (ng > kParallelGrainPass)
+    for (int b = 0; b < blocks; ++b) {
+      const Real* block = centres + size_t(b) * kReals;
+      int out = 0;
+      for (int j = 0; j < kReals; ++j) out |= int(block[j] < low[j]) | int(block[j] > high[j]);
+      any |= out;
+    }
+    for (int g = blocks * kGrainsABlock; g < ng; ++g) {
+      const real3& p = pos_[size_t(g)];
+      any |= int(p.x < lo.x || p.y < lo.y || p.z < lo.z || p.x > hi.x || p.y > hi.y || p.z > hi.z);
+    }
+    return any != 0;
+  }
+
   // Stage: grains whose centre left the domain box are removed and counted.
   void removeEscaped() {
     const real3 lo(scene_.domain.minM), hi(scene_.domain.maxM);
     const int ng = int(pos_.size());
     const auto outside = [&](const real3& p) { return p.x < lo.x || p.y < lo.y || p.z < lo.z || p.x > hi.x || p.y > hi.y || p.z > hi.z; };
     std::vector<int> keep;
-    int any = 0;
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : any) if (ng > kParallelGrainPass)
-    for (int g = 0; g < ng; ++g)
-      if (outside(pos_[g])) any = 1;
-    if (any) {
+    if (anyOutside(lo, hi)) {
       for (int g = 0; g < ng; ++g) {
         if (outside(pos_[g])) ++removed_;
         else keep.push_back(g);

@@ -270,6 +270,36 @@ TEST(Domain, GrainsLeavingTheBoxAreRemovedAndCounted) {
   EXPECT_FALSE(b.backend->diagnostic().failed);
 }
 
+// The escape test by blocks of 16 grains (float) and grain by grain
+// (double, and the grains past the last block): 40 grains at rest on a
+// diagonal, six of them sent out through each face of the box, in different
+// blocks and at different places in them. Exactly those six go.
+TEST(Domain, EachFaceOfTheBoxRemovesItsGrainInEitherPrecision) {
+  Scene s = explicitScene(0.5);
+  s.domain.minM = {-0.02, -0.02, 0.004};
+  s.domain.maxM = {0.02, 0.02, 0.02};
+  s.integration.timeStepS = 1e-5;
+  const Vec3d out[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -0.2}};
+  const int movers[6] = {3, 14, 17, 26, 31, 38};  // (blocks 0, 0, 1, 1, 1 and the tail past grain 32)
+  for (Precision p : {Precision::Float, Precision::Double}) {
+    s.grains.clear();
+    for (int i = 0; i < 40; ++i) {
+      Vec3d v{0, 0, 0};
+      for (int k = 0; k < 6; ++k)
+        if (movers[k] == i) v = out[k];
+      s.grains.push_back(sphereAt({-0.0195 + 0.001 * i, -0.0195 + 0.00097 * i, 0.005}, v));  // (a diagonal: no mover meets a grain)
+    }
+    Built b = build(s, p);
+    b.backend->step(4000);  // 40 ms: 4 cm at 1 m/s, 8 mm at 0.2 m/s
+    EXPECT_EQ(b.backend->stats().removedGrains, 6) << b.backend->name();
+    const Snapshot sn = b.backend->snapshot();
+    ASSERT_EQ(sn.grainId.size(), 34u) << b.backend->name();
+    for (const int id : sn.grainId)
+      for (const int m : movers) EXPECT_NE(id, m) << b.backend->name();
+    EXPECT_FALSE(b.backend->diagnostic().failed);
+  }
+}
+
 TEST(Watchdog, ExcessiveOverlapStopsWithDiagnostic) {
   Scene s = explicitScene(0.5);
   s.integration.timeStepS = 1e-5;
