@@ -517,21 +517,11 @@ class CpuSolver final : public Backend {
   // Verlet lists hold every partner within reach + skin; they stay exact
   // until some sphere has moved half the skin since they were built (two
   // spheres closing in then cover at most the whole skin).
-  bool listsStale() {
-    if (listStart_.size() != spherePos_.size() + 1) return true;
-    if (staleTestedWithSpheres_) {  // (updateSpheres has just tested every sphere)
-      staleTestedWithSpheres_ = false;
-      return staleSeenWithSpheres_;
-    }
-    const int n = int(spherePos_.size());
-    const Real limit2 = Real(0.25) * skin_ * skin_;
-    int stale = 0;
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : stale)
-    for (int s = 0; s < n; ++s) {
-      const real3 d = spherePos_[s] - listPos_[s];
-      if (dot(d, d) > limit2) stale = 1;
-    }
-    return stale != 0;
+  // (updateSpheres, which computeForces runs just before, tests each
+  // sphere as it moves it: movedHalfSkin_.)
+  bool listsStale() const {
+    if (listStart_.size() != spherePos_.size() + 1 || listPos_.size() != spherePos_.size()) return true;
+    return movedHalfSkin_;
   }
 
   // Stage (when the lists are stale): each sphere's partners within reach +
@@ -750,22 +740,10 @@ class CpuSolver final : public Backend {
     const int n = int(spherePos_.size());
     if (parkedNumberingHolds()) {
       const int parked = int(parkedUid_.size());
-#pragma omp parallel for num_threads(threads_) schedule(dynamic, 256)
-      for (int s = 0; s < parked; ++s) {
-        const unsigned b0 = parkedStart_[size_t(s)], b1 = parkedStart_[size_t(s) + 1];
-        if (b0 == b1) continue;
-        for (unsigned k = listStart_[size_t(s)], e = listStart_[size_t(s) + 1]; k < e; ++k) {
-          const int sj = listPartner_[k];
-          for (unsigned q = b0; q < b1; ++q)
-            if (parkedPartner_[q] == sj) {
-              pairSpring_[k] = parkedSpring_[q];
-              pairRolling_[k] = parkedRolling_[q];
-              break;
-            }
-        }
-      }
+      restoreFromParked([parked](int s) { return s < parked ? s : -1; }, false);
     } else if (parkedSphereOfValid_ && !carriedReady_ && !keyedHistoryOnly_) {
-      restoreRenumberedHistory();
+      const int mapped = int(parkedSphereOf_.size());
+      restoreFromParked([this, mapped](int s) { return s < mapped ? parkedSphereOf_[size_t(s)] : -1; }, true);
     } else {
       ensureCarried();
       if (!carried_.empty()) {
@@ -792,21 +770,23 @@ class CpuSolver final : public Backend {
     carriedReady_ = false;
   }
 
-  // After a renumbering (permuteGrains) with the parked lists in the old
-  // numbering: each new list entry finds its pair in the old owner's parked
-  // list through parkedSphereOf_ (a short scan, as without renumbering),
-  // in place of sorting every parked history by the pair's stable key and a
-  // binary search per entry (ensureCarried; serial, and a third of a
-  // rebuild's time on a dense pile, which renumbers every 200 steps). The
-  // same values bit for bit: the keyed way stores a history as seen from the
-  // lower identity and gives it back as seen from the new owner, which
-  // multiplies it by +1 or -1 twice (exact): +1 when the new owner was the
-  // parked owner, -1 when it was the partner; and it carries only the
-  // histories that are not zero by that test, the others stay +0.
-  void restoreRenumberedHistory() {
+  // Each entry of the new lists takes its pair's parked history: the list
+  // of the pair's parked owner (the lower of its two spheres' indices in the
+  // parked lists, by parkedOf; -1 for a sphere appended since) is scanned
+  // for the other, a short scan. Without a renumbering (parkedOf the
+  // identity) the history is copied as it is. After one (permuteGrains,
+  // parkedSphereOf_), this takes the place of sorting every parked history
+  // by the pair's stable key and a binary search per entry (ensureCarried;
+  // serial, and a third of a rebuild's time on a dense pile, which renumbers
+  // every 200 steps), and gives the same values bit for bit: the keyed way
+  // stores a history as seen from the lower identity and gives it back as
+  // seen from the new owner, which multiplies it by +1 or -1 twice (exact):
+  // +1 when the new owner was the parked owner, -1 when it was the partner;
+  // and it carries only the histories that are not zero by that test, the
+  // others stay +0.
+  template <class ParkedOf>
+  void restoreFromParked(ParkedOf parkedOf, bool renumbered) {
     const int n = int(spherePos_.size());
-    const int mapped = int(parkedSphereOf_.size());
-    const auto parkedOf = [&](int s) { return s < mapped ? parkedSphereOf_[size_t(s)] : -1; };  // (appended since: none)
 #pragma omp parallel for num_threads(threads_) schedule(dynamic, 256)
     for (int s = 0; s < n; ++s) {
       const int a = parkedOf(s);
@@ -817,6 +797,11 @@ class CpuSolver final : public Backend {
         const int owner = std::min(a, b), partner = std::max(a, b);
         for (unsigned q = parkedStart_[size_t(owner)], qe = parkedStart_[size_t(owner) + 1]; q < qe; ++q) {
           if (parkedPartner_[q] != partner) continue;
+          if (!renumbered) {
+            pairSpring_[k] = parkedSpring_[q];
+            pairRolling_[k] = parkedRolling_[q];
+            break;
+          }
           const real3 spring = parkedSpring_[q].v, rollingSpring = parkedRolling_[q].v;
           if (!(dot(spring, spring) == Real(0) && dot(rollingSpring, rollingSpring) == Real(0))) {
             const Real sign = a < b ? Real(1) : Real(-1);
@@ -1071,8 +1056,8 @@ class CpuSolver final : public Backend {
     const bool pack = useLists_;
     if (pack) sphereState_.resize(size_t(n));
     const bool sleeping = scene_.savings.sleep;
-    // listsStale's test as each sphere's new position is made (the same
-    // test: one pass over the spheres and one parallel stage fewer).
+    // listsStale's test, made as each sphere's new position is (one pass
+    // over the spheres and one parallel stage fewer), where it applies.
     const bool testStale = useLists_ && listStart_.size() == size_t(n) + 1 && listPos_.size() == size_t(n);
     const Real limit2 = Real(0.25) * skin_ * skin_;
     int stale = 0;
@@ -1098,8 +1083,7 @@ class CpuSolver final : public Backend {
       st.spin = real4(omega_[g], sleeping && asleep_[g] ? Real(1) : Real(0));
       st.centre = real4(pos_[g], region_[g] == kRegionPile ? Real(1) : Real(0));
     }
-    staleTestedWithSpheres_ = testStale;
-    staleSeenWithSpheres_ = stale != 0;
+    movedHalfSkin_ = stale != 0;
   }
 
   int cellCoord(Real x, Real o) const {
@@ -1567,37 +1551,44 @@ class CpuSolver final : public Backend {
     diag_.value = value;
   }
 
-  // Whether some grain's centre is outside [lo, hi] (a NaN is not: the
-  // watchdog names it). In float the centres are read as one flat array of
-  // reals, kGrainsABlock grains a block against the box's bounds repeated
-  // x, y, z as they lie, so that the compiler makes vector compares of the
-  // block: 0.067 -> 0.031 ms a step on the dense pile, where the grain by
-  // grain test takes six compares and branches a grain (which never miss).
-  // In double the block's compares (two a vector in the baseline build)
-  // measured slower, 0.076 -> 0.126 ms, so doubles go grain by grain.
+  // A centre outside [lo, hi] (a NaN is not: the watchdog names it).
+  static bool outsideBox(const real3& p, const real3& lo, const real3& hi) {
+    return p.x < lo.x || p.y < lo.y || p.z < lo.z || p.x > hi.x || p.y > hi.y || p.z > hi.z;
+  }
+  // Whether some grain's centre is outside [lo, hi]. In float the centres
+  // are read as one flat array of reals, kGrainsABlock grains a block
+  // against the box's bounds repeated x, y, z as they lie, so that the
+  // compiler makes vector compares of the block: 0.067 -> 0.031 ms a step on
+  // the dense pile, where the grain by grain test takes six compares and
+  // branches a grain (which never miss). In double the block's compares
+  // (two a vector in the baseline build) measured slower, 0.076 -> 0.126
+  // ms, so doubles go grain by grain.
   static constexpr int kGrainsABlock = 16;
   bool anyOutside(const real3& lo, const real3& hi) const {
     static_assert(sizeof(real3) == 3 * sizeof(Real), "centres packed as x, y, z");
     const int ng = int(pos_.size());
-    const int blocks = sizeof(Real) == 4 ? ng / kGrainsABlock : 0;
-    constexpr int kReals = 3 * kGrainsABlock;
-    Real low[kReals], high[kReals];
-    for (int j = 0; j < kReals; ++j) {
-      low[j] = j % 3 == 0 ? lo.x : j % 3 == 1 ? lo.y : lo.z;
-      high[j] = j % 3 == 0 ? hi.x : j % 3 == 1 ? hi.y : hi.z;
-    }
-    const Real* centres = &pos_.data()->x;
     int any = 0;
+    if constexpr (sizeof(Real) == 4) {
+      const int blocks = ng / kGrainsABlock;
+      constexpr int kReals = 3 * kGrainsABlock;
+      Real low[kReals], high[kReals];
+      for (int j = 0; j < kReals; ++j) {
+        low[j] = j % 3 == 0 ? lo.x : j % 3 == 1 ? lo.y : lo.z;
+        high[j] = j % 3 == 0 ? hi.x : j % 3 == 1 ? hi.y : hi.z;
+      }
+      const Real* centres = &pos_.data()->x;
 #pragma omp parallel for num_threads(threads_) schedule(static) reduction(| : any) if (ng > kParallelGrainPass)
-    for (int b = 0; b < blocks; ++b) {
-      const Real* block = centres + size_t(b) * kReals;
-      int out = 0;
-      for (int j = 0; j < kReals; ++j) out |= int(block[j] < low[j]) | int(block[j] > high[j]);
-      any |= out;
-    }
-    for (int g = blocks * kGrainsABlock; g < ng; ++g) {
-      const real3& p = pos_[size_t(g)];
-      any |= int(p.x < lo.x || p.y < lo.y || p.z < lo.z || p.x > hi.x || p.y > hi.y || p.z > hi.z);
+      for (int b = 0; b < blocks; ++b) {
+        const Real* block = centres + size_t(b) * kReals;
+        int out = 0;
+        for (int j = 0; j < kReals; ++j) out |= int(block[j] < low[j]) | int(block[j] > high[j]);
+        any |= out;
+      }
+      for (int g = blocks * kGrainsABlock; g < ng; ++g) any |= int(outsideBox(pos_[size_t(g)], lo, hi));
+    } else {
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(| : any) if (ng > kParallelGrainPass)
+      for (int g = 0; g < ng; ++g)
+        if (outsideBox(pos_[size_t(g)], lo, hi)) any = 1;
     }
     return any != 0;
   }
@@ -1606,11 +1597,10 @@ class CpuSolver final : public Backend {
   void removeEscaped() {
     const real3 lo(scene_.domain.minM), hi(scene_.domain.maxM);
     const int ng = int(pos_.size());
-    const auto outside = [&](const real3& p) { return p.x < lo.x || p.y < lo.y || p.z < lo.z || p.x > hi.x || p.y > hi.y || p.z > hi.z; };
     std::vector<int> keep;
     if (anyOutside(lo, hi)) {
       for (int g = 0; g < ng; ++g) {
-        if (outside(pos_[g])) ++removed_;
+        if (outsideBox(pos_[g], lo, hi)) ++removed_;
         else keep.push_back(g);
       }
       permuteGrains(keep);
@@ -1686,7 +1676,7 @@ class CpuSolver final : public Backend {
   void permuteGrains(const std::vector<int>& order) {
     const bool parkedAlready = carriedPending_;
     harvestHistory();  // while the lists still match the old numbering
-    // Where each new sphere's parked record is (restoreRenumberedHistory):
+    // Where each new sphere's parked record is (restoreFromParked):
     // through the mapping of an earlier renumbering since the parking, or
     // straight when the lists were parked just now.
     if (carriedPending_ && !carriedReady_ && (!parkedAlready || parkedSphereOfValid_)) {
@@ -1829,7 +1819,7 @@ class CpuSolver final : public Backend {
   const int pairChunkOwners_ = pairChunkOwnersFromEnvironment();
   // SANDPILE_KEYED_HISTORY=1 (for tests): after a renumbering, restore the
   // histories by the pairs' stable keys (the checkpoint's way) instead of
-  // through the renumbering (restoreRenumberedHistory).
+  // through the renumbering (restoreFromParked).
   const bool keyedHistoryOnly_ = [] {
     const char* v = std::getenv("SANDPILE_KEYED_HISTORY");
     return v && std::strcmp(v, "1") == 0;
@@ -1854,7 +1844,7 @@ class CpuSolver final : public Backend {
   bool wallCandidatesValid_ = false;
   std::vector<CarriedContact> carried_;
   std::vector<real3> listPos_;
-  bool staleTestedWithSpheres_ = false, staleSeenWithSpheres_ = false;  // updateSpheres' listsStale test of this step
+  bool movedHalfSkin_ = false;  // updateSpheres' test: some sphere has moved half the skin since the lists were built
   std::int64_t listBuilds_ = 0, wakeUps_ = 0;
   // wall culling (savings.wall_culling): where each sphere's funnel gap was measured
   std::vector<real3> wallCheckPos_;

@@ -139,7 +139,7 @@ TEST(PairStage, SpilledPartnerSidesAreJoinedInOneOrder) {
 
 // After a renumbering (every 200 steps, and when grains leave), each entry
 // of the rebuilt lists takes its pair's history through the renumbering,
-// from the old owner's parked list (CpuSolver::restoreRenumberedHistory),
+// from the old owner's parked list (CpuSolver::restoreFromParked),
 // where it was taken by the pair's stable key (SANDPILE_KEYED_HISTORY=1
 // still does): the same run bit for bit. The pressed block's grains are
 // given in reverse order, so that the first renumbering moves every one of
