@@ -32,12 +32,14 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -46,6 +48,7 @@
 #include "solver/contact_law.h"
 #include "solver/insertion.h"
 #include "solver/kernel_params.h"
+#include "solver/pair_chunks.h"
 #include "solver/simd/kick_kernel.h"
 #include "solver/simd/pair_kernel.h"
 
@@ -369,6 +372,7 @@ class CpuSolver final : public Backend {
   // fresh id; the caller re-sizes the per-sphere arrays afterwards.
   void appendGrain(const GrainInit& g) {
     const int gi = int(pos_.size());
+    escapeKnown_ = false;
     {
       pos_.push_back(real3(g.positionM));
       vel_.push_back(real3(g.velocityMps));
@@ -453,8 +457,23 @@ class CpuSolver final : public Backend {
     // snapshot reads after the step belong to the grain order they show.
     timed(kStageRemoveEscaped, [&] { removeEscaped(); });
     if (!queue_.empty()) timed(kStageInsertDue, [&] { insertDue(); });
-    if (verlet) timed(kStageKickAndDrift, [&] { kickAndDrift(); });
-    computeForces();
+    // Where every grain is awake, the per-grain stages that follow one
+    // another over the same grains run as one pass a chunk of grains at a
+    // time (fused passes, below).
+    const bool fused = fusedPassesApply();
+    if (fused && verlet) {
+      timed(kStageKickAndUpdateSpheres, [&] { kickAndUpdateSpheres(); });
+    } else if (verlet) {
+      timed(kStageKickAndDrift, [&] { kickAndDrift(); });
+    }
+    computeForces(/*spheresUpdated=*/fused && verlet, /*reduce=*/!fused);
+    if (fused) {
+      timed(kStageReduceAndIntegrate, [&] { reduceIntegrateAndCheck(verlet); });
+      ++substepCount_;
+      sphereSteps_ += std::int64_t(spherePos_.size());
+      awakeSphereSteps_ += std::int64_t(awakeSpheres_.size());
+      return;
+    }
     timed(kStageIntegrate, [&] { integrate(verlet); });
     ++substepCount_;
     sphereSteps_ += std::int64_t(spherePos_.size());
@@ -464,8 +483,99 @@ class CpuSolver final : public Backend {
     timed(kStageWatchdog, [&] { watchdog(); });
   }
 
-  void computeForces() {
-    timed(kStageUpdateSpheres, [&] { updateSpheres(); });
+  // ---- fused passes ------------------------------------------------------------
+  // On two threads each stage is a parallel region, and the thread that
+  // finishes its half first waits at the region's end; with the short wait
+  // `sandpile` allows (GOMP_SPINCOUNT=300, app/main.cpp) it sleeps, and
+  // waking it at the next region costs tens of microseconds on this kind of
+  // machine. The kick and the sphere update (velocity-verlet), and the
+  // reduction to grains, the closing kick or the Euler step, the regions and
+  // the watchdog's scan, each read what the one before left for the same
+  // grain: as one pass over a chunk of grains (kKickChunk, each thread the
+  // chunks of its static part) they do the same arithmetic on the same
+  // values, in two regions where there were six (and removeEscaped's scan
+  // of the next step is made there too: escapeKnown_), and the chunk's
+  // grains are still in cache for the next. Not with sleepers (the awake
+  // list skips grains; updateSleep runs in between).
+  bool fusedPassesApply() const { return fusedPasses_ && !scene_.savings.sleep && awakeGrains_.size() == pos_.size(); }
+  // SANDPILE_FUSED_PASSES=0 (for tests): the stages one by one.
+  const bool fusedPasses_ = [] {
+    const char* v = std::getenv("SANDPILE_FUSED_PASSES");
+    return !(v && std::strcmp(v, "0") == 0);
+  }();
+
+  // The sphere range of grains [begin, end).
+  int firstSphereOf(int grain) const { return grain < int(pos_.size()) ? firstSphere_[size_t(grain)] : int(spherePos_.size()); }
+
+  void kickAndUpdateSpheres() {
+    const int ng = int(pos_.size());
+    simd::KickArgs<Real> args = kickArgs();
+    args.scalarKick = [](void* solver, int g) { static_cast<CpuSolver*>(solver)->kickGrain(g); };
+    const simd::KickStage<Real> kick = batchedKick_;
+    const SphereUpdate update = sphereUpdate();
+    const real3 lo(scene_.domain.minM), hi(scene_.domain.maxM);
+    const int chunks = (ng + kKickChunk - 1) / kKickChunk;
+    int stale = 0, outside = 0;
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(| : stale, outside)
+    for (int c = 0; c < chunks; ++c) {
+      const int begin = c * kKickChunk, end = std::min(ng, (c + 1) * kKickChunk);
+      if (kick) {
+        kick(args, begin, end);
+      } else {
+        for (int g = begin; g < end; ++g) kickGrain(g);
+      }
+      // removeEscaped's test for the next step, on the centres as the drift
+      // has left them (nothing moves them before then; see escapeKnown_)
+      for (int g = begin; g < end; ++g) outside |= outsideBoxBits(pos_[size_t(g)], lo, hi);
+      for (int s = firstSphereOf(begin), e = firstSphereOf(end); s < e; ++s) stale |= updateSphere(update, s) ? 1 : 0;
+    }
+    movedHalfSkin_ = stale != 0;
+    escapeKnown_ = true;
+    escapeAny_ = outside != 0;
+  }
+
+  // (With an Euler scheme the drift is here, and so is removeEscaped's test
+  // for the next step.)
+  void reduceIntegrateAndCheck(bool verlet) {
+    const int ng = int(pos_.size());
+    simd::KickArgs<Real> args = kickArgs();
+    args.scalarKick = [](void* solver, int g) { static_cast<CpuSolver*>(solver)->closingKickGrain(g); };
+    const simd::KickStage<Real> kick = batchedClosingKick_;
+    const RegionUpdate regions = regionUpdate();
+    const Integrator scheme = scene_.integration.scheme;
+    const Real dt = dt_;
+    const real3 lo(scene_.domain.minM), hi(scene_.domain.maxM);
+    const int chunks = (ng + kKickChunk - 1) / kKickChunk;
+    Real maxRatio = 0;
+    Bits anyBad = 0;
+    int outside = 0;
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : maxRatio) reduction(| : anyBad, outside)
+    for (int c = 0; c < chunks; ++c) {
+      const int begin = c * kKickChunk, end = std::min(ng, (c + 1) * kKickChunk);
+      for (int g = begin; g < end; ++g) maxRatio = std::max(maxRatio, reduceGrain(g));
+      if (!verlet) {
+        for (int g = begin; g < end; ++g) eulerGrain(g, scheme, dt);
+      } else if (kick) {
+        kick(args, begin, end);
+      } else {
+        for (int g = begin; g < end; ++g) closingKickGrain(g);
+      }
+      for (int g = begin; g < end; ++g) {
+        updateRegion(regions, g);
+        anyBad |= nonFiniteBits(pos_[g]) | nonFiniteBits(vel_[g]) | nonFiniteBits(angMom_[g]);
+        if (!verlet) outside |= outsideBoxBits(pos_[size_t(g)], lo, hi);
+      }
+    }
+    takeStepMaxOverlap(maxRatio);
+    judge(anyBad);
+    if (!verlet) {
+      escapeKnown_ = true;
+      escapeAny_ = outside != 0;
+    }
+  }
+
+  void computeForces(bool spheresUpdated = false, bool reduce = true) {
+    if (!spheresUpdated) timed(kStageUpdateSpheres, [&] { updateSpheres(); });
     bool stale = true;
     if (useLists_) timed(kStageListsStale, [&] { stale = listsStale(); });
     if (stale) {
@@ -474,7 +584,7 @@ class CpuSolver final : public Backend {
     }
     if (useLists_) pairForces();  // (times its pair stage and joins itself)
     timed(kStageSphereContacts, [&] { sphereContacts(); });
-    timed(kStageReduceToGrains, [&] { reduceToGrains(); });
+    if (reduce) timed(kStageReduceToGrains, [&] { reduceToGrains(); });
   }
 
   // ---- stage times (SANDPILE_STAGE_TIMES=1; RunStats::stageWallS) ------------------
@@ -487,18 +597,20 @@ class CpuSolver final : public Backend {
     kStageBuildGrid,
     kStageBuildNeighbourLists,
     kStagePairStage,
-    kStageJoinSpills,
     kStageSphereContacts,
     kStageReduceToGrains,
     kStageIntegrate,
     kStageUpdateRegions,
     kStageUpdateSleep,
     kStageWatchdog,
+    kStageKickAndUpdateSpheres,
+    kStageReduceAndIntegrate,
     kStageCount
   };
   static constexpr const char* kStageNames[kStageCount] = {
       "removeEscaped", "insertDue", "kickAndDrift", "updateSpheres", "listsStale", "buildGrid", "buildNeighbourLists", "pairStage",
-      "joinSpills", "sphereContacts", "reduceToGrains", "integrate", "updateRegions", "updateSleep", "watchdog"};
+      "sphereContacts", "reduceToGrains", "integrate", "updateRegions", "updateSleep", "watchdog",
+      "kickAndUpdateSpheres", "reduceAndIntegrate"};
   static bool stageTimesRequested() {
     const char* v = std::getenv("SANDPILE_STAGE_TIMES");
     return v && std::strcmp(v, "1") == 0;
@@ -534,6 +646,7 @@ class CpuSolver final : public Backend {
     const int chunks = (n + kListChunk - 1) / kListChunk;
     if (int(chunkPartners_.size()) < chunks) chunkPartners_.resize(size_t(chunks));
     listStart_.assign(size_t(n) + 1, 0);
+    pairCost_.resize(size_t(n));
     unsigned* count = listStart_.data() + 1;
 #pragma omp parallel for num_threads(threads_) schedule(dynamic, 1)
     for (int chunk = 0; chunk < chunks; ++chunk) {
@@ -544,16 +657,22 @@ class CpuSolver final : public Backend {
         const int gi = sphereGrain_[s];
         const Real ri = radius_[s];
         const size_t before = out.size();
+        unsigned touching = 0;
         forEachGridNeighbour(xi, [&](unsigned k) {
           if (sortedGrain_[k] == gi) return;
           const int sj = int(sorted_[k]);
           if (sj <= s) return;  // each pair once, in the list of its lower-numbered sphere
           const real4 pj = sortedPos_[k];
           const real3 d(pj.x - xi.x, pj.y - xi.y, pj.z - xi.z);
-          const Real near = ri + pj.w + skin_;
-          if (dot(d, d) < near * near) out.push_back(sj);
+          const Real near = ri + pj.w + skin_, reach = ri + pj.w;
+          const Real dist2 = dot(d, d);
+          if (dist2 < near * near) {
+            out.push_back(sj);
+            touching += dist2 < reach * reach ? 1u : 0u;
+          }
         });
         count[s] = unsigned(out.size() - before);
+        pairCost_[size_t(s)] = 1u + count[s] + kTouchingPairCost * touching;
       }
     }
     for (int s = 0; s < n; ++s) listStart_[size_t(s) + 1] += listStart_[size_t(s)];
@@ -567,15 +686,16 @@ class CpuSolver final : public Backend {
     // owners), and the room each pair-stage chunk needs for its spilled
     // partner sides (its listed pairs whose partner lies past the chunk).
     pairOwner_.resize(listPartner_.size());
-    const int pairChunks = (n + pairChunkOwners_ - 1) / pairChunkOwners_;
+    choosePairChunks();
+    const int pairChunks = int(pairChunkStart_.size()) - 1;
     spillStart_.assign(size_t(pairChunks) + 1, 0);
     spillReach_.assign(size_t(pairChunks), -1);
 #pragma omp parallel for num_threads(threads_) schedule(static)
     for (int c = 0; c < pairChunks; ++c) {
-      const int end = std::min(n, (c + 1) * pairChunkOwners_);
+      const int end = pairChunkStart_[size_t(c) + 1];
       unsigned past = 0;
       int reach = -1;
-      for (int s = c * pairChunkOwners_; s < end; ++s)
+      for (int s = pairChunkStart_[size_t(c)]; s < end; ++s)
         for (unsigned k = listStart_[size_t(s)]; k < listStart_[size_t(s) + 1]; ++k) {
           pairOwner_[k] = s;
           past += listPartner_[k] >= end ? 1u : 0u;
@@ -588,12 +708,53 @@ class CpuSolver final : public Backend {
     spillRows_.resize(spillStart_.back());
     spillTarget_.resize(spillStart_.back());
     pairChunks_.resize(size_t(pairChunks));
+    planSpillJoins(pairChunks);
     if (pairPath_) restoreHistory();
     if (pairPath_) pairHeld_.assign(listPartner_.size(), std::uint8_t(1));  // any history may be non-zero until the batched stage looks
     listPos_ = spherePos_;
     buildWallCandidates();
     ++listBuilds_;
   }
+
+  // Which chunks wait for which before their spilled rows join
+  // (pairChunkDone).
+  void planSpillJoins(int chunks) {
+    spillJoins_.plan(pairChunkStart_, spillReach_);
+    if (joinPendingSize_ < chunks) {
+      joinPending_ = std::make_unique<std::atomic<int>[]>(size_t(chunks));
+      joinPendingSize_ = chunks;
+    }
+  }
+
+  // A chunk's pairs are done: each chunk it feeds (itself included) has one
+  // thing less to wait for, and the thread that does the last one joins
+  // that chunk's spilled rows, chunk after chunk in chunk order (the
+  // acquire-release count makes every row it reads visible to it). So each
+  // sum takes its own chunk's pairs, then the earlier chunks' rows in chunk
+  // order, whatever thread does the join; and the joins run while other
+  // chunks are still running, on the thread that has just written the rows
+  // or the sums, instead of in a stage of their own after a barrier (on two
+  // threads the first one waited there for the second, and slept).
+  void pairChunkDone(int c) {
+    const SpillJoinPlan& plan = spillJoins_;
+    for (int q = plan.feedsStart[size_t(c)]; q < plan.feedsStart[size_t(c) + 1]; ++q) {
+      const int t = plan.feeds[size_t(q)];
+      if (joinPending_[size_t(t)].fetch_sub(1, std::memory_order_acq_rel) != 1) continue;
+      const int lo = pairChunkStart_[size_t(t)], hi = pairChunkStart_[size_t(t) + 1];
+      for (int f = plan.joinFromStart[size_t(t)]; f < plan.joinFromStart[size_t(t) + 1]; ++f)
+        simd::joinSpills(pairChunks_[size_t(plan.joinFrom[size_t(f)])], sphereSums_.data(), lo, hi);
+    }
+  }
+
+  // The pair stage's chunks of owners (cutPairChunks). The cost of an owner
+  // is 1 + its listed pairs + kTouchingPairCost per pair that touches as
+  // the lists are built: the law runs on the touching ones only, and the
+  // bottom of a pile has more of them (on the dense bench pile the first
+  // eighth of the spheres had 18 % more contacts than the last, and the pair
+  // stage's first thread ran 7-30 % longer than the second with chunks of
+  // equal owners).
+  void choosePairChunks() { pairChunkStart_ = cutPairChunks(pairCost_, pairChunkOwners_, kMaxPairChunks); }
+
 
   // With wall culling: the spheres that may touch a wall before the lists
   // go stale, the only ones sphereContacts visits (LAMMPS' neighbour lists
@@ -827,7 +988,8 @@ class CpuSolver final : public Backend {
   // owner's side (the lower-numbered sphere) and the partner's (-F, its
   // torque about the partner's centre) into the two spheres' sums, in pair
   // order, awake spheres only (a sleeper keeps its last forces for the
-  // frames). The owners go in fixed chunks (simd::PairChunk): a partner past
+  // frames). The owners go in chunks of equal cost (simd::PairChunk,
+  // choosePairChunks): a partner past
   // its owner's chunk gets its side as a spilled row, joined after every
   // chunk is done, so the sums do not depend on the thread count. The
   // partners' kinematics come packed, one record per sphere
@@ -835,14 +997,16 @@ class CpuSolver final : public Backend {
   // sleepers are skipped; a sleeper next to a moving sphere is woken.
   void pairForces() {
     const int chunks = int(pairChunks_.size());
-    const int n = int(spherePos_.size());
     for (int c = 0; c < chunks; ++c) {
       simd::PairChunk<Real>& chunk = pairChunks_[size_t(c)];
-      chunk.ownerBegin = c * pairChunkOwners_;
-      chunk.ownerEnd = std::min(n, (c + 1) * pairChunkOwners_);
+      chunk.ownerBegin = pairChunkStart_[size_t(c)];
+      chunk.ownerEnd = pairChunkStart_[size_t(c) + 1];
       chunk.spillRows = spillRows_.data() + spillStart_[size_t(c)];
       chunk.spillTarget = spillTarget_.data() + spillStart_[size_t(c)];
     }
+    // Each chunk waits for the chunks that spill into it and for itself
+    // (pairChunkDone).
+    for (int t = 0; t < chunks; ++t) joinPending_[size_t(t)].store(spillJoins_.waitsFor(t), std::memory_order_relaxed);
     // The batched stage computes the same thing (bit for bit) where it
     // applies: one damping coefficient, no sleepers (it has no wake test).
     timed(kStagePairStage, [&] {
@@ -850,38 +1014,15 @@ class CpuSolver final : public Backend {
         pairForcesBatched();
       } else {
 #pragma omp parallel for num_threads(threads_) schedule(dynamic, 1)
-        for (int c = 0; c < chunks; ++c) pairChunkScalar(pairChunks_[size_t(c)]);
+        for (int c = 0; c < chunks; ++c) {
+          pairChunkScalar(pairChunks_[size_t(c)]);
+          pairChunkDone(c);
+        }
       }
     });
-    // The spills, chunk after chunk, split by target: each thread adds the
-    // rows whose partner lies in its chunks of the static split (those the
-    // batched stage ran on it, so the sums are still in its cache), scanning every
-    // earlier chunk's rows in chunk order: each sum takes its rows in the
-    // one order whatever the thread count (a partner is past its owner, so
-    // only earlier chunks spill into a chunk).
     long contacts = 0;
     for (int c = 0; c < chunks; ++c) contacts += pairChunks_[size_t(c)].contacts;
     pairContacts_ = contacts;
-    timed(kStageJoinSpills, [&] { joinSpillsByTarget(chunks); });
-  }
-
-  void joinSpillsByTarget(int chunks) {
-#pragma omp parallel num_threads(threads_)
-    {
-      const int threads = omp_get_num_threads(), t = omp_get_thread_num();
-      // (libgomp's static split: the first chunks % threads threads take one more)
-      const int base = chunks / threads, extra = chunks % threads;
-      const int cBegin = t * base + std::min(t, extra), cEnd = cBegin + base + (t < extra ? 1 : 0);
-      if (cBegin < cEnd) {
-        const int lo = pairChunks_[size_t(cBegin)].ownerBegin, hi = pairChunks_[size_t(cEnd - 1)].ownerEnd;
-        // Only the chunks whose spills may land here: one that reaches no
-        // partner from lo on has none for this thread, and reading its
-        // spilled targets took their lines from the core that writes them
-        // every step (the first thread's pair stage ran 10 % slower for it).
-        for (int c = 0; c < cEnd; ++c)
-          if (spillReach_[size_t(c)] >= lo) simd::joinSpills(pairChunks_[size_t(c)], sphereSums_.data(), lo, hi);
-      }
-    }
   }
 
   // The scalar loop over one chunk of owners (what the batched stage does,
@@ -1027,7 +1168,10 @@ class CpuSolver final : public Backend {
     {
       const double start = timeStages_ ? omp_get_wtime() : 0.0;
 #pragma omp for schedule(static) nowait
-      for (int c = 0; c < chunks; ++c) stage(args, pairChunks_[size_t(c)]);
+      for (int c = 0; c < chunks; ++c) {
+        stage(args, pairChunks_[size_t(c)]);
+        pairChunkDone(c);
+      }
       if (timeStages_) pairThreadBusyS_[size_t(omp_get_thread_num())] += omp_get_wtime() - start;
     }
   }
@@ -1053,37 +1197,53 @@ class CpuSolver final : public Backend {
   // of seven scattered ones.
   void updateSpheres() {
     const int n = int(spherePos_.size());
-    const bool pack = useLists_;
-    if (pack) sphereState_.resize(size_t(n));
-    const bool sleeping = scene_.savings.sleep;
+    const SphereUpdate update = sphereUpdate();
+    int stale = 0;
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(| : stale)
+    for (int s = 0; s < n; ++s) stale |= updateSphere(update, s) ? 1 : 0;
+    movedHalfSkin_ = stale != 0;
+  }
+
+  struct SphereUpdate {
+    bool pack, sleeping, testStale;
+    Real limit2;
+  };
+  SphereUpdate sphereUpdate() {
+    const int n = int(spherePos_.size());
+    SphereUpdate u;
+    u.pack = useLists_;
+    if (u.pack) sphereState_.resize(size_t(n));
+    u.sleeping = scene_.savings.sleep;
     // listsStale's test, made as each sphere's new position is (one pass
     // over the spheres and one parallel stage fewer), where it applies.
-    const bool testStale = useLists_ && listStart_.size() == size_t(n) + 1 && listPos_.size() == size_t(n);
-    const Real limit2 = Real(0.25) * skin_ * skin_;
-    int stale = 0;
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : stale)
-    for (int s = 0; s < n; ++s) {
-      const int g = sphereGrain_[s];
-      // A sphere at its grain's centre (a one-sphere grain: its offset is
-      // +0, bit for bit) has the lever +0 whatever the orientation, which is
-      // what the rotation computes for it (its terms are products of +0);
-      // skipping the rotation gives the same bits (the drop of a sphere
-      // pile's updateSpheres: ~0.07 ms a step of 40,000).
-      static constexpr real3 kCentre{};
-      lever_[s] = std::memcmp(&bodyOffset_[s], &kCentre, sizeof kCentre) == 0 ? kCentre : L::rotateVector(quat_[g], bodyOffset_[s]);
-      spherePos_[s] = pos_[g] + lever_[s];
-      if (testStale) {
-        const real3 d = spherePos_[s] - listPos_[s];
-        if (dot(d, d) > limit2) stale = 1;
-      }
-      if (!pack) continue;
-      SphereState& st = sphereState_[size_t(s)];
-      st.position = real4(spherePos_[s], radius_[s]);
-      st.velocity = real4(vel_[g], mass_[g]);
-      st.spin = real4(omega_[g], sleeping && asleep_[g] ? Real(1) : Real(0));
-      st.centre = real4(pos_[g], region_[g] == kRegionPile ? Real(1) : Real(0));
+    u.testStale = useLists_ && listStart_.size() == size_t(n) + 1 && listPos_.size() == size_t(n);
+    u.limit2 = Real(0.25) * skin_ * skin_;
+    return u;
+  }
+  // Sphere s's position and lever, and its packed record; true if it has
+  // moved more than half the skin since the lists were built.
+  bool updateSphere(const SphereUpdate& u, int s) {
+    const int g = sphereGrain_[s];
+    // A sphere at its grain's centre (a one-sphere grain: its offset is
+    // +0, bit for bit) has the lever +0 whatever the orientation, which is
+    // what the rotation computes for it (its terms are products of +0);
+    // skipping the rotation gives the same bits (the drop of a sphere
+    // pile's updateSpheres: ~0.07 ms a step of 40,000).
+    static constexpr real3 kCentre{};
+    lever_[s] = std::memcmp(&bodyOffset_[s], &kCentre, sizeof kCentre) == 0 ? kCentre : L::rotateVector(quat_[g], bodyOffset_[s]);
+    spherePos_[s] = pos_[g] + lever_[s];
+    bool stale = false;
+    if (u.testStale) {
+      const real3 d = spherePos_[s] - listPos_[s];
+      stale = dot(d, d) > u.limit2;
     }
-    movedHalfSkin_ = stale != 0;
+    if (!u.pack) return stale;
+    SphereState& st = sphereState_[size_t(s)];
+    st.position = real4(spherePos_[s], radius_[s]);
+    st.velocity = real4(vel_[g], mass_[g]);
+    st.spin = real4(omega_[g], u.sleeping && asleep_[g] ? Real(1) : Real(0));
+    st.centre = real4(pos_[g], region_[g] == kRegionPile ? Real(1) : Real(0));
+    return stale;
   }
 
   int cellCoord(Real x, Real o) const {
@@ -1329,20 +1489,27 @@ class CpuSolver final : public Backend {
     const int ng = int(awakeGrains_.size());
     Real maxRatio = 0;
 #pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : maxRatio)
-    for (int a = 0; a < ng; ++a) {
-      const int g = awakeGrains_[a];
-      real3 f = gravity_ * mass_[g], t(Real(0));
-      int pile = 0;
-      for (int s = firstSphere_[g], e = firstSphere_[g] + sphereCountOf_[g]; s < e; ++s) {
-        f += sphereSums_[s].force;
-        t += sphereSums_[s].torque;
-        pile |= sphereSums_[s].touchesPile != Real(0) ? 1 : 0;
-        maxRatio = std::max(maxRatio, sphereSums_[s].overlapRatio);
-      }
-      force_[g] = f;
-      torque_[g] = t;
-      touchedPile_[g] = std::uint8_t(pile);
+    for (int a = 0; a < ng; ++a) maxRatio = std::max(maxRatio, reduceGrain(awakeGrains_[a]));
+    takeStepMaxOverlap(maxRatio);
+  }
+  // Grain g's force (gravity first, then its spheres' sums), torque and
+  // pile contact; returns its spheres' largest overlap ratio.
+  Real reduceGrain(int g) {
+    real3 f = gravity_ * mass_[g], t(Real(0));
+    int pile = 0;
+    Real maxRatio = 0;
+    for (int s = firstSphere_[g], e = firstSphere_[g] + sphereCountOf_[g]; s < e; ++s) {
+      f += sphereSums_[s].force;
+      t += sphereSums_[s].torque;
+      pile |= sphereSums_[s].touchesPile != Real(0) ? 1 : 0;
+      maxRatio = std::max(maxRatio, sphereSums_[s].overlapRatio);
     }
+    force_[g] = f;
+    torque_[g] = t;
+    touchedPile_[g] = std::uint8_t(pile);
+    return maxRatio;
+  }
+  void takeStepMaxOverlap(Real maxRatio) {
     stepMaxOverlap_ = double(maxRatio);
     sampleMaxOverlap_ = std::max(sampleMaxOverlap_, stepMaxOverlap_);
     runMaxOverlap_ = std::max(runMaxOverlap_, stepMaxOverlap_);
@@ -1428,39 +1595,50 @@ class CpuSolver final : public Backend {
       return;
     }
 #pragma omp parallel for num_threads(threads_) schedule(static)
-    for (int k = 0; k < ng; ++k) {
-      const int g = awakeGrains_[k];
-      const real3 a = force_[g] / mass_[g];
-      if (scheme == Integrator::Euler) {
-        // Forward Euler: positions move with the old velocities.
-        pos_[g] += vel_[g] * dt;
-        quat_[g] = L::integrateOrientation(quat_[g], omega_[g], dt);
-        vel_[g] += a * dt;
-        angMom_[g] += torque_[g] * dt;
-      } else {
-        // Symplectic Euler: kick, then drift with the new velocities.
-        vel_[g] += a * dt;
-        pos_[g] += vel_[g] * dt;
-        angMom_[g] += torque_[g] * dt;
-        const real3 w = L::angularVelocityFromMomentum(quat_[g], invInertia_[g], angMom_[g]);
-        quat_[g] = L::integrateOrientation(quat_[g], w, dt);
-      }
-      omega_[g] = L::angularVelocityFromMomentum(quat_[g], invInertia_[g], angMom_[g]);
+    for (int k = 0; k < ng; ++k) eulerGrain(awakeGrains_[k], scheme, dt);
+  }
+  // One grain's (forward or symplectic) Euler step.
+  void eulerGrain(int g, Integrator scheme, Real dt) {
+    const real3 a = force_[g] / mass_[g];
+    if (scheme == Integrator::Euler) {
+      // Forward Euler: positions move with the old velocities.
+      pos_[g] += vel_[g] * dt;
+      quat_[g] = L::integrateOrientation(quat_[g], omega_[g], dt);
+      vel_[g] += a * dt;
+      angMom_[g] += torque_[g] * dt;
+    } else {
+      // Symplectic Euler: kick, then drift with the new velocities.
+      vel_[g] += a * dt;
+      pos_[g] += vel_[g] * dt;
+      angMom_[g] += torque_[g] * dt;
+      const real3 w = L::angularVelocityFromMomentum(quat_[g], invInertia_[g], angMom_[g]);
+      quat_[g] = L::integrateOrientation(quat_[g], w, dt);
     }
+    omega_[g] = L::angularVelocityFromMomentum(quat_[g], invInertia_[g], angMom_[g]);
   }
 
   // Stage: funnel -> stream by position; pile is sticky and set by contact
   // with the floor or with a pile grain.
   void updateRegions() {
     const int ng = int(pos_.size());
-    const Funnel& f = scene_.funnel;
-    const bool funnelScene = f.enabled && !scene_.hasExplicitGrains;
+    const RegionUpdate regions = regionUpdate();
 #pragma omp parallel for num_threads(threads_) schedule(static) if (ng > kParallelGrainPass)
-    for (int g = 0; g < ng; ++g) {
-      if (region_[g] == kRegionPile) continue;
-      if (touchedPile_[g]) { region_[g] = kRegionPile; continue; }
-      if (region_[g] == kRegionFunnel && funnelScene && pos_[g].z < Real(f.outletHeightM)) region_[g] = kRegionStream;
+    for (int g = 0; g < ng; ++g) updateRegion(regions, g);
+  }
+  struct RegionUpdate {
+    bool funnelScene;
+    Real outletZ;
+  };
+  RegionUpdate regionUpdate() const {
+    return {scene_.funnel.enabled && !scene_.hasExplicitGrains, Real(scene_.funnel.outletHeightM)};
+  }
+  void updateRegion(const RegionUpdate& r, int g) {
+    if (region_[g] == kRegionPile) return;
+    if (touchedPile_[g]) {
+      region_[g] = kRegionPile;
+      return;
     }
+    if (region_[g] == kRegionFunnel && r.funnelScene && pos_[g].z < r.outletZ) region_[g] = kRegionStream;
   }
 
   // Stage: sleeping sets. Pile grains that stayed slow for sleep_time_s fall
@@ -1521,10 +1699,15 @@ class CpuSolver final : public Backend {
   // Stage: stop on NaN/Inf or an overlap beyond the allowed fraction of a radius.
   void watchdog() {
     const int ng = int(pos_.size());
-    const auto bad = [](const real3& v) { return !std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z); };
     Bits anyBad = 0;
 #pragma omp parallel for num_threads(threads_) schedule(static) reduction(| : anyBad) if (ng > kParallelGrainPass)
     for (int g = 0; g < ng; ++g) anyBad |= nonFiniteBits(pos_[g]) | nonFiniteBits(vel_[g]) | nonFiniteBits(angMom_[g]);
+    judge(anyBad);
+  }
+  // The watchdog's verdict, given the or of the grains' non-finite bits.
+  void judge(Bits anyBad) {
+    const int ng = int(pos_.size());
+    const auto bad = [](const real3& v) { return !std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z); };
     int firstBad = ng;  // the lowest index, so the diagnostic does not depend on the thread count
     if (anyBad)
       for (int g = 0; g < ng && firstBad == ng; ++g)
@@ -1554,6 +1737,10 @@ class CpuSolver final : public Backend {
   // A centre outside [lo, hi] (a NaN is not: the watchdog names it).
   static bool outsideBox(const real3& p, const real3& lo, const real3& hi) {
     return p.x < lo.x || p.y < lo.y || p.z < lo.z || p.x > hi.x || p.y > hi.y || p.z > hi.z;
+  }
+  // The same test without a branch: 1 if outside.
+  static int outsideBoxBits(const real3& p, const real3& lo, const real3& hi) {
+    return int(p.x < lo.x) | int(p.y < lo.y) | int(p.z < lo.z) | int(p.x > hi.x) | int(p.y > hi.y) | int(p.z > hi.z);
   }
   // Whether some grain's centre is outside [lo, hi]. In float the centres
   // are read as one flat array of reals, kGrainsABlock grains a block
@@ -1598,7 +1785,9 @@ class CpuSolver final : public Backend {
     const real3 lo(scene_.domain.minM), hi(scene_.domain.maxM);
     const int ng = int(pos_.size());
     std::vector<int> keep;
-    if (anyOutside(lo, hi)) {
+    const bool any = escapeKnown_ ? escapeAny_ : anyOutside(lo, hi);
+    escapeKnown_ = false;
+    if (any) {
       for (int g = 0; g < ng; ++g) {
         if (outsideBox(pos_[g], lo, hi)) ++removed_;
         else keep.push_back(g);
@@ -1770,6 +1959,11 @@ class CpuSolver final : public Backend {
   // The pair stage's chunks of owners and their spilled partner sides
   // (simd::PairChunk): chunk c's room starts at spillStart_[c].
   std::vector<simd::PairChunk<Real>> pairChunks_;
+  std::vector<int> pairChunkStart_;  // the first owner of each pair-stage chunk, then n (choosePairChunks)
+  SpillJoinPlan spillJoins_;  // which chunks' rows join which (planSpillJoins)
+  std::unique_ptr<std::atomic<int>[]> joinPending_;
+  int joinPendingSize_ = 0;
+  std::vector<unsigned> pairCost_;  // per owner: its cost in the pair stage, as the lists were built
   std::vector<unsigned> spillStart_;
   std::vector<int> spillReach_;  // per chunk: the highest partner of its listed pairs, -1 if none lies past the chunk
   std::vector<ContactSums> spillRows_;
@@ -1797,15 +1991,19 @@ class CpuSolver final : public Backend {
   simd::KickStage<Real> batchedKick_ = simd::bestKickStage<Real>();
   simd::KickStage<Real> batchedClosingKick_ = simd::bestClosingKickStage<Real>();
   static constexpr int kKickChunk = 1024;  // grains a task of the batched kick
-  // The owners of a pair-stage chunk (simd::PairChunk), the same for every
-  // thread count. Longer than the span of a sphere's partners in sphere
+  // The least owners of a pair-stage chunk on average (simd::PairChunk,
+  // choosePairChunks). Longer than the span of a sphere's partners in sphere
   // order (up to an xy-slab of the grid, ~2,000 spheres on the dense bench
   // pile), or most partner sides spill (2,048 measured 0.93x on two
   // threads, 8,192 1.00x; docs/performance.md, session 11).
   static constexpr int kPairChunkOwners = 4096;
+  static constexpr int kMaxPairChunks = 1024;
+  // A touching pair's cost in choosePairChunks, against 1 for a listed pair
+  // (whose distance alone is computed).
+  static constexpr unsigned kTouchingPairCost = 3;
   // SANDPILE_PAIR_CHUNK (for tests and benchmarks, like SANDPILE_SIMD):
-  // another chunk length, 1 to 2^20 owners (a short one makes most partner
-  // sides spill, which is what the tests want to see).
+  // another least chunk length, 1 to 2^20 owners (a short one makes most
+  // partner sides spill, which is what the tests want to see).
   static int pairChunkOwnersFromEnvironment() {
     const char* v = std::getenv("SANDPILE_PAIR_CHUNK");
     if (!v || !*v) return kPairChunkOwners;
@@ -1875,6 +2073,15 @@ class CpuSolver final : public Backend {
 
   std::int64_t steps_ = 0, substepCount_ = 0, sphereSteps_ = 0, contactSum_ = 0, awakeSphereSteps_ = 0, funnelSkipped_ = 0;
   int removed_ = 0;
+  // Whether some centre is outside the domain box (escapeAny_), as the
+  // fused kick found it at the end of its drift (kickAndUpdateSpheres): the
+  // next step's removeEscaped takes it instead of a pass over the grains of
+  // its own (a parallel region: 0.05 ms a step on two threads). Only the
+  // drift moves a centre between the two (the closing kick changes
+  // velocities); with an Euler scheme the fused end of the step drifts and
+  // tests. Appending a grain, or a step without the fused pass
+  // (removeEscaped clears it), forgets it.
+  bool escapeKnown_ = false, escapeAny_ = false;
   double stepMaxOverlap_ = 0, sampleMaxOverlap_ = 0, runMaxOverlap_ = 0;
   Diagnostic diag_;
 };

@@ -53,6 +53,18 @@ sandpile_add_test(test_pair_stage
   DEPS sandpile_solver
   LABELS solver TIMEOUT 600)
 
+# Issue 13: the pair stage's chunks cost the same; their spills join in order.
+sandpile_add_test(test_pair_chunks
+  SOURCES test_pair_chunks.cpp
+  DEPS sandpile_solver
+  LABELS solver)
+
+# Issue 13: the fused per-grain passes are the stages one by one, bit for bit.
+sandpile_add_test(test_fused_passes
+  SOURCES test_fused_passes.cpp
+  DEPS sandpile_solver
+  LABELS solver TIMEOUT 600)
+
 # Issue 13: the batched kick is the scalar kick, bit for bit.
 sandpile_add_test(test_kick_stage
   SOURCES test_kick_stage.cpp

@@ -110,16 +110,18 @@ Scene pressedBlock() {
   return s;
 }
 
-// Short chunks: most partner sides spill, some past several chunks (37
-// owners; 1: every one), and each thread joins those whose partner is in
-// its own chunks, in chunk order; with 400 owners (3 chunks) every spill
-// lands in the next chunk.
+// Short chunks: most partner sides spill, some past several chunks (at
+// least 37 owners a chunk: 32 chunks; 1: 1,024 chunks of one or two
+// owners, so nearly every side spills), and each chunk's rows join when the
+// chunks they wait for are done, on whichever thread finishes last, in
+// chunk order; with at least 300 owners (4 chunks) every spill lands in the
+// next chunk.
 // The scalar loop and the batched stage, on one thread and on two, still
 // agree bit for bit, and the contacts are counted once per side as before.
 TEST(PairStage, SpilledPartnerSidesAreJoinedInOneOrder) {
   const Scene s = pressedBlock();
   constexpr int kSteps = 300;
-  for (int chunk : {1, 37, 400})
+  for (int chunk : {1, 37, 300})
     for (Precision p : {Precision::Double, Precision::Float}) {
       Built reference = buildWithChunk(s, p, 1, "off", chunk);
       reference.backend->step(kSteps);
@@ -204,7 +206,7 @@ TEST(PairStage, StageTimesAreReportedAndChangeNothing) {
     EXPECT_GE(seconds, 0.0) << name;
     total += seconds;
     if (name == "pairStage") pairStage = seconds;
-    if (name == "integrate") integrate = seconds;
+    if (name == "reduceAndIntegrate") integrate = seconds;  // (every grain awake: the fused end of the step)
   }
   EXPECT_GT(pairStage, 0.0);
   EXPECT_GT(integrate, 0.0);
