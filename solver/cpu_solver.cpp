@@ -491,7 +491,7 @@ class CpuSolver final : public Backend {
   // machine. The kick and the sphere update (velocity-verlet), and the
   // reduction to grains, the closing kick or the Euler step, the regions and
   // the watchdog's scan, each read what the one before left for the same
-  // grain: as one pass over a chunk of grains (kKickChunk, each thread the
+  // grain: as one pass over a chunk of grains (fusedChunk, each thread the
   // chunks of its static part) they do the same arithmetic on the same
   // values, in two regions where there were six (and removeEscaped's scan
   // of the next step is made there too: escapeKnown_), and the chunk's
@@ -504,6 +504,17 @@ class CpuSolver final : public Backend {
     return !(v && std::strcmp(v, "0") == 0);
   }();
 
+  // The grains of a fused pass's chunk: eight chunks a thread, so that a
+  // static split of a few thousand grains stays even (kKickChunk's 1,024
+  // would split the default pour's 5,000 grains 3:2), and a chunk's grains
+  // stay in cache from one stage to the next; whole batches of the kick's
+  // lanes. (Each grain's arithmetic is its own: the chunks change nothing
+  // in the results.)
+  int fusedChunk() const {
+    const int ng = int(pos_.size()), parts = 8 * std::max(1, threads_);
+    return std::max(64, ((ng + parts - 1) / parts + 15) / 16 * 16);
+  }
+
   // The sphere range of grains [begin, end).
   int firstSphereOf(int grain) const { return grain < int(pos_.size()) ? firstSphere_[size_t(grain)] : int(spherePos_.size()); }
 
@@ -514,11 +525,11 @@ class CpuSolver final : public Backend {
     const simd::KickStage<Real> kick = batchedKick_;
     const SphereUpdate update = sphereUpdate();
     const real3 lo(scene_.domain.minM), hi(scene_.domain.maxM);
-    const int chunks = (ng + kKickChunk - 1) / kKickChunk;
+    const int chunk = fusedChunk(), chunks = (ng + chunk - 1) / chunk;
     int stale = 0, outside = 0;
 #pragma omp parallel for num_threads(threads_) schedule(static) reduction(| : stale, outside)
     for (int c = 0; c < chunks; ++c) {
-      const int begin = c * kKickChunk, end = std::min(ng, (c + 1) * kKickChunk);
+      const int begin = c * chunk, end = std::min(ng, (c + 1) * chunk);
       if (kick) {
         kick(args, begin, end);
       } else {
@@ -545,13 +556,13 @@ class CpuSolver final : public Backend {
     const Integrator scheme = scene_.integration.scheme;
     const Real dt = dt_;
     const real3 lo(scene_.domain.minM), hi(scene_.domain.maxM);
-    const int chunks = (ng + kKickChunk - 1) / kKickChunk;
+    const int chunk = fusedChunk(), chunks = (ng + chunk - 1) / chunk;
     Real maxRatio = 0;
     Bits anyBad = 0;
     int outside = 0;
 #pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : maxRatio) reduction(| : anyBad, outside)
     for (int c = 0; c < chunks; ++c) {
-      const int begin = c * kKickChunk, end = std::min(ng, (c + 1) * kKickChunk);
+      const int begin = c * chunk, end = std::min(ng, (c + 1) * chunk);
       for (int g = begin; g < end; ++g) maxRatio = std::max(maxRatio, reduceGrain(g));
       if (!verlet) {
         for (int g = begin; g < end; ++g) eulerGrain(g, scheme, dt);
