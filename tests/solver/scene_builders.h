@@ -7,6 +7,20 @@
 
 namespace sp::test {
 
+// How many components of the grains' positions, velocities and angular
+// velocities differ between two snapshots of the same grains (0: the same
+// run, bit for bit).
+inline int differingGrainComponents(const Snapshot& x, const Snapshot& y) {
+  int differing = 0;
+  for (size_t i = 0; i < x.grainPositionM.size() && i < y.grainPositionM.size(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      differing += x.grainPositionM[i][c] != y.grainPositionM[i][c];
+      differing += x.grainVelocityMps[i][c] != y.grainVelocityMps[i][c];
+      differing += x.grainAngularVelocityRadps[i][c] != y.grainAngularVelocityRadps[i][c];
+    }
+  return differing;
+}
+
 inline Scene explicitScene(double e, DampingSource damping = DampingSource::Restitution) {
   Scene s;
   s.hasExplicitGrains = true;

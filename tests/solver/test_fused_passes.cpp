@@ -32,13 +32,7 @@ void expectSameState(Backend& a, Backend& b, const std::string& what) {
   const Snapshot x = a.snapshot(), y = b.snapshot();
   ASSERT_EQ(x.grainId, y.grainId) << what;
   EXPECT_EQ(x.grainRegion, y.grainRegion) << what;
-  int differing = 0;
-  for (size_t i = 0; i < x.grainPositionM.size(); ++i)
-    for (int c = 0; c < 3; ++c) {
-      differing += x.grainPositionM[i][c] != y.grainPositionM[i][c];
-      differing += x.grainVelocityMps[i][c] != y.grainVelocityMps[i][c];
-      differing += x.grainAngularVelocityRadps[i][c] != y.grainAngularVelocityRadps[i][c];
-    }
+  int differing = differingGrainComponents(x, y);
   for (size_t i = 0; i < x.sphereForceN.size(); ++i)
     for (int c = 0; c < 3; ++c) differing += x.sphereForceN[i][c] != y.sphereForceN[i][c];
   EXPECT_EQ(differing, 0) << what << ": components that differ from the stages one by one";

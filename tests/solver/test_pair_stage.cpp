@@ -38,14 +38,7 @@ void expectSameRun(Backend& a, Backend& b, const std::string& what) {
   EXPECT_EQ(a.stats().contactsPerStep, b.stats().contactsPerStep) << what;
   const Snapshot x = a.snapshot(), y = b.snapshot();
   ASSERT_EQ(x.grainPositionM.size(), y.grainPositionM.size()) << what;
-  int differing = 0;
-  for (size_t i = 0; i < x.grainPositionM.size(); ++i)
-    for (int c = 0; c < 3; ++c) {
-      differing += x.grainPositionM[i][c] != y.grainPositionM[i][c];
-      differing += x.grainVelocityMps[i][c] != y.grainVelocityMps[i][c];
-      differing += x.grainAngularVelocityRadps[i][c] != y.grainAngularVelocityRadps[i][c];
-    }
-  EXPECT_EQ(differing, 0) << what << ": components that differ from the scalar loop's";
+  EXPECT_EQ(differingGrainComponents(x, y), 0) << what << ": components that differ from the scalar loop's";
 }
 
 TEST(PairStage, BatchedStageIsBitIdenticalToTheScalarLoop) {
