@@ -766,7 +766,6 @@ class CpuSolver final : public Backend {
   // equal owners).
   void choosePairChunks() { pairChunkStart_ = cutPairChunks(pairCost_, pairChunkOwners_, kMaxPairChunks); }
 
-
   // With wall culling: the spheres that may touch a wall before the lists
   // go stale, the only ones sphereContacts visits (LAMMPS' neighbour lists
   // for fix wall/gran, in effect). Until then no sphere moves more than half
@@ -1000,9 +999,9 @@ class CpuSolver final : public Backend {
   // torque about the partner's centre) into the two spheres' sums, in pair
   // order, awake spheres only (a sleeper keeps its last forces for the
   // frames). The owners go in chunks of equal cost (simd::PairChunk,
-  // choosePairChunks): a partner past
-  // its owner's chunk gets its side as a spilled row, joined after every
-  // chunk is done, so the sums do not depend on the thread count. The
+  // choosePairChunks): a partner past its owner's chunk gets its side as a
+  // spilled row, joined once the chunks it waits for are done, in chunk
+  // order (pairChunkDone), so the sums do not depend on the thread count. The
   // partners' kinematics come packed, one record per sphere
   // (updateSpheres), so a partner costs one cache-line read. Pairs of two
   // sleepers are skipped; a sleeper next to a moving sphere is woken.
@@ -1168,9 +1167,10 @@ class CpuSolver final : public Backend {
     args.rollingHistory = rollingHistory_;
     const simd::PairStage<Real> stage = batchedPairStage_;
     const int chunks = int(pairChunks_.size());
-    // Static: each thread takes the owners it takes in the per-sphere
-    // passes around it (updateSpheres, sphereContacts), whose records and
-    // sums are then still in its core's L2; handing chunks out as threads
+    // Static: each thread takes about the owners it takes in the per-sphere
+    // passes around it (updateSpheres, sphereContacts; the chunks of equal
+    // cost move the split a few % of the spheres), whose records and sums
+    // are then still in its core's L2; handing chunks out as threads
     // came for them measured 7 % slower on two threads (dense pile), and
     // letting a thread done with its own chunks take the others' last
     // ones (tried in session 12) did not pay either.
