@@ -468,16 +468,14 @@ class CpuSolver final : public Backend {
     }
     computeForces(/*spheresUpdated=*/fused && verlet, /*reduce=*/!fused);
     if (fused) {
-      timed(kStageReduceAndIntegrate, [&] { reduceIntegrateAndCheck(verlet); });
-      ++substepCount_;
-      sphereSteps_ += std::int64_t(spherePos_.size());
-      awakeSphereSteps_ += std::int64_t(awakeSpheres_.size());
-      return;
+      timed(kStageReduceAndIntegrate, [&] { reduceIntegrateAndCheck(verlet); });  // (the regions and the watchdog too)
+    } else {
+      timed(kStageIntegrate, [&] { integrate(verlet); });
     }
-    timed(kStageIntegrate, [&] { integrate(verlet); });
     ++substepCount_;
     sphereSteps_ += std::int64_t(spherePos_.size());
     awakeSphereSteps_ += std::int64_t(awakeSpheres_.size());
+    if (fused) return;
     timed(kStageUpdateRegions, [&] { updateRegions(); });
     if (scene_.savings.sleep) timed(kStageUpdateSleep, [&] { updateSleep(); });
     timed(kStageWatchdog, [&] { watchdog(); });
