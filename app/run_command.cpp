@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -26,6 +27,26 @@ namespace sp {
 namespace {
 
 constexpr int kExitOk = 0, kExitOther = 1, kExitBadInput = 2, kExitNumerical = 3;
+constexpr int kExitStoppedForTest = 75;  // SANDPILE_STOP_AFTER_WRITE
+
+struct WriteStop {
+  std::string boundary;  // empty: never
+  int count = 0;
+};
+WriteStop writeStopFromEnvironment() {
+  const char* v = std::getenv("SANDPILE_STOP_AFTER_WRITE");
+  if (!v || !*v) return {};
+  const std::string text(v);
+  const size_t colon = text.find(':');
+  WriteStop w;
+  w.boundary = text.substr(0, colon);
+  w.count = colon == std::string::npos ? 1 : std::atoi(text.c_str() + colon + 1);
+  if (w.count < 1 || (w.boundary != "energy" && w.boundary != "frame" && w.boundary != "pvd" && w.boundary != "checkpoint")) {
+    std::fprintf(stderr, "sandpile: SANDPILE_STOP_AFTER_WRITE=%s ignored (allowed: energy|frame|pvd|checkpoint[:N], N >= 1)\n", v);
+    return {};
+  }
+  return w;
+}
 
 struct Loaded {
   Scene scene;
@@ -133,6 +154,44 @@ std::unique_ptr<Backend> makeBackend(const RunOptions& o, const Loaded& l, std::
   return makeCpuBackend(l.scene, l.grains, l.model, precision, threads);
 }
 
+// The frames of a run may fill a disk: 100 s at the 10 ms that suits a pour
+// of 0.5 s is 10,000 frames. Past this many bytes, say so once.
+constexpr double kFrameWarningBytes = 4e9;
+
+// Bytes of the frame just written (its pieces too, for a .pvtu).
+double lastFrameBytes(const io::RunFolder& folder) {
+  if (folder.frames().empty()) return 0;
+  namespace fs = std::filesystem;
+  const fs::path file = fs::path(folder.dir()) / folder.frames().back().second;
+  std::error_code ec;
+  double bytes = double(fs::file_size(file, ec));
+  if (ec) return 0;
+  if (file.extension() == ".pvtu")
+    for (const auto& e : fs::directory_iterator(file.parent_path(), ec))
+      if (e.path().filename().string().rfind(file.stem().string() + "_", 0) == 0) bytes += double(fs::file_size(e.path(), ec));
+  return bytes;
+}
+
+// After a frame: once there are grains to measure a frame by, the frames of
+// the whole run (every planned frame with every planned grain) against
+// kFrameWarningBytes; a warning (stderr and run.json) when they exceed it.
+void checkFrameBudget(const io::RunFolder& folder, const Backend& backend, size_t plannedGrains, const RunSchedule& schedule,
+                      bool quiet, nlohmann::json& info, bool& checked) {
+  if (checked || backend.grainCount() == 0) return;
+  checked = true;
+  const double frames = double(schedule.totalSteps / std::max<std::int64_t>(1, schedule.stepsPerSample * schedule.samplesPerFrame) + 2);
+  const double perFrame = lastFrameBytes(folder) * std::max(1.0, double(plannedGrains) / double(backend.grainCount()));
+  const double total = frames * perFrame;
+  if (total <= kFrameWarningBytes) return;
+  char buf[400];
+  std::snprintf(buf, sizeof buf,
+                "the frames of this run will take about %.1f GB (%.0f frames of ~%.1f MB); a larger integration.frame_interval_s "
+                "(now %.3g s) or --per-grain frames take less (docs/checkpoint-resume.md, \"Disk budget\")",
+                total / 1e9, frames, perFrame / 1e6, schedule.frameIntervalS());
+  if (!quiet) std::cerr << "sandpile: warning: " << buf << "\n";
+  info["warnings"].push_back(buf);
+}
+
 }  // namespace
 
 int runValidateCommand(const std::string& scenePath) {
@@ -184,8 +243,9 @@ int runRunCommand(const RunOptions& o) {
   std::string error;
   std::unique_ptr<Backend> backend;
   nlohmann::json previousInfo;
+  io::RunProgress progress;  // what of the folder the checkpoint holds (resume)
   if (resuming) {
-    const std::optional<SolverCheckpoint> checkpoint = io::readCheckpointFile(o.resumeDir + "/checkpoint.bin", error);
+    const std::optional<SolverCheckpoint> checkpoint = io::readCheckpointFile(o.resumeDir + "/checkpoint.bin", error, &progress);
     if (!checkpoint) {
       // A folder the GPU backend wrote has no checkpoint.bin: say so, not just "cannot open".
       std::string backendName;
@@ -219,7 +279,8 @@ int runRunCommand(const RunOptions& o) {
   }
   const std::string dir = resuming ? o.resumeDir : o.outputDir.empty() ? "runs/" + l.scene.name : o.outputDir;
   std::optional<io::RunFolder> folder =
-      resuming ? io::RunFolder::resume(dir, backend->time(), error) : io::RunFolder::create(dir, o.force, error);
+      resuming ? io::RunFolder::resume(dir, backend->time(), progress.energyBytes, progress.energyRows, progress.frames, error)
+               : io::RunFolder::create(dir, o.force, error);
   if (!folder) {
     std::cerr << "sandpile: " << (resuming ? "--resume: " : "") << error << "\n";
     return kExitBadInput;
@@ -270,20 +331,60 @@ int runRunCommand(const RunOptions& o) {
   info["resumes"] = previousInfo.contains("resumes") && previousInfo["resumes"].is_array() ? previousInfo["resumes"] : nlohmann::json::array();
   if (resuming) info["resumes"].push_back({{"from_step", backend->stepCount()}, {"from_time_s", backend->time()}});
 
+  // Reports (a jammed outlet) go to stderr once and into run.json's
+  // "events" and "warnings"; the run goes on to its duration. A resumed run
+  // goes on with the monitor and the events its checkpoint holds.
+  FlowMonitor flow(l.scene);
+  nlohmann::json events = nlohmann::json::array();
+  if (resuming) {
+    flow.restore({progress.flowReported != 0, progress.flowOpened != 0, progress.flowLastLeftS, progress.flowLastInFunnel});
+    events = nlohmann::json::parse(progress.eventsJson, nullptr, false);
+    if (!events.is_array()) events = nlohmann::json::array();
+    for (const nlohmann::json& ev : events)
+      if (ev.contains("message")) info["warnings"].push_back(ev["message"]);
+  }
+
+  // For tests: SANDPILE_STOP_AFTER_WRITE=BOUNDARY:N ends the process
+  // (_exit, as a kill would) right after the N-th write of BOUNDARY
+  // (energy, frame, pvd, checkpoint): a stop at each boundary in turn.
+  const WriteStop stop = writeStopFromEnvironment();
+  int writesSeen = 0;
+  const auto wrote = [&](const char* boundary) {
+    if (stop.boundary == boundary && ++writesSeen == stop.count) std::_Exit(kExitStoppedForTest);
+  };
+  if (!stop.boundary.empty()) folder->setWriteHook(wrote);
+
   // A checkpoint with every frame (CPU): `sandpile run --resume DIR` goes on
-  // from the last one, bit-identically (the frame, energy.csv and the
-  // checkpoint are each written atomically; resume trims what came after).
+  // from the last one, bit-identically. It is the last file to change at a
+  // frame (energy rows, the frame and the .pvd come first), and it counts
+  // the energy.csv bytes and the frames that belong to it: resume drops
+  // whatever came after.
+  bool frameBudgetChecked = resuming;
   const auto writeCheckpoint = [&] {
     SolverCheckpoint c;
-    if (backend->checkpoint(c)) io::writeCheckpointFile(folder->path("checkpoint.bin"), c);
+    if (!backend->checkpoint(c)) return;
+    io::RunProgress p;
+    p.energyBytes = folder->energyBytesOnDisk();
+    p.energyRows = folder->energyRowsOnDisk();
+    p.frames = std::int64_t(folder->frames().size());
+    const FlowMonitor::State f = flow.state();
+    p.flowReported = f.reported ? 1 : 0;
+    p.flowOpened = f.opened ? 1 : 0;
+    p.flowLastLeftS = f.lastLeftS;
+    p.flowLastInFunnel = f.lastInFunnel;
+    p.eventsJson = events.dump();
+    io::writeCheckpointFile(folder->path("checkpoint.bin"), c, p);
+    wrote("checkpoint");
   };
   try {
     if (!resuming) {
       folder->writeScene(io::sceneToJson(l.scene));
       folder->writeFunnelGeometry(l.scene);
       folder->appendEnergy(backend->sample());
+      folder->flushEnergy();
       folder->writeFrame(backend->snapshot(), colors, frameOptions);
       writeCheckpoint();
+      checkFrameBudget(*folder, *backend, l.grains.size(), schedule, o.quiet, info, frameBudgetChecked);
     }
     info["status"] = "running";
     folder->writeRunInfo(info);
@@ -292,10 +393,6 @@ int runRunCommand(const RunOptions& o) {
     return kExitOther;
   }
 
-  // Reports (a jammed outlet) go to stderr once and into run.json's
-  // "events" and "warnings"; the run goes on to its duration.
-  FlowMonitor flow(l.scene);
-  nlohmann::json events = nlohmann::json::array();
   const auto watchFlow = [&](const EnergySample& e, bool progressLine) {  // every sample after t = 0
     const std::optional<FlowEvent> ev = flow.observe(e);
     if (!ev) return;
@@ -316,9 +413,10 @@ int runRunCommand(const RunOptions& o) {
     watchFlow(sample, tty);
   };
   hooks.frameDue = [&] {
-    folder->writeFrame(backend->snapshot(), colors, frameOptions);
     folder->flushEnergy();
+    folder->writeFrame(backend->snapshot(), colors, frameOptions);
     writeCheckpoint();
+    checkFrameBudget(*folder, *backend, l.grains.size(), schedule, o.quiet, info, frameBudgetChecked);
   };
   hooks.progress = [&] {
     const auto now = std::chrono::steady_clock::now();

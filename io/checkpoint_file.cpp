@@ -11,7 +11,8 @@ namespace sp::io {
 namespace {
 
 constexpr char kMagic[8] = {'S', 'P', 'C', 'K', 'P', 'T', '\n', '\0'};
-constexpr std::uint32_t kVersion = 1;
+// 2: the neighbour lists as built, and the run folder's progress (RunProgress).
+constexpr std::uint32_t kVersion = 2;
 // Arrays longer than this are a corrupted length, not a real run.
 constexpr std::uint64_t kMaxElements = std::uint64_t(1) << 34;
 
@@ -140,6 +141,12 @@ void fields(IO& io, SolverCheckpoint& c) {
   arr(c.pairRollingSpring, "pair_rolling_spring");
   arr(c.wallSpring, "wall_spring");
   arr(c.wallRollingSpring, "wall_rolling_spring");
+  arr(c.listPosition, "list_position");
+  io.scalar(c.listGateOpen);
+  arr(c.pairHeld, "pair_held");
+  arr(c.wallHeld, "wall_held");
+  arr(c.wallGap, "wall_gap");
+  arr(c.wallCheckPosition, "wall_check_position");
   io.scalar(c.stepsSinceReorder);
   io.scalar(c.nextGrainId);
   io.scalar(c.removedGrains);
@@ -156,6 +163,18 @@ void fields(IO& io, SolverCheckpoint& c) {
   io.scalar(c.insertionWaitSteps);
   io.scalar(c.lastInsertionTimeS);
   io.text(c.insertionRngState);
+}
+
+template <class IO>
+void progressFields(IO& io, RunProgress& p) {
+  io.scalar(p.energyBytes);
+  io.scalar(p.energyRows);
+  io.scalar(p.frames);
+  io.scalar(p.flowReported);
+  io.scalar(p.flowOpened);
+  io.scalar(p.flowLastLeftS);
+  io.scalar(p.flowLastInFunnel);
+  io.text(p.eventsJson);
 }
 
 // Sizes that must agree for the state to be usable at all.
@@ -175,7 +194,8 @@ std::string consistency(const SolverCheckpoint& c) {
         same(c.asleep.size(), ng, "asleep"), same(c.bodyOffset.size(), ns, "body_offset"),
         same(c.pairSpring.size(), c.pairKey.size(), "pair_spring"),
         same(c.pairRollingSpring.size(), c.pairKey.size(), "pair_rolling_spring"),
-        same(c.wallRollingSpring.size(), c.wallSpring.size(), "wall_rolling_spring")})
+        same(c.wallRollingSpring.size(), c.wallSpring.size(), "wall_rolling_spring"),
+        same(c.wallCheckPosition.size(), c.wallGap.size(), "wall_check_position")})
     if (!e.empty()) return e;
   if (!c.wallSpring.empty() && c.wallSpring.size() != 3 * ns) return "wall_spring must hold 3 entries per sphere";
   size_t spheres = 0;
@@ -185,24 +205,29 @@ std::string consistency(const SolverCheckpoint& c) {
     spheres += size_t(c.sphereCount[g]);
   }
   if (spheres != ns) return "the grains' sphere counts do not add up to the spheres stored";
+  if (!c.listPosition.empty() && c.listPosition.size() != ns) return "list_position must hold one entry per sphere";
+  if (!c.wallHeld.empty() && c.wallHeld.size() != ns) return "wall_held must hold one entry per sphere";
+  if (!c.wallGap.empty() && c.wallGap.size() != ns) return "wall_gap must hold one entry per sphere";
   if (c.step < 0 || c.substepCount < c.step) return "negative or inconsistent step counts";
   return "";
 }
 
 }  // namespace
 
-std::string encodeCheckpoint(const SolverCheckpoint& in) {
+std::string encodeCheckpoint(const SolverCheckpoint& in, const RunProgress& progress) {
   Writer w;
   w.bytes().append(kMagic, sizeof kMagic);
   w.scalar(kVersion);
   SolverCheckpoint c = in;  // fields() takes a mutable reference for both directions
   fields(w, c);
+  RunProgress p = progress;
+  progressFields(w, p);
   const std::uint64_t sum = fnv1a(w.bytes().data(), w.bytes().size());
   w.scalar(sum);
   return std::move(w.bytes());
 }
 
-std::optional<SolverCheckpoint> decodeCheckpoint(const std::string& bytes, std::string& error) {
+std::optional<SolverCheckpoint> decodeCheckpoint(const std::string& bytes, std::string& error, RunProgress* progress) {
   if (bytes.size() < sizeof kMagic + 4 + 8 || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
     error = "not a sandpile checkpoint (bad magic or too short)";
     return std::nullopt;
@@ -220,11 +245,14 @@ std::optional<SolverCheckpoint> decodeCheckpoint(const std::string& bytes, std::
   std::uint32_t version = 0;
   r.scalar(version);
   if (version != kVersion) {
-    error = "checkpoint version " + std::to_string(version) + ", this program reads version " + std::to_string(kVersion);
+    error = "checkpoint version " + std::to_string(version) + ", this program reads version " + std::to_string(kVersion) +
+            (version < kVersion ? " (written by an older sandpile: run the scene again)" : "");
     return std::nullopt;
   }
   SolverCheckpoint c;
   fields(r, c);
+  RunProgress p;
+  progressFields(r, p);
   if (r.ok() && r.at() != body) r.fail("trailing bytes after the last field");
   if (!r.ok()) {
     error = r.error();
@@ -234,12 +262,19 @@ std::optional<SolverCheckpoint> decodeCheckpoint(const std::string& bytes, std::
     error = e;
     return std::nullopt;
   }
+  if (p.energyBytes < 0 || p.energyRows < 0 || p.frames < 0 || (p.energyRows > 0 && p.energyBytes <= 0)) {
+    error = "negative or inconsistent run-folder counts";
+    return std::nullopt;
+  }
+  if (progress) *progress = p;
   return c;
 }
 
-void writeCheckpointFile(const std::string& path, const SolverCheckpoint& c) { writeFileAtomically(path, encodeCheckpoint(c)); }
+void writeCheckpointFile(const std::string& path, const SolverCheckpoint& c, const RunProgress& progress) {
+  writeFileAtomically(path, encodeCheckpoint(c, progress));
+}
 
-std::optional<SolverCheckpoint> readCheckpointFile(const std::string& path, std::string& error) {
+std::optional<SolverCheckpoint> readCheckpointFile(const std::string& path, std::string& error, RunProgress* progress) {
   std::ifstream f(path, std::ios::binary);
   if (!f) {
     error = path + ": cannot open";
@@ -248,7 +283,7 @@ std::optional<SolverCheckpoint> readCheckpointFile(const std::string& path, std:
   std::ostringstream ss;
   ss << f.rdbuf();
   std::string why;
-  std::optional<SolverCheckpoint> c = decodeCheckpoint(ss.str(), why);
+  std::optional<SolverCheckpoint> c = decodeCheckpoint(ss.str(), why, progress);
   if (!c) error = path + ": " + why;
   return c;
 }

@@ -1,6 +1,11 @@
 #include "io/run_writer.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -132,17 +137,34 @@ std::optional<RunFolder> RunFolder::create(const std::string& dir, bool force, s
   return RunFolder(dir);
 }
 
-std::optional<RunFolder> RunFolder::resume(const std::string& dir, double timeS, std::string& error) {
+namespace {
+
+// The frame index of frames/frame_NNNNNN.vtu, .pvtu or a piece frame_NNNNNN_K.vtu; -1 for other files.
+long frameIndexOf(const std::string& name) {
+  if (name.rfind("frame_", 0) != 0 || name.size() < 12) return -1;
+  long index = 0;
+  for (size_t i = 6; i < 12; ++i) {
+    if (name[i] < '0' || name[i] > '9') return -1;
+    index = index * 10 + (name[i] - '0');
+  }
+  return index;
+}
+
+}  // namespace
+
+std::optional<RunFolder> RunFolder::resume(const std::string& dir, double timeS, std::int64_t energyBytes, std::int64_t energyRows,
+                                           std::int64_t frameCount, std::string& error) {
   RunFolder folder(dir);
   std::error_code ec;
   if (!fs::is_directory(fs::path(dir) / "frames", ec)) {
     error = dir + " is not a run folder (no frames/ folder)";
     return std::nullopt;
   }
-  // energy.csv: the header, then rows up to timeS (written atomically, so
-  // every row is whole; a row that does not parse means another file).
+  // energy.csv: the header, then rows up to the checkpoint. Rows are
+  // appended, so a kill may have cut the last one: only the bytes the
+  // checkpoint counts are read, and everything after them goes.
   const std::string energyPath = folder.path("energy.csv");
-  std::ifstream energy(energyPath);
+  std::ifstream energy(energyPath, std::ios::binary);
   std::string line;
   if (!energy || !std::getline(energy, line) || line != energyCsvHeader()) {
     const std::string header = energyCsvHeader();
@@ -153,35 +175,52 @@ std::optional<RunFolder> RunFolder::resume(const std::string& dir, double timeS,
       error = energyPath + ": missing, or not the header of a sandpile energy.csv";
     return std::nullopt;
   }
-  for (size_t row = 2; std::getline(energy, line); ++row) {
-    if (line.empty()) continue;
+  std::int64_t keptBytes = std::int64_t(line.size()) + 1, keptRows = 0;
+  double lastTime = -1;
+  for (size_t row = 2; keptBytes < energyBytes && std::getline(energy, line); ++row) {
+    const bool whole = !energy.eof();  // ended by a newline
     char* end = nullptr;
     const double t = std::strtod(line.c_str(), &end);
-    if (end == line.c_str() || *end != ',' || !std::isfinite(t)) {
+    if (line.empty() || !whole || end == line.c_str() || *end != ',' || !std::isfinite(t)) {
       error = energyPath + ":" + std::to_string(row) + ": the row does not start with a time";
       return std::nullopt;
     }
-    if (t > timeS) break;
-    folder.energy_.push_back(line);
+    keptBytes += std::int64_t(line.size()) + 1;
+    ++keptRows;
+    lastTime = t;
   }
-  if (folder.energy_.empty()) {
+  if (keptRows == 0) {
     error = energyPath + ": no row at or before the checkpoint time " + g17(timeS) + " s";
     return std::nullopt;
   }
-  // sandpile.pvd: frames up to timeS; later frames' files go.
+  if ((keptBytes != energyBytes || keptRows != energyRows || lastTime != timeS)) {
+    error = energyPath + ": holds " + std::to_string(keptRows) + " rows in its first " + std::to_string(keptBytes) +
+            " bytes, the last at t = " + g17(lastTime) + " s; the checkpoint counts " + std::to_string(energyRows) + " rows in " +
+            std::to_string(energyBytes) + " bytes up to t = " + g17(timeS) + " s: the file does not belong to this checkpoint";
+    return std::nullopt;
+  }
+  energy.close();
+  if (::truncate(energyPath.c_str(), off_t(keptBytes)) != 0) {
+    error = "cannot truncate " + energyPath + ": " + std::strerror(errno);
+    return std::nullopt;
+  }
+  folder.energyBytesOnDisk_ = keptBytes;
+  folder.energyRowsOnDisk_ = keptRows;
+  // sandpile.pvd: the frames the checkpoint counts; later frames' files go, and so do files of frames past them that a kill
+  // stopped before the .pvd listed them.
   std::vector<PvdFrame> frames;
   if (!readPvd(folder.path("sandpile.pvd"), frames, error)) return std::nullopt;
-  for (const PvdFrame& f : frames) {
-    if (f.timeS <= timeS) {
-      folder.frames_.emplace_back(f.timeS, f.file);
-      continue;
-    }
-    const fs::path file = fs::path(dir) / f.file;
-    const std::string stem = file.stem().string();
-    fs::remove(file, ec);
-    if (file.extension() == ".pvtu")  // and its pieces stem_K.vtu
-      for (const auto& e : fs::directory_iterator(file.parent_path(), ec))
-        if (e.path().filename().string().rfind(stem + "_", 0) == 0) fs::remove(e.path(), ec);
+  if (std::int64_t(frames.size()) < frameCount) {
+    error = folder.path("sandpile.pvd") + ": lists " + std::to_string(frames.size()) + " frames, the checkpoint counts " +
+            std::to_string(frameCount) + ": the file does not belong to this checkpoint";
+    return std::nullopt;
+  }
+  for (const PvdFrame& f : frames)
+    if (std::int64_t(folder.frames_.size()) < frameCount) folder.frames_.emplace_back(f.timeS, f.file);
+  const long firstDropped = long(folder.frames_.size());
+  for (const auto& e : fs::directory_iterator(fs::path(dir) / "frames", ec)) {
+    const long index = frameIndexOf(e.path().filename().string());
+    if (index >= firstDropped) fs::remove(e.path(), ec);
   }
   // Temporaries of an atomic write that a kill interrupted.
   for (const fs::path& d : {fs::path(dir), fs::path(dir) / "frames"})
@@ -190,7 +229,6 @@ std::optional<RunFolder> RunFolder::resume(const std::string& dir, double timeS,
       if (name.size() > 1 && name[0] == '.' && name.find(".tmp.") != std::string::npos) fs::remove(e.path(), ec);
     }
   folder.writePvd();
-  folder.flushEnergy();
   return folder;
 }
 
@@ -207,15 +245,39 @@ void RunFolder::appendEnergy(const EnergySample& sample) {
     ++skippedNonFinite_;
     return;
   }
-  energy_.push_back(energyCsvRow(sample));
+  (pendingEnergy_ += energyCsvRow(sample)) += '\n';
+  ++pendingRows_;
 }
 
 void RunFolder::flushEnergy() {
-  std::string text = energyCsvHeader();
-  text += "\n";
-  text.reserve(text.size() + energy_.size() * 300);
-  for (const std::string& row : energy_) (text += row) += "\n";
-  writeText("energy.csv", text);
+  const std::string energyPath = path("energy.csv");
+  if (energyBytesOnDisk_ == 0) {  // the first flush: the header, atomically, then rows are appended
+    const std::string header = std::string(energyCsvHeader()) + "\n";
+    writeText("energy.csv", header);
+    energyBytesOnDisk_ = std::int64_t(header.size());
+  }
+  if (pendingEnergy_.empty()) return;
+  // One open, write and sync a frame: a kill leaves the rows up to some
+  // byte, and resume keeps only what the checkpoint counts.
+  const int fd = ::open(energyPath.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error("cannot append to " + energyPath + ": " + std::strerror(errno));
+  size_t done = 0;
+  while (done < pendingEnergy_.size()) {
+    const ssize_t n = ::write(fd, pendingEnergy_.data() + done, pendingEnergy_.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const std::string why = std::strerror(errno);
+      ::close(fd);
+      throw std::runtime_error("cannot append to " + energyPath + ": " + why);
+    }
+    done += size_t(n);
+  }
+  if (::fdatasync(fd) != 0 || ::close(fd) != 0) throw std::runtime_error("cannot sync " + energyPath + ": " + std::strerror(errno));
+  energyBytesOnDisk_ += std::int64_t(pendingEnergy_.size());
+  energyRowsOnDisk_ += pendingRows_;
+  pendingEnergy_.clear();
+  pendingRows_ = 0;
+  wrote("energy");
 }
 
 std::string RunFolder::writeFrame(const Snapshot& snapshot, const std::vector<std::array<double, 3>>& colors,
@@ -234,8 +296,10 @@ std::string RunFolder::writeFrame(const Snapshot& snapshot, const std::vector<st
                   : options.perGrain ? writeGrainVtu(full, snapshot, colors, options, error)
                                      : writeSnapshotVtu(full, snapshot, colors, options, error);
   if (!ok) throw std::runtime_error(error);
+  wrote("frame");
   frames_.emplace_back(snapshot.timeS, name);
   writePvd();
+  wrote("pvd");
   return full;
 }
 

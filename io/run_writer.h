@@ -5,6 +5,8 @@
 // point leaves only complete files. Write failures throw std::runtime_error
 // naming the file.
 #include <array>
+#include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -41,12 +43,17 @@ class RunFolder {
   /// (the ones listed above, frames/frame_*.vtu and analysis/) are removed and
   /// anything else is left alone. On failure returns nullopt and sets `error`.
   static std::optional<RunFolder> create(const std::string& dir, bool force, std::string& error);
-  /// Reopens the run folder `dir` to go on from simulation time `timeS` (its
-  /// checkpoint): keeps the energy.csv rows and the .pvd frames up to that
-  /// time, removes the files of later frames and left-over temporaries, so
-  /// the run goes on without a gap or a duplicate row. nullopt and `error`
-  /// (naming the file) when the folder is not a run or its files are bad.
-  static std::optional<RunFolder> resume(const std::string& dir, double timeS, std::string& error);
+  /// Reopens the run folder `dir` to go on from its checkpoint at
+  /// simulation time `timeS`, keeping exactly what the checkpoint says
+  /// belongs to it: the first `energyBytes` of energy.csv (`energyRows`
+  /// rows, the last at `timeS`; later bytes, a row cut by a kill among them,
+  /// are truncated) and the first `frames` frames of the .pvd (later frames'
+  /// files go, also ones written before a kill stopped the .pvd), and
+  /// removing left-over temporaries, so the run goes on without a gap or a
+  /// duplicate row. nullopt and `error` (naming the file) when the folder is
+  /// not a run or its files do not belong to the checkpoint.
+  static std::optional<RunFolder> resume(const std::string& dir, double timeS, std::int64_t energyBytes, std::int64_t energyRows,
+                                         std::int64_t frames, std::string& error);
 
   const std::string& dir() const { return dir_; }
   /// dir/name
@@ -55,15 +62,27 @@ class RunFolder {
   void writeScene(const nlohmann::json& scene);   // scene.json
   void writeRunInfo(const nlohmann::json& info);  // run.json
 
-  /// Keeps the row in memory; flushEnergy() rewrites energy.csv with all rows.
-  /// A sample with a NaN or inf (the state a numerical failure stopped at) is
-  /// left out, and so is such a snapshot by writeFrame() (which then returns
-  /// "") and writeFinalGrains(): run.json's diagnostic describes that state.
+  /// Keeps the row until flushEnergy(), which appends the rows kept since
+  /// the last flush to energy.csv and syncs it to disk: the writer holds at
+  /// most one frame interval of rows, and a run's writing costs the same
+  /// per row however long it is. (energy.csv is made, with its header,
+  /// when the first row is flushed.) A sample with a NaN or inf (the state
+  /// a numerical failure stopped at) is left out, and so is such a snapshot
+  /// by writeFrame() (which then returns "") and writeFinalGrains():
+  /// run.json's diagnostic describes that state.
   void appendEnergy(const EnergySample& sample);
   /// Samples and snapshots left out because they were not finite.
   int skippedNonFinite() const { return skippedNonFinite_; }
   void flushEnergy();
-  size_t energyRows() const { return energy_.size(); }
+  /// Rows appended (flushed or not), and the bytes and rows on disk.
+  size_t energyRows() const { return size_t(energyRowsOnDisk_ + pendingRows_); }
+  std::int64_t energyBytesOnDisk() const { return energyBytesOnDisk_; }
+  std::int64_t energyRowsOnDisk() const { return energyRowsOnDisk_; }
+
+  /// Called after each write that a stop may fall behind: "energy" (rows
+  /// flushed), "frame" (a frame's files), "pvd" (the .pvd rewritten). For
+  /// the tests that stop a run at each write boundary in turn.
+  void setWriteHook(std::function<void(const char* boundary)> hook) { writeHook_ = std::move(hook); }
 
   /// Writes frames/frame_NNNNNN.vtu (N = frames written so far; .pvtu plus
   /// pieces when options.partitions > 1) and rewrites sandpile.pvd listing
@@ -84,8 +103,14 @@ class RunFolder {
   void writeText(const std::string& name, const std::string& text);
   void writePvd();
 
+  void wrote(const char* boundary) {
+    if (writeHook_) writeHook_(boundary);
+  }
+
   std::string dir_;
-  std::vector<std::string> energy_;  // formatted rows
+  std::string pendingEnergy_;  // formatted rows not yet appended to energy.csv
+  std::int64_t pendingRows_ = 0, energyRowsOnDisk_ = 0, energyBytesOnDisk_ = 0;
+  std::function<void(const char*)> writeHook_;
   std::vector<std::pair<double, std::string>> frames_;
   int skippedNonFinite_ = 0;
 };

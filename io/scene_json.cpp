@@ -1,5 +1,6 @@
 #include "io/scene_json.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -188,8 +189,14 @@ void readIntegration(ObjectReader&& r, Integration& in) {
   r.enumeration("integrator", in.scheme, kIntegrator);
   r.number("time_step_s", in.timeStepS);
   r.number("sample_interval_s", in.sampleIntervalS);
+  const bool frameIntervalGiven = r.has("frame_interval_s");
   r.number("frame_interval_s", in.frameIntervalS);
   r.number("duration_s", in.durationS);
+  // Without a frame interval of its own, a long run writes at most
+  // kDefaultFramesPerRun frames (a 100 s pour at the 10 ms default would
+  // write 10,000 frames: hundreds of GB of a few thousand grains).
+  if (!frameIntervalGiven && std::isfinite(in.durationS) && in.durationS > 0)
+    in.frameIntervalS = std::max(in.frameIntervalS, in.durationS / kDefaultFramesPerRun);
   r.enumeration("time_step_policy", in.policy, kPolicy);
   r.number("min_steps_per_contact", in.minStepsPerContact);
   r.number("max_overlap_ratio", in.maxOverlapRatio);

@@ -93,11 +93,10 @@ class Backend {
   virtual std::string name() const = 0;
   virtual std::string device() const = 0;
   /// Everything needed to go on from this step exactly (solver/checkpoint.h);
-  /// false when the backend cannot (the GPU backend). The CPU backend also
-  /// drops its Verlet lists and wall-culling gaps here, as a restored one
-  /// starts without them, so a run that goes on and a run resumed from the
-  /// checkpoint stay bit-identical.
-  virtual bool checkpoint(SolverCheckpoint& out) {
+  /// false when the backend cannot (the GPU backend). It only reads the
+  /// state: a run's results do not depend on how often it is checkpointed,
+  /// and a run resumed from the checkpoint goes on bit-identically.
+  virtual bool checkpoint(SolverCheckpoint& out) const {
     (void)out;
     return false;
   }

@@ -31,6 +31,19 @@ struct SolverCheckpoint {
   std::vector<std::uint64_t> pairKey;
   std::vector<Vec3d> pairSpring, pairRollingSpring;
   std::vector<Vec3d> wallSpring, wallRollingSpring;
+  // The neighbour lists as the backend holds them (all empty when it holds
+  // none), so that the resumed run uses the same lists, and a checkpoint
+  // changes nothing in the run that takes it: each sphere's position and the
+  // gate at the last build (the lists are rebuilt from them exactly), and
+  // what the steps since have learnt about them: per list entry, whether
+  // its histories may be non-zero; per sphere, which wall parts' histories
+  // may be (bits), and the funnel gap of wall culling with where it was
+  // measured.
+  std::vector<Vec3d> listPosition;
+  std::uint8_t listGateOpen = 1;
+  std::vector<std::uint8_t> pairHeld, wallHeld;
+  std::vector<double> wallGap;
+  std::vector<Vec3d> wallCheckPosition;
   // clocks and counters
   std::int32_t stepsSinceReorder = 0, nextGrainId = 0, removedGrains = 0;
   std::uint8_t gateOpen = 1;

@@ -124,6 +124,7 @@ class CpuSolver final : public Backend {
     sleepSpeed_ = Real(scene.savings.sleepSpeedMps);
     wakeMargin_ = Real(scene.savings.wakeMarginRatio * maxR);
     if (resume) {
+      restoreLists(*resume);
       updateSpheres();  // a snapshot before the first step shows the spheres
       return;           // forces, torques and histories come from the checkpoint
     }
@@ -131,11 +132,12 @@ class CpuSolver final : public Backend {
     clearHistory();   // the springs start stretching in the first step
   }
 
-  // Everything to go on exactly: see solver/checkpoint.h. The lists and the
-  // wall-culling gaps are not saved: this run drops them here, as a restored
-  // one starts without them, so both rebuild them at the next step from the
-  // same state and stay bit-identical.
-  bool checkpoint(SolverCheckpoint& c) override {
+  // Everything to go on exactly: see solver/checkpoint.h. Only reads the
+  // state, so a run's results do not depend on how often it is
+  // checkpointed. The lists are saved as the positions they were built from
+  // (restoreLists builds the same ones again), their histories by the pairs'
+  // stable keys.
+  bool checkpoint(SolverCheckpoint& c) const override {
     c = SolverCheckpoint{};
     c.backend = name();
     c.step = steps_;
@@ -164,20 +166,27 @@ class CpuSolver final : public Backend {
       c.bodyOffset.push_back(Vec3d(bodyOffset_[s]));
       c.radius.push_back(double(radius_[s]));
     }
-    if (history_) {
-      harvestHistory();  // parks the lists' histories (or they are pending already)
-      ensureCarried();   // ... and keys them
-      for (const CarriedContact& h : carried_) {
+    if (history_)
+      for (const CarriedContact& h : keyedHistories()) {
         c.pairKey.push_back(h.key);
         c.pairSpring.push_back(Vec3d(h.spring));
         c.pairRollingSpring.push_back(Vec3d(h.rollingSpring));
       }
-    }
     if (pairPath_)
       for (size_t k = 0; k < wallSpring_.size(); ++k) {
         c.wallSpring.push_back(Vec3d(wallSpring_[k]));
         c.wallRollingSpring.push_back(Vec3d(wallRolling_[k]));
       }
+    if (useLists_ && listsBuilt()) {
+      for (const real3& x : listPos_) c.listPosition.push_back(Vec3d(x));
+      c.listGateOpen = listGateOpen_ ? 1 : 0;
+      if (pairPath_ && pairHeld_.size() == listPartner_.size()) c.pairHeld = pairHeld_;
+      if (pairPath_ && wallHeld_.size() == spherePos_.size()) c.wallHeld = wallHeld_;
+    }
+    for (size_t s = 0; s < wallGap_.size(); ++s) {
+      c.wallGap.push_back(double(wallGap_[s]));
+      c.wallCheckPosition.push_back(Vec3d(wallCheckPos_[s]));
+    }
     c.stepsSinceReorder = stepsSinceReorder_;
     c.nextGrainId = nextId_;
     c.removedGrains = removed_;
@@ -196,9 +205,6 @@ class CpuSolver final : public Backend {
     std::ostringstream rng;
     rng << insertionRng_;
     c.insertionRngState = rng.str();
-    // Drop what a restored run does not have (the history stays in carried_).
-    listStart_.clear();
-    std::fill(wallGap_.begin(), wallGap_.end(), Real(-1));
     return true;
   }
 
@@ -333,12 +339,7 @@ class CpuSolver final : public Backend {
       radius_.push_back(Real(c.radius[s]));
     }
     resizeSphereArrays();
-    wallHeld_.clear();
-    if (pairPath_ && c.wallSpring.size() == wallSpring_.size())
-      for (size_t k = 0; k < wallSpring_.size(); ++k) {
-        wallSpring_[k] = real3(c.wallSpring[k]);
-        wallRolling_[k] = real3(c.wallRollingSpring[k]);
-      }
+    wallHeld_.clear();  // (restoreLists takes the wall springs and flags)
     carried_.clear();
     for (size_t k = 0; k < c.pairKey.size(); ++k)
       carried_.push_back({c.pairKey[k], real3(c.pairSpring[k]), real3(c.pairRollingSpring[k])});
@@ -367,6 +368,41 @@ class CpuSolver final : public Backend {
       rng >> insertionRng_;
     }
   }
+
+  // The lists of a checkpoint, as they were: built again from the spheres'
+  // positions and the gate at their build (the same grid, the same pairs in
+  // the same order, the same pair-stage chunks), the histories taken by key,
+  // then what the steps since had learnt (held flags, culling gaps) and the
+  // wall springs as they are now (the build forgets the wall histories of
+  // spheres away from the walls; they were forgotten at the first build).
+  void restoreLists(const SolverCheckpoint& c) {
+    const size_t n = spherePos_.size();
+    if (useLists_ && n > 0 && c.listPosition.size() == n) {
+      for (size_t s = 0; s < n; ++s) spherePos_[s] = real3(c.listPosition[s]);
+      const bool gateNow = gateOpen_;
+      gateOpen_ = c.listGateOpen != 0;
+      buildGrid();
+      buildNeighbourLists();
+      gateOpen_ = gateNow;
+      listBuilds_ = c.listBuilds;
+      if (pairPath_ && c.pairHeld.size() == pairHeld_.size()) pairHeld_ = c.pairHeld;
+      if (pairPath_ && c.wallHeld.size() == n) wallHeld_ = c.wallHeld;
+    }
+    if (pairPath_ && c.wallSpring.size() == wallSpring_.size())
+      for (size_t k = 0; k < wallSpring_.size(); ++k) {
+        wallSpring_[k] = real3(c.wallSpring[k]);
+        wallRolling_[k] = real3(c.wallRollingSpring[k]);
+      }
+    if (c.wallGap.size() == n && c.wallCheckPosition.size() == n)
+      for (size_t s = 0; s < n; ++s) {
+        wallGap_[s] = Real(c.wallGap[s]);
+        wallCheckPos_[s] = real3(c.wallCheckPosition[s]);
+      }
+  }
+
+  // The lists match the sphere numbering (between steps they always do
+  // where lists are used, once the first force pass has built them).
+  bool listsBuilt() const { return listStart_.size() == spherePos_.size() + 1 && listPos_.size() == spherePos_.size(); }
 
   // Appends one grain (and its spheres) at the end of the arrays, under a
   // fresh id; the caller re-sizes the per-sphere arrays afterwards.
@@ -721,6 +757,7 @@ class CpuSolver final : public Backend {
     if (pairPath_) restoreHistory();
     if (pairPath_) pairHeld_.assign(listPartner_.size(), std::uint8_t(1));  // any history may be non-zero until the batched stage looks
     listPos_ = spherePos_;
+    listGateOpen_ = gateOpen_;
     buildWallCandidates();
     ++listBuilds_;
   }
@@ -836,6 +873,35 @@ class CpuSolver final : public Backend {
     real3 spring, rollingSpring;
     bool operator<(const CarriedContact& o) const { return key < o.key; }
   };
+
+  // The pairs' histories by stable key (sorted), seen from the lower
+  // identity: of the lists as they stand, or of the parked ones. Every
+  // entry whose springs are not both +0 bit for bit is kept (a -0 or a
+  // spring too small to square is a value too), so restoring them by key
+  // gives each entry its bits back (times the sign twice: exact).
+  std::vector<CarriedContact> keyedHistories() const {
+    std::vector<CarriedContact> out;
+    if (carriedPending_) {
+      // parked, not yet taken back: the keyed form of the parked lists
+      if (carriedReady_) return carried_;
+      for (size_t s = 0; s < parkedUid_.size(); ++s)
+        for (unsigned k = parkedStart_[s], e = parkedStart_[s + 1]; k < e; ++k)
+          addKeyed(out, parkedUid_[s], parkedUid_[size_t(parkedPartner_[k])], parkedSpring_[k].v, parkedRolling_[k].v);
+    } else if (listsBuilt() && pairSpring_.size() == listPartner_.size()) {
+      for (size_t s = 0; s + 1 < listStart_.size(); ++s)
+        for (unsigned k = listStart_[s], e = listStart_[s + 1]; k < e; ++k)
+          addKeyed(out, sphereUid(int(s)), sphereUid(listPartner_[k]), pairSpring_[k].v, pairRolling_[k].v);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+  static void addKeyed(std::vector<CarriedContact>& out, std::uint32_t a, std::uint32_t b, const real3& spring,
+                       const real3& rollingSpring) {
+    static constexpr real3 kZero{};
+    if (std::memcmp(&spring, &kZero, sizeof kZero) == 0 && std::memcmp(&rollingSpring, &kZero, sizeof kZero) == 0) return;
+    const Real sign = a < b ? Real(1) : Real(-1);
+    out.push_back({pairKey(a, b), spring * sign, rollingSpring * sign});
+  }
 
   // Before the lists are rebuilt or the spheres renumbered, the lists and
   // their histories are parked as they are, with each sphere's stable
@@ -2051,6 +2117,7 @@ class CpuSolver final : public Backend {
   bool wallCandidatesValid_ = false;
   std::vector<CarriedContact> carried_;
   std::vector<real3> listPos_;
+  bool listGateOpen_ = true;  // the gate as the lists were built (their wall candidates)
   bool movedHalfSkin_ = false;  // updateSpheres' test: some sphere has moved half the skin since the lists were built
   std::int64_t listBuilds_ = 0, wakeUps_ = 0;
   // wall culling (savings.wall_culling): where each sphere's funnel gap was measured

@@ -41,6 +41,22 @@ class FlowMonitor {
   bool active() const { return active_; }
   bool reported() const { return reported_; }
 
+  /// What it has seen so far, for a checkpoint: a resumed run's monitor
+  /// goes on from it (a jam that began before the checkpoint is reported
+  /// when it would have been without the stop).
+  struct State {
+    bool reported = false, opened = false;
+    double lastLeftS = 0;
+    int lastInFunnel = -1;
+  };
+  State state() const { return {reported_, opened_, lastLeftS_, lastInFunnel_}; }
+  void restore(const State& s) {
+    reported_ = s.reported;
+    opened_ = s.opened;
+    lastLeftS_ = s.lastLeftS;
+    lastInFunnel_ = s.lastInFunnel;
+  }
+
  private:
   bool active_ = false, reported_ = false, opened_ = false;
   double windowS_, gateOpenS_ = 0, outletRadiusM_ = 0, grainSizeM_ = 0;

@@ -109,11 +109,14 @@ struct ExplicitGrain {
   int layer = 0;
 };
 
+/// The most frames a run writes when its scene gives no frame_interval_s.
+inline constexpr double kDefaultFramesPerRun = 1000;
+
 struct Integration {
   Integrator scheme = Integrator::SymplecticEuler;
   double timeStepS = 10e-6;
   double sampleIntervalS = 100e-6;
-  double frameIntervalS = 10e-3;
+  double frameIntervalS = 10e-3;  // without one in the scene file: at least duration_s / kDefaultFramesPerRun
   double durationS = 0.3;
   TimeStepPolicy policy = TimeStepPolicy::Refuse;
   double minStepsPerContact = 10.0;   // stable step = contact duration / this
