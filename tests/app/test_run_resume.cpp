@@ -117,6 +117,72 @@ TEST(RunResume, KilledAtRandomMomentsAndResumedEqualsTheUninterruptedRun) {
   fs::remove_all(root);
 }
 
+// A run stopped right after each write of a frame in turn (the energy rows,
+// the frame's file, the .pvd, the checkpoint), at the start, at the first
+// frame and mid-run, also while resuming: resumed, it ends with the bytes of
+// the uninterrupted run. A folder stopped before its first checkpoint is
+// refused by --resume with a message naming checkpoint.bin (exit 2).
+TEST(RunResume, StoppedAtEachWriteBoundaryAndResumedEqualsTheUninterruptedRun) {
+  const fs::path root = test::tempDir("sandpile-resume-", "boundary");
+  fs::create_directories(root);
+  const fs::path scene = root / "scene.json";
+  std::ofstream(scene) << resumeScene(0.03).dump(2);  // 7 frames
+  ASSERT_EQ(test::run("run " + scene.string() + " -o " + (root / "whole").string() + " --quiet --threads 1").code, 0);
+  int resumed = 0, refused = 0;
+  for (const char* boundary : {"energy", "frame", "pvd", "checkpoint"})
+    for (int nth : {1, 2, 5}) {
+      SCOPED_TRACE(std::string(boundary) + ":" + std::to_string(nth));
+      const fs::path dir = root / (std::string(boundary) + std::to_string(nth));
+      const std::string stop = "SANDPILE_STOP_AFTER_WRITE=" + std::string(boundary) + ":" + std::to_string(nth);
+      const test::Result first = test::run("run " + scene.string() + " -o " + dir.string() + " --quiet --threads 1", stop);
+      ASSERT_EQ(first.code, 75) << "the run did not stop at the write: " << first.output;
+      if (!fs::exists(dir / "checkpoint.bin")) {
+        EXPECT_EQ(nth, 1) << "only the start comes before the first checkpoint";
+        const test::Result r = test::run("run --resume " + dir.string() + " --quiet --threads 1");
+        EXPECT_EQ(r.code, 2) << r.output;
+        EXPECT_NE(r.output.find("checkpoint.bin"), std::string::npos) << r.output;
+        ++refused;
+        continue;
+      }
+      if (nth == 5 && std::string(boundary) == "energy") {
+        // A kill in the middle of the append leaves part of a row.
+        std::ofstream(dir / "energy.csv", std::ios::app) << "0.0251,1.2";
+      }
+      if (nth == 2) {  // stopped again while resuming, a frame later
+        const test::Result again = test::run("run --resume " + dir.string() + " --quiet --threads 1", stop);
+        ASSERT_EQ(again.code, 75) << again.output;
+      }
+      const test::Result r = test::run("run --resume " + dir.string() + " --quiet --threads 1");
+      ASSERT_EQ(r.code, 0) << r.output;
+      expectSameRun(root / "whole", dir);
+      ++resumed;
+    }
+  EXPECT_EQ(refused, 3) << "energy:1, frame:1 and pvd:1 come before the first checkpoint";
+  EXPECT_EQ(resumed, 9);
+  fs::remove_all(root);
+}
+
+// Checkpoints change nothing: frames (and checkpoints) every 1 ms and every
+// 100 ms give the same energy.csv and final grains, byte for byte.
+TEST(RunResume, TheFrameIntervalDoesNotChangeTheResults) {
+  const fs::path root = test::tempDir("sandpile-resume-", "interval");
+  fs::create_directories(root);
+  json often = resumeScene(0.1), rarely = resumeScene(0.1);
+  often["integration"]["frame_interval_s"] = 0.001;
+  rarely["integration"]["frame_interval_s"] = 0.1;
+  std::ofstream(root / "often.json") << often.dump(2);
+  std::ofstream(root / "rarely.json") << rarely.dump(2);
+  ASSERT_EQ(test::run("run " + (root / "often.json").string() + " -o " + (root / "often").string() + " --quiet --threads 1").code, 0);
+  ASSERT_EQ(test::run("run " + (root / "rarely.json").string() + " -o " + (root / "rarely").string() + " --quiet --threads 2").code, 0);
+  for (const char* f : {"energy.csv", "final_grains.csv"})
+    EXPECT_TRUE(readAll(root / "often" / f) == readAll(root / "rarely" / f)) << f << " depends on the frame interval";
+  EXPECT_EQ(json::parse(readAll(root / "often" / "run.json"))["frames"], 101);
+  EXPECT_EQ(json::parse(readAll(root / "rarely" / "run.json"))["frames"], 2);
+  EXPECT_EQ(json::parse(readAll(root / "often" / "run.json"))["neighbour_list_builds"],
+            json::parse(readAll(root / "rarely" / "run.json"))["neighbour_list_builds"]);
+  fs::remove_all(root);
+}
+
 TEST(RunResume, LongerDurationExtendsAFinishedRunAsIfItHadBeenThatLong) {
   const fs::path root = test::tempDir("sandpile-resume-", "extend");
   fs::create_directories(root);

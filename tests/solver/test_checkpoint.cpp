@@ -1,7 +1,8 @@
-// Checkpoint and resume on the CPU (issue 12 item 5): a run resumed from a
-// checkpoint (through the checkpoint.bin encoding) goes on bit-identically
-// to the run that wrote it, in double and float, for 1 and 2 threads, with
-// per-contact history, sleeping sets and the continuous fill.
+// Checkpoint and resume on the CPU: a run resumed from a checkpoint
+// (through the checkpoint.bin encoding) goes on bit-identically to the run
+// that wrote it, in double and float, for 1 and 2 threads, with per-contact
+// history, sleeping sets and the continuous fill; and taking checkpoints
+// changes nothing in the run that takes them.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -92,6 +93,65 @@ TEST(Checkpoint, ResumedContinuousFillIsBitIdentical) {
   ASSERT_GT(probe.backend->stats().insertedGrains, 200);
   ASSERT_LT(probe.backend->stats().insertedGrains, 300) << "still inserting when the checkpoint is taken";
   resumeMatches(s, Precision::Double, 1, 1000, 400, 0);  // falling grains: few contacts yet
+}
+
+// Three runs of `steps` steps: one never checkpointed, one checkpointed
+// every `every` steps that goes on, and a chain stopped there and resumed
+// from its encoded checkpoint each time. Taking a checkpoint must change
+// nothing (so a run's frame interval does not change its results) and each
+// resume must go on as if never stopped; all three end bit for bit the
+// same, with the same count of list builds (no rebuild for a checkpoint).
+void checkpointsChangeNothing(const Scene& s, Precision p, int threads, int steps, int every) {
+  // (two plain ones: expectSameState's sample starts each one's next max overlap afresh)
+  Built plain = build(s, p, threads), plain2 = build(s, p, threads), taking = build(s, p, threads);
+  std::unique_ptr<Backend> chain = makeCpuBackend(s, plain.grains, plain.model, p, threads);
+  int resumes = 0;
+  for (int done = 0; done < steps; done += every) {
+    plain.backend->step(every);
+    plain2.backend->step(every);
+    taking.backend->step(every);
+    SolverCheckpoint c;
+    ASSERT_TRUE(taking.backend->checkpoint(c));
+    chain->step(every);
+    if (done + every >= steps) break;  // (a backend just restored has no sphere forces to show yet)
+    ASSERT_TRUE(chain->checkpoint(c));
+    std::string error;
+    const std::optional<SolverCheckpoint> decoded = io::decodeCheckpoint(io::encodeCheckpoint(c), error);
+    ASSERT_TRUE(decoded) << error;
+    chain = makeCpuBackendFromCheckpoint(s, plain.grains, plain.model, *decoded, threads, error);
+    ASSERT_TRUE(chain) << error;
+    ++resumes;
+  }
+  EXPECT_GT(plain.backend->stats().neighbourListBuilds, 3) << "the lists must be rebuilt between checkpoints";
+  {
+    SCOPED_TRACE("checkpointed and gone on");
+    expectSameState(*plain.backend, *taking.backend);
+  }
+  {
+    SCOPED_TRACE("stopped and resumed at each checkpoint");
+    expectSameState(*plain2.backend, *chain);
+  }
+  EXPECT_EQ(resumes, (steps + every - 1) / every - 1);
+}
+
+TEST(Checkpoint, TakingCheckpointsChangesNothingDouble) { checkpointsChangeNothing(pileScene(), Precision::Double, 1, 1800, 61); }
+
+TEST(Checkpoint, TakingCheckpointsChangesNothingFloatTwoThreads) {
+  checkpointsChangeNothing(pileScene(), Precision::Float, 2, 1600, 47);
+}
+
+TEST(Checkpoint, TakingCheckpointsChangesNothingWithVelocityVerletAndSleeping) {
+  Scene s = pileScene();
+  s.integration.scheme = Integrator::VelocityVerlet;
+  s.savings.sleep = true;
+  checkpointsChangeNothing(s, Precision::Double, 2, 1600, 83);
+}
+
+TEST(Checkpoint, TakingCheckpointsChangesNothingInAContinuousFill) {
+  Scene s = pileScene();
+  s.fill.mode = FillMode::Continuous;
+  s.fill.insertionRateGrainsPerS = 25000;
+  checkpointsChangeNothing(s, Precision::Double, 1, 1500, 53);
 }
 
 TEST(Checkpoint, ACheckpointOfAnotherSceneIsRefused) {
