@@ -183,9 +183,10 @@ void checkFrameBudget(const io::RunFolder& folder, const Backend& backend, size_
   const double perFrame = lastFrameBytes(folder) * std::max(1.0, double(plannedGrains) / double(backend.grainCount()));
   const double total = frames * perFrame;
   if (total <= kFrameWarningBytes) return;
-  char buf[400];
+  char buf[512];
   std::snprintf(buf, sizeof buf,
-                "the frames of this run will take about %.1f GB (%.0f frames of ~%.1f MB); a larger integration.frame_interval_s "
+                "the frames of this run will take %.1f GB or more (%.0f frames of ~%.1f MB by the first one; moving grains compress "
+                "less); a larger integration.frame_interval_s "
                 "(now %.3g s) or --per-grain frames take less (docs/checkpoint-resume.md, \"Disk budget\")",
                 total / 1e9, frames, perFrame / 1e6, schedule.frameIntervalS());
   if (!quiet) std::cerr << "sandpile: warning: " << buf << "\n";
@@ -383,8 +384,8 @@ int runRunCommand(const RunOptions& o) {
       folder->appendEnergy(backend->sample());
       folder->flushEnergy();
       folder->writeFrame(backend->snapshot(), colors, frameOptions);
-      writeCheckpoint();
       checkFrameBudget(*folder, *backend, l.grains.size(), schedule, o.quiet, info, frameBudgetChecked);
+      writeCheckpoint();
     }
     info["status"] = "running";
     folder->writeRunInfo(info);
@@ -415,8 +416,8 @@ int runRunCommand(const RunOptions& o) {
   hooks.frameDue = [&] {
     folder->flushEnergy();
     folder->writeFrame(backend->snapshot(), colors, frameOptions);
-    writeCheckpoint();
     checkFrameBudget(*folder, *backend, l.grains.size(), schedule, o.quiet, info, frameBudgetChecked);
+    writeCheckpoint();
   };
   hooks.progress = [&] {
     const auto now = std::chrono::steady_clock::now();

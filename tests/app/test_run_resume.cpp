@@ -183,6 +183,27 @@ TEST(RunResume, TheFrameIntervalDoesNotChangeTheResults) {
   fs::remove_all(root);
 }
 
+// The frames of a run that would fill gigabytes are announced at its start
+// (stderr and run.json); a short run says nothing.
+TEST(RunFolderBudget, FramesOfSeveralGigabytesAreWarnedOfAtTheStart) {
+  const fs::path root = test::tempDir("sandpile-resume-", "budget");
+  fs::create_directories(root);
+  json scene = resumeScene(0.01);
+  scene["integration"]["frame_interval_s"] = 1e-3;
+  std::ofstream(root / "scene.json") << scene.dump(2);
+  // 1,000 s at 1 ms: a million frames. Stopped after the first checkpoint.
+  const test::Result big = test::run("run " + (root / "scene.json").string() + " -o " + (root / "big").string() +
+                                         " --duration 1000 --threads 1",
+                                     "SANDPILE_STOP_AFTER_WRITE=checkpoint:1");
+  EXPECT_EQ(big.code, 75) << big.output;
+  EXPECT_NE(big.output.find("the frames of this run will take"), std::string::npos) << big.output;
+  EXPECT_NE(big.output.find("frame_interval_s"), std::string::npos) << big.output;
+  const test::Result small = test::run("run " + (root / "scene.json").string() + " -o " + (root / "small").string() + " --threads 1");
+  EXPECT_EQ(small.code, 0) << small.output;
+  EXPECT_EQ(small.output.find("the frames of this run will take"), std::string::npos) << small.output;
+  fs::remove_all(root);
+}
+
 TEST(RunResume, LongerDurationExtendsAFinishedRunAsIfItHadBeenThatLong) {
   const fs::path root = test::tempDir("sandpile-resume-", "extend");
   fs::create_directories(root);

@@ -340,3 +340,63 @@ TEST(RunFolder, FunnelGeometryReadsBack) {
   EXPECT_NEAR(b[5], s.funnel.outletHeightM + s.funnel.coneHeightM + s.funnel.wallThicknessM, 1e-3);
   fs::remove_all(d);
 }
+
+namespace {
+EnergySample sampleAt(double t) {
+  EnergySample e;
+  e.timeS = t;
+  e.potentialJ = 1.0 + t;
+  e.grainsPerRegion[2] = 3;
+  return e;
+}
+}  // namespace
+
+// energy.csv is appended a frame at a time: the rows already on disk are
+// never rewritten (their bytes stay as they were), the writer keeps only the
+// rows since the last flush, and resume keeps exactly the bytes and frames a
+// checkpoint counts: later whole rows, a row cut by a kill, later frames'
+// files (also one the .pvd does not list yet) all go.
+TEST(RunFolder, EnergyRowsAreAppendedAndResumeKeepsWhatTheCheckpointCounts) {
+  const fs::path d = scratch("append");
+  std::string error;
+  auto run = RunFolder::create(d.string(), false, error);
+  ASSERT_TRUE(run) << error;
+  for (int i = 0; i < 3; ++i) run->appendEnergy(sampleAt(1e-4 * i));
+  EXPECT_EQ(run->energyRows(), 3u);
+  EXPECT_EQ(run->energyRowsOnDisk(), 0);
+  run->flushEnergy();
+  run->writeFrame(makeSnapshot(2e-4), kColors);
+  const std::string atCheckpoint = slurp(d / "energy.csv");
+  const std::int64_t bytes = run->energyBytesOnDisk(), rows = run->energyRowsOnDisk();
+  EXPECT_EQ(rows, 3);
+  EXPECT_EQ(bytes, std::int64_t(atCheckpoint.size()));
+  for (int i = 3; i < 6; ++i) run->appendEnergy(sampleAt(1e-4 * i));
+  run->flushEnergy();
+  const std::string later = slurp(d / "energy.csv");
+  EXPECT_EQ(later.substr(0, atCheckpoint.size()), atCheckpoint) << "rows on disk are appended to, not rewritten";
+  EXPECT_EQ(lines(later).size(), 7u);
+  run->writeFrame(makeSnapshot(5e-4), kColors);
+  std::ofstream(d / "frames" / "frame_000002.vtu") << "written before a kill stopped the .pvd";
+  std::ofstream(d / "energy.csv", std::ios::app) << "0.0006,1.00";  // a row cut by a kill
+  run.reset();
+
+  // The checkpoint at t = 2e-4 s counted 3 rows, their bytes and 1 frame.
+  EXPECT_FALSE(RunFolder::resume(d.string(), 2e-4, bytes + 1, rows, 1, error)) << "bytes that end inside a row";
+  EXPECT_NE(error.find("energy.csv"), std::string::npos) << error;
+  EXPECT_FALSE(RunFolder::resume(d.string(), 3e-4, bytes, rows, 1, error)) << "a last row at another time";
+  EXPECT_FALSE(RunFolder::resume(d.string(), 2e-4, bytes, rows, 5, error)) << "more frames than the .pvd lists";
+  EXPECT_NE(error.find("sandpile.pvd"), std::string::npos) << error;
+  auto resumed = RunFolder::resume(d.string(), 2e-4, bytes, rows, 1, error);
+  ASSERT_TRUE(resumed) << error;
+  EXPECT_EQ(slurp(d / "energy.csv"), atCheckpoint);
+  EXPECT_EQ(resumed->frames().size(), 1u);
+  EXPECT_TRUE(fs::exists(d / "frames" / "frame_000000.vtu"));
+  EXPECT_FALSE(fs::exists(d / "frames" / "frame_000001.vtu"));
+  EXPECT_FALSE(fs::exists(d / "frames" / "frame_000002.vtu"));
+  // It goes on appending after the kept bytes.
+  resumed->appendEnergy(sampleAt(3e-4));
+  resumed->flushEnergy();
+  EXPECT_EQ(lines(slurp(d / "energy.csv")).size(), 5u);
+  EXPECT_EQ(resumed->energyRows(), 4u);
+  fs::remove_all(d);
+}

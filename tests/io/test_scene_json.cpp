@@ -284,3 +284,14 @@ TEST(SceneDocs, ExamplesParseAndEveryKeyIsDocumented) {
     EXPECT_TRUE(documented) << k << " undocumented";
   }
 }
+
+// Without a frame interval of its own a long run writes at most
+// kDefaultFramesPerRun frames; a given interval is kept.
+TEST(SceneJson, TheDefaultFrameIntervalOfALongRunKeepsItsFramesToAThousand) {
+  const char* shortRun = R"({"fill": {"layers": [{"grain_count": 10}]}, "integration": {"duration_s": 0.5}})";
+  const char* longRun = R"({"fill": {"layers": [{"grain_count": 10}]}, "integration": {"duration_s": 100}})";
+  const char* given = R"({"fill": {"layers": [{"grain_count": 10}]}, "integration": {"duration_s": 100, "frame_interval_s": 0.01}})";
+  EXPECT_EQ(parseSceneText(shortRun, "a.json").scene.integration.frameIntervalS, 10e-3);
+  EXPECT_DOUBLE_EQ(parseSceneText(longRun, "b.json").scene.integration.frameIntervalS, 100 / sp::kDefaultFramesPerRun);
+  EXPECT_EQ(parseSceneText(given, "c.json").scene.integration.frameIntervalS, 0.01);
+}
