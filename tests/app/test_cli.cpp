@@ -243,6 +243,44 @@ TEST(Cli, JammedOutletIsReportedOnceOnStderrAndInRunJsonAndTheRunGoesOn) {
   fs::remove_all(dir);
 }
 
+// The outlet monitor's state is in the checkpoint: a run stopped while the
+// outlet is jamming (before the report) and one stopped after the report
+// both resume to the uninterrupted run's one event.
+TEST(Cli, AResumedRunReportsTheJamOfTheUninterruptedRunOnce) {
+  const fs::path dir = tempDir("jamresume");
+  fs::create_directories(dir);
+  const nlohmann::json scene = nlohmann::json::parse(R"({
+    "name": "narrow-outlet",
+    "funnel": {"outlet_radius_m": 0.5e-3, "top_radius_m": 4e-3, "cone_height_m": 6e-3, "outlet_height_m": 5e-3},
+    "fill": {"gate_open_time_s": 0.01, "layers": [{"name": "a", "color": "#ff0000", "grain_count": 100}]},
+    "integration": {"duration_s": 0.2, "frame_interval_s": 0.01, "time_step_policy": "warn"}})");
+  writeText(dir / "jam.json", scene.dump());
+  ASSERT_EQ(run("run " + (dir / "jam.json").string() + " --quiet --threads 1 -o " + (dir / "whole").string()).code, 0);
+  std::ifstream wholeJson(dir / "whole" / "run.json");
+  const nlohmann::json whole = nlohmann::json::parse(wholeJson);
+  ASSERT_EQ(whole["events"].size(), 1u);
+  const double jamAt = whole["events"][0]["time_s"].get<double>();
+  ASSERT_GT(jamAt, 0.04);
+  ASSERT_LT(jamAt, 0.145);
+  for (int checkpoints : {4, 16}) {  // stopped at t = 0.03 s (jamming, not yet reported) and at 0.15 s (reported)
+    const fs::path out = dir / ("stopped" + std::to_string(checkpoints));
+    const Result first = run("run " + (dir / "jam.json").string() + " --threads 1 -o " + out.string(),
+                             "SANDPILE_STOP_AFTER_WRITE=checkpoint:" + std::to_string(checkpoints));
+    ASSERT_EQ(first.code, 75) << first.output;
+    EXPECT_EQ(first.output.find("outlet jammed") != std::string::npos, checkpoints == 16) << first.output;
+    const Result resumed = run("run --resume " + out.string() + " --threads 1");
+    ASSERT_EQ(resumed.code, 0) << resumed.output;
+    EXPECT_EQ(resumed.output.find("outlet jammed") != std::string::npos, checkpoints == 4) << resumed.output;
+    std::ifstream runJson(out / "run.json");
+    const nlohmann::json info = nlohmann::json::parse(runJson);
+    EXPECT_EQ(info["events"], whole["events"]) << checkpoints;
+    int inWarnings = 0;
+    for (const auto& w : info["warnings"]) inWarnings += w == whole["events"][0]["message"] ? 1 : 0;
+    EXPECT_EQ(inWarnings, 1) << info["warnings"].dump();
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Cli, FreelyPouringRunHasNoEvents) {
   const fs::path dir = tempDir("noevents");
   fs::create_directories(dir);
