@@ -1,6 +1,6 @@
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 sandpile_add_library(sandpile_solver
-  SOURCES clump.cpp contact_model.cpp fill.cpp insertion.cpp resolve_model.cpp cpu_solver.cpp pair_chunks.cpp flow_monitor.cpp contact_law_check.cpp run_loop.cpp
+  SOURCES clump.cpp contact_model.cpp fill.cpp insertion.cpp resolve_model.cpp pair_chunks.cpp flow_monitor.cpp contact_law_check.cpp run_loop.cpp
   DEPS Eigen3::Eigen OpenMP::OpenMP_CXX)
 
 # The batched pair stage (solver/simd): xsimd (header-only), one unit per
@@ -30,4 +30,9 @@ endif()
 set_source_files_properties(contact_law_check.cpp PROPERTIES COMPILE_OPTIONS "-Wfloat-conversion;-Wconversion;-Werror=float-conversion;-Werror=conversion")
 # The force loops never read errno: without it sqrt is one instruction, not
 # a call guarded by a negative-argument check (results are unchanged).
-set_source_files_properties(cpu_solver.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
+# The CPU backend, one file a stage (solver/cpu/cpu_solver.h).
+set(SANDPILE_CPU_STAGES cpu/cpu_backend.cpp cpu/solver.cpp cpu/state.cpp cpu/checkpoint.cpp cpu/fused_passes.cpp
+    cpu/neighbour_lists.cpp cpu/contact_history.cpp cpu/pair_stage.cpp cpu/wall_contacts.cpp cpu/integrators.cpp
+    cpu/sleep_regions.cpp cpu/watchdog.cpp cpu/domain.cpp cpu/insert_due.cpp)
+target_sources(sandpile_solver PRIVATE ${SANDPILE_CPU_STAGES})
+set_source_files_properties(${SANDPILE_CPU_STAGES} PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
