@@ -12,6 +12,7 @@
 
 #include "analysis/angle_of_repose.h"
 #include "io/atomic_file.h"
+#include "io/scene_enums.h"
 #include "io/scene_json.h"
 #include "plot/plot_spec.h"
 #include "plot/render_png.h"
@@ -43,12 +44,14 @@ std::string fmt(double v, int digits = 4) {
   return b;
 }
 
+// A tangential model by its scene-file name (io/scene_enums.h); "none" is not swept.
 bool parseTangential(const std::string& s, TangentialModel& m) {
-  if (s == "mindlin") m = TangentialModel::Mindlin;
-  else if (s == "linear-spring") m = TangentialModel::LinearSpring;
-  else if (s == "regularised-coulomb") m = TangentialModel::RegularisedCoulomb;
-  else return false;
-  return true;
+  for (const auto& [name, value] : io::kTangentialModels)
+    if (s == name && value != TangentialModel::None) {
+      m = value;
+      return true;
+    }
+  return false;
 }
 
 // One pour with the point's parameters; the angle from the final pile.

@@ -17,28 +17,20 @@ std::string_view defaultSceneJsonText();  // generated from resources/scenes/def
 }
 
 using nlohmann::json;
-using detail::EnumTable;
 using detail::Issues;
 using detail::ObjectReader;
 
 namespace {
 
-const EnumTable<NormalModel> kNormal = {{"hertz", NormalModel::Hertz}, {"linear", NormalModel::Linear}};
-const EnumTable<DampingSource> kDamping = {{"paper", DampingSource::Paper}, {"restitution", DampingSource::Restitution}};
-const EnumTable<TangentialModel> kTangential = {{"regularised-coulomb", TangentialModel::RegularisedCoulomb},
-                                                {"mindlin", TangentialModel::Mindlin},
-                                                {"linear-spring", TangentialModel::LinearSpring},
-                                                {"none", TangentialModel::None}};
-const EnumTable<RollingModel> kRolling = {{"none", RollingModel::None},
-                                          {"constant-torque", RollingModel::ConstantTorque},
-                                          {"epsd", RollingModel::Epsd}};
-const EnumTable<Integrator> kIntegrator = {{"euler", Integrator::Euler},
-                                           {"symplectic-euler", Integrator::SymplecticEuler},
-                                           {"velocity-verlet", Integrator::VelocityVerlet}};
-const EnumTable<TimeStepPolicy> kPolicy = {
-    {"refuse", TimeStepPolicy::Refuse}, {"warn", TimeStepPolicy::Warn}, {"substep", TimeStepPolicy::Substep}};
-const EnumTable<GrainShapeKind> kShape = {{"tetrahedron", GrainShapeKind::Tetrahedron}, {"sphere", GrainShapeKind::Sphere}};
-const EnumTable<FillMode> kFillMode = {{"gate", FillMode::Gate}, {"continuous", FillMode::Continuous}};
+// The enumerations' names: io/scene_enums.h.
+const EnumTable<NormalModel>& kNormal = kNormalModels;
+const EnumTable<DampingSource>& kDamping = kDampingSources;
+const EnumTable<TangentialModel>& kTangential = kTangentialModels;
+const EnumTable<RollingModel>& kRolling = kRollingModels;
+const EnumTable<Integrator>& kIntegrator = kIntegrators;
+const EnumTable<TimeStepPolicy>& kPolicy = kTimeStepPolicies;
+const EnumTable<GrainShapeKind>& kShape = kGrainShapes;
+const EnumTable<FillMode>& kFillMode = kFillModes;
 
 template <class E>
 std::string_view nameOf(const EnumTable<E>& table, E v) {

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/scene_enums.h"
 #include "io/scene_json.h"
 
 namespace sp::io::detail {
@@ -23,7 +24,7 @@ std::string describe(const nlohmann::json& v);
 std::string joinPath(const std::string& parent, std::string_view key);
 
 template <class E>
-using EnumTable = std::vector<std::pair<std::string_view, E>>;
+using EnumTable = io::EnumTable<E>;
 
 template <class E>
 std::string enumChoices(const EnumTable<E>& table) {

@@ -69,7 +69,7 @@ struct RunStats {
   int insertedGrains = 0;       // inserted so far
   std::int64_t insertionWaitSteps = 0;  // steps in which a due grain found no room and waited
   double lastInsertionTimeS = -1;       // when the last grain so far went in (-1: none yet)
-  // CPU, with the environment variable SANDPILE_STAGE_TIMES=1 (else empty):
+  // CPU, with CpuOptions::stageTimes (SANDPILE_STAGE_TIMES=1; else empty):
   // wall seconds spent in each named stage of the step so far, in step
   // order, and in the pair stage each thread's own busy seconds (the
   // difference to the stage's wall time is its wait for the slowest thread).
@@ -124,8 +124,21 @@ ResolvedModel resolveModel(const Scene& scene, const std::vector<GrainInit>& gra
 /// that for grain-grain: two grains may meet head-on).
 double maxImpactSpeed(const Scene& scene, const std::vector<GrainInit>& grains, int pair);
 
+/// How the CPU backend works, for tests and benchmarks: none of these
+/// changes a result (each is tested to give the same bits), only which way
+/// the same arithmetic is done and what is measured. The instruction set of
+/// the batched stages is the environment's SANDPILE_SIMD (docs/performance.md).
+struct CpuOptions {
+  bool fusedPasses = true;         // where every grain is awake, the per-grain stages as one pass (false: one by one)
+  int pairChunkOwners = 4096;      // the least owners of a pair-stage chunk on average, 1 to 2^20 (short: most sides spill)
+  bool keyedHistory = false;       // after a renumbering, the histories by the pairs' stable keys (the checkpoint's way)
+  bool stageTimes = false;         // RunStats::stageWallS and pairStageThreadBusyS (also SANDPILE_STAGE_TIMES=1)
+  /// The defaults, with stageTimes from SANDPILE_STAGE_TIMES=1 (what `sandpile run` and `bench` use).
+  static CpuOptions fromEnvironment();
+};
+
 std::unique_ptr<Backend> makeCpuBackend(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model,
-                                        Precision precision, int threads);
+                                        Precision precision, int threads, const CpuOptions& options = CpuOptions::fromEnvironment());
 
 /// The CPU backend (in the checkpoint's precision) going on from a checkpoint
 /// of the same scene; `grains` is the scene's fill (buildInitialGrains: its
@@ -133,6 +146,6 @@ std::unique_ptr<Backend> makeCpuBackend(const Scene& scene, const std::vector<Gr
 /// checkpoint cannot belong to this scene.
 std::unique_ptr<Backend> makeCpuBackendFromCheckpoint(const Scene& scene, const std::vector<GrainInit>& grains,
                                                       const ResolvedModel& model, const SolverCheckpoint& checkpoint, int threads,
-                                                      std::string& error);
+                                                      std::string& error, const CpuOptions& options = CpuOptions::fromEnvironment());
 
 }  // namespace sp

@@ -92,32 +92,72 @@ MaterialsDock::MaterialsDock(SceneDocument* doc, QWidget* parent) : QDockWidget(
   }
   layout->addWidget(pairBox);
 
+  // The tangential and rolling sub-models' coefficients, per pair (the
+  // contact model below says which of them are in use).
+  auto* subBox = new QGroupBox("Tangential and rolling, per pair");
+  auto* sg = new QGridLayout(subBox);
+  sg->addWidget(new QLabel("k_t/k_n"), 0, 1);
+  sg->addWidget(new QLabel("η_t"), 0, 2);
+  sg->addWidget(new QLabel("μ_r"), 0, 3);
+  sg->addWidget(new QLabel("η_r"), 0, 4);
+  for (int i = 0; i < 3; ++i) {
+    sg->addWidget(new QLabel(pairLabels[i]), i + 1, 0);
+    sg->addWidget(fields_->addDouble(QString("ktRatio_%1").arg(pairNames[i]), 0.0, 10.0, 4, 1.0, {},
+                                     [i](const Scene& s) { return pair(s, i).tangentialStiffnessRatio; },
+                                     [i](Scene& s, double v) { pair(s, i).tangentialStiffnessRatio = v; },
+                                     QString("pairs.%1.tangential_stiffness_ratio: k_t / k_n of mindlin and linear-spring, in (0, 10]")
+                                         .arg(pairNames[i])),
+                  i + 1, 1);
+    sg->addWidget(fields_->addDouble(QString("etaT_%1").arg(pairNames[i]), 0.0, 10.0, 3, 1.0, {},
+                                     [i](const Scene& s) { return pair(s, i).tangentialDampingRatio; },
+                                     [i](Scene& s, double v) { pair(s, i).tangentialDampingRatio = v; },
+                                     QString("pairs.%1.tangential_damping_ratio: the tangential dashpot against the normal one, in [0, 10]")
+                                         .arg(pairNames[i])),
+                  i + 1, 2);
+    sg->addWidget(fields_->addDouble(QString("muR_%1").arg(pairNames[i]), 0.0, 1.0, 3, 1.0, {},
+                                     [i](const Scene& s) { return pair(s, i).rollingFriction; },
+                                     [i](Scene& s, double v) { pair(s, i).rollingFriction = v; },
+                                     QString("pairs.%1.rolling_friction: μ_r, the rolling couple is at most μ_r R* f_n, in [0, 1]")
+                                         .arg(pairNames[i])),
+                  i + 1, 3);
+    sg->addWidget(fields_->addDouble(QString("etaR_%1").arg(pairNames[i]), 0.0, 10.0, 3, 1.0, {},
+                                     [i](const Scene& s) { return pair(s, i).rollingDampingRatio; },
+                                     [i](Scene& s, double v) { pair(s, i).rollingDampingRatio = v; },
+                                     QString("pairs.%1.rolling_damping_ratio: epsd's rolling dashpot, in [0, 10]").arg(pairNames[i])),
+                  i + 1, 4);
+  }
+  layout->addWidget(subBox);
+
   auto* contactBox = new QGroupBox("Contact model");
   auto* cf = new QFormLayout(contactBox);
-  cf->addRow("Normal", fields_->addChoice(
-                           "normalModel", {"hertz", "linear"}, [](const Scene& s) { return double(int(s.contact.normal)); },
-                           [](Scene& s, double v) {
-                             s.contact.normal = NormalModel(int(v));
-                             s.contact.elasticExponent = s.contact.normal == NormalModel::Hertz ? 1.5 : 1.0;
+  cf->addRow("Normal", fields_->addEnum<NormalModel>(
+                           "normalModel", io::kNormalModels, [](const Scene& s) { return s.contact.normal; },
+                           [](Scene& s, NormalModel v) {
+                             s.contact.normal = v;
+                             s.contact.elasticExponent = v == NormalModel::Hertz ? 1.5 : 1.0;
                            },
                            "contact.normal (sets the elastic exponent: 1.5 hertz, 1 linear)"));
   cf->addRow("Elastic exponent β", fields_->addDouble(
                                        "elasticExponent", 0.5, 3.0, 3, 1.0, {},
                                        [](const Scene& s) { return s.contact.elasticExponent; },
                                        [](Scene& s, double v) { s.contact.elasticExponent = v; }, "contact.elastic_exponent"));
-  cf->addRow("Damping source", fields_->addChoice(
-                                   "dampingSource", {"paper", "restitution"},
-                                   [](const Scene& s) { return double(int(s.contact.damping)); },
-                                   [](Scene& s, double v) { s.contact.damping = DampingSource(int(v)); },
+  cf->addRow("Damping source", fields_->addEnum<DampingSource>(
+                                   "dampingSource", io::kDampingSources, [](const Scene& s) { return s.contact.damping; },
+                                   [](Scene& s, DampingSource v) { s.contact.damping = v; },
                                    "contact.damping: paper (k_α from Δt, as printed) or calibrated restitution"));
   cf->addRow("Damping exponent α", fields_->addDouble(
                                        "dampingExponent", 0.0, 3.0, 3, 1.0, {},
                                        [](const Scene& s) { return s.contact.dampingExponent; },
                                        [](Scene& s, double v) { s.contact.dampingExponent = v; }, "contact.damping_exponent"));
-  cf->addRow("Tangential", fields_->addChoice(
-                               "tangentialModel", {"regularised-coulomb", "none"},
-                               [](const Scene& s) { return double(int(s.contact.tangential)); },
-                               [](Scene& s, double v) { s.contact.tangential = TangentialModel(int(v)); }, "contact.tangential"));
+  cf->addRow("Tangential", fields_->addEnum<TangentialModel>(
+                               "tangentialModel", io::kTangentialModels, [](const Scene& s) { return s.contact.tangential; },
+                               [](Scene& s, TangentialModel v) { s.contact.tangential = v; },
+                               "contact.tangential: regularised-coulomb (the paper's), mindlin (Hertz-Mindlin springs with "
+                               "history), linear-spring, none"));
+  cf->addRow("Rolling resistance", fields_->addEnum<RollingModel>(
+                                       "rollingModel", io::kRollingModels, [](const Scene& s) { return s.contact.rolling; },
+                                       [](Scene& s, RollingModel v) { s.contact.rolling = v; },
+                                       "contact.rolling: none, constant-torque, epsd (elastic-plastic spring-dashpot)"));
   cf->addRow(fields_->addBool("clampAttraction", "no attraction (clamp f_n ≥ 0)",
                               [](const Scene& s) { return s.contact.clampAttraction ? 1.0 : 0.0; },
                               [](Scene& s, double v) { s.contact.clampAttraction = v != 0; }, "contact.clamp_attraction"));
@@ -125,10 +165,9 @@ MaterialsDock::MaterialsDock(SceneDocument* doc, QWidget* parent) : QDockWidget(
 
   auto* intBox = new QGroupBox("Integration");
   auto* inf = new QFormLayout(intBox);
-  inf->addRow("Integrator", fields_->addChoice(
-                                "integrator", {"euler", "symplectic-euler", "velocity-verlet"},
-                                [](const Scene& s) { return double(int(s.integration.scheme)); },
-                                [](Scene& s, double v) { s.integration.scheme = Integrator(int(v)); }, "integration.integrator"));
+  inf->addRow("Integrator", fields_->addEnum<Integrator>(
+                                "integrator", io::kIntegrators, [](const Scene& s) { return s.integration.scheme; },
+                                [](Scene& s, Integrator v) { s.integration.scheme = v; }, "integration.integrator"));
   inf->addRow("Time step Δt", fields_->addDouble(
                                   "timeStep", 0.0, 1e6, 4, 1e6, "µs", [](const Scene& s) { return s.integration.timeStepS; },
                                   [](Scene& s, double v) { s.integration.timeStepS = v; }, "integration.time_step_s"));
@@ -136,10 +175,9 @@ MaterialsDock::MaterialsDock(SceneDocument* doc, QWidget* parent) : QDockWidget(
   stable_->setObjectName("stableStep");
   stable_->setWordWrap(true);
   inf->addRow("Stable Δt", stable_);
-  inf->addRow("When Δt exceeds it", fields_->addChoice(
-                                        "stepPolicy", {"refuse", "warn", "substep"},
-                                        [](const Scene& s) { return double(int(s.integration.policy)); },
-                                        [](Scene& s, double v) { s.integration.policy = TimeStepPolicy(int(v)); },
+  inf->addRow("When Δt exceeds it", fields_->addEnum<TimeStepPolicy>(
+                                        "stepPolicy", io::kTimeStepPolicies, [](const Scene& s) { return s.integration.policy; },
+                                        [](Scene& s, TimeStepPolicy v) { s.integration.policy = v; },
                                         "integration.time_step_policy"));
   inf->addRow("Duration", fields_->addDouble(
                               "duration", 0.0, 1e4, 4, 1.0, "s", [](const Scene& s) { return s.integration.durationS; },

@@ -10,6 +10,7 @@
 #include <functional>
 #include <vector>
 
+#include "io/scene_enums.h"
 #include "solver/scene.h"
 
 class QCheckBox;
@@ -34,6 +35,21 @@ class SceneFields : public QObject {
   QDoubleSpinBox* addDouble(const QString& name, double min, double max, int decimals, double scale, const QString& suffix,
                             Get get, Set set, const QString& tip = {});
   QComboBox* addChoice(const QString& name, const QStringList& items, Get get, Set set, const QString& tip = {});
+  /// A choice among the names of a scene enumeration (io/scene_enums.h),
+  /// offered in the table's order and mapped by value both ways.
+  template <class E>
+  QComboBox* addEnum(const QString& name, const io::EnumTable<E>& table, std::function<E(const Scene&)> get,
+                     std::function<void(Scene&, E)> set, const QString& tip = {}) {
+    QStringList items;
+    for (const auto& entry : table) items << QString::fromUtf8(entry.first.data(), int(entry.first.size()));
+    return addChoice(
+        name, items, [&table, get](const Scene& s) { return double(io::enumIndex(table, get(s))); },
+        [&table, set](Scene& s, double index) {
+          const int i = int(index);
+          if (i >= 0 && i < int(table.size())) set(s, table[size_t(i)].second);
+        },
+        tip);
+  }
   QCheckBox* addBool(const QString& name, const QString& text, Get get, Set set, const QString& tip = {});
 
   /// Puts the scene's values into every field that is not holding a refused edit.

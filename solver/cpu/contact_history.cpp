@@ -113,7 +113,7 @@ auto CpuSolver<Real>::restoreHistory() -> void {
   if (parkedNumberingHolds()) {
     const int parked = int(parkedUid_.size());
     restoreFromParked([parked](int s) { return s < parked ? s : -1; }, false);
-  } else if (parkedSphereOfValid_ && !carriedReady_ && !keyedHistoryOnly_) {
+  } else if (parkedSphereOfValid_ && !carriedReady_ && !options_.keyedHistory) {
     const int mapped = int(parkedSphereOf_.size());
     restoreFromParked([this, mapped](int s) { return s < mapped ? parkedSphereOf_[size_t(s)] : -1; }, true);
   } else {

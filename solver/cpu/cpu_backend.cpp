@@ -14,15 +14,22 @@ bool modelHasHistory(const ResolvedModel& model) {
 
 }  // namespace
 
+CpuOptions CpuOptions::fromEnvironment() {
+  CpuOptions o;
+  const char* v = std::getenv("SANDPILE_STAGE_TIMES");
+  o.stageTimes = v && std::strcmp(v, "1") == 0;
+  return o;
+}
+
 std::unique_ptr<Backend> makeCpuBackend(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model,
-                                        Precision precision, int threads) {
-  if (precision == Precision::Float) return std::make_unique<cpu::CpuSolver<float>>(scene, grains, model, threads);
-  return std::make_unique<cpu::CpuSolver<double>>(scene, grains, model, threads);
+                                        Precision precision, int threads, const CpuOptions& options) {
+  if (precision == Precision::Float) return std::make_unique<cpu::CpuSolver<float>>(scene, grains, model, threads, options);
+  return std::make_unique<cpu::CpuSolver<double>>(scene, grains, model, threads, options);
 }
 
 std::unique_ptr<Backend> makeCpuBackendFromCheckpoint(const Scene& scene, const std::vector<GrainInit>& grains,
                                                       const ResolvedModel& model, const SolverCheckpoint& c, int threads,
-                                                      std::string& error) {
+                                                      std::string& error, const CpuOptions& options) {
   size_t queued = 0;
   for (const GrainInit& g : grains) queued += g.queued ? 1 : 0;
   if (c.backend != "cpu-double" && c.backend != "cpu-float") {
@@ -38,8 +45,8 @@ std::unique_ptr<Backend> makeCpuBackendFromCheckpoint(const Scene& scene, const 
     error = "the checkpoint holds contact history but the scene's contact law keeps none: it belongs to another scene";
     return nullptr;
   }
-  if (c.backend == "cpu-float") return std::make_unique<cpu::CpuSolver<float>>(scene, grains, model, threads, &c);
-  return std::make_unique<cpu::CpuSolver<double>>(scene, grains, model, threads, &c);
+  if (c.backend == "cpu-float") return std::make_unique<cpu::CpuSolver<float>>(scene, grains, model, threads, options, &c);
+  return std::make_unique<cpu::CpuSolver<double>>(scene, grains, model, threads, options, &c);
 }
 
 }  // namespace sp

@@ -69,7 +69,8 @@ class CpuSolver final : public Backend {
   using FunnelShape = typename L::FunnelShape;
 
  public:
-  CpuSolver(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model, int threads, const SolverCheckpoint* resume = nullptr);
+  CpuSolver(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model, int threads, const CpuOptions& options,
+            const SolverCheckpoint* resume = nullptr);
 
   bool checkpoint(SolverCheckpoint& c) const override;
 
@@ -120,12 +121,8 @@ class CpuSolver final : public Backend {
   // of the next step is made there too: escapeKnown_), and the chunk's
   // grains are still in cache for the next. Not with sleepers (the awake
   // list skips grains; updateSleep runs in between).
-  bool fusedPassesApply() const { return fusedPasses_ && !scene_.savings.sleep && awakeGrains_.size() == pos_.size(); }
-  // SANDPILE_FUSED_PASSES=0 (for tests): the stages one by one.
-  const bool fusedPasses_ = [] {
-    const char* v = std::getenv("SANDPILE_FUSED_PASSES");
-    return !(v && std::strcmp(v, "0") == 0);
-  }();
+  // (CpuOptions::fusedPasses false, for tests: the stages one by one.)
+  bool fusedPassesApply() const { return options_.fusedPasses && !scene_.savings.sleep && awakeGrains_.size() == pos_.size(); }
 
   int fusedChunk() const;
 
@@ -162,13 +159,9 @@ class CpuSolver final : public Backend {
       "removeEscaped", "insertDue", "kickAndDrift", "updateSpheres", "listsStale", "buildGrid", "buildNeighbourLists", "pairStage",
       "sphereContacts", "reduceToGrains", "integrate", "updateRegions", "updateSleep", "watchdog",
       "kickAndUpdateSpheres", "reduceAndIntegrate"};
-  static bool stageTimesRequested() {
-    const char* v = std::getenv("SANDPILE_STAGE_TIMES");
-    return v && std::strcmp(v, "1") == 0;
-  }
   template <class F>
   void timed(Stage stage, F&& run) {
-    if (!timeStages_) {
+    if (!options_.stageTimes) {
       run();
       return;
     }
@@ -192,7 +185,7 @@ class CpuSolver final : public Backend {
   // eighth of the spheres had 18 % more contacts than the last, and the pair
   // stage's first thread ran 7-30 % longer than the second with chunks of
   // equal owners).
-  void choosePairChunks() { pairChunkStart_ = cutPairChunks(pairCost_, pairChunkOwners_, kMaxPairChunks); }
+  void choosePairChunks() { pairChunkStart_ = cutPairChunks(pairCost_, options_.pairChunkOwners, kMaxPairChunks); }
 
   void buildWallCandidates();
   void forgetWall(int s, int part, std::uint8_t& held, bool rollingHistory);
@@ -331,6 +324,7 @@ class CpuSolver final : public Backend {
 
   Scene scene_;
   int threads_;
+  CpuOptions options_;  // (solver/backend.h)
   PairLaw laws_[kPairKinds];
   Real dt_;
   int substeps_ = 1;
@@ -408,27 +402,6 @@ class CpuSolver final : public Backend {
   // A touching pair's cost in choosePairChunks, against 1 for a listed pair
   // (whose distance alone is computed).
   static constexpr unsigned kTouchingPairCost = 3;
-  // SANDPILE_PAIR_CHUNK (for tests and benchmarks, like SANDPILE_SIMD):
-  // another least chunk length, 1 to 2^20 owners (a short one makes most
-  // partner sides spill, which is what the tests want to see).
-  static int pairChunkOwnersFromEnvironment() {
-    const char* v = std::getenv("SANDPILE_PAIR_CHUNK");
-    if (!v || !*v) return kPairChunkOwners;
-    char* end = nullptr;
-    const long owners = std::strtol(v, &end, 10);
-    if (*end == '\0' && owners >= 1 && owners <= (1L << 20)) return int(owners);
-    std::fprintf(stderr, "sandpile: SANDPILE_PAIR_CHUNK=%s ignored (allowed: an integer from 1 to 1048576); %d owners a chunk\n", v,
-                 kPairChunkOwners);
-    return kPairChunkOwners;
-  }
-  const int pairChunkOwners_ = pairChunkOwnersFromEnvironment();
-  // SANDPILE_KEYED_HISTORY=1 (for tests): after a renumbering, restore the
-  // histories by the pairs' stable keys (the checkpoint's way) instead of
-  // through the renumbering (restoreFromParked).
-  const bool keyedHistoryOnly_ = [] {
-    const char* v = std::getenv("SANDPILE_KEYED_HISTORY");
-    return v && std::strcmp(v, "1") == 0;
-  }();
   static constexpr int kWallPrefetchSpheres = 8;  // sphereContacts: how far ahead the wall springs are fetched
   static constexpr unsigned kPrefetchPairs = 6;  // pairForces reads partners' records this far ahead
   // Light per-grain passes go parallel only above this many grains: below,
@@ -466,7 +439,6 @@ class CpuSolver final : public Backend {
   std::vector<int> sortedGrain_;
   unsigned tableMask_ = 0;
   int stepsSinceReorder_ = 0;
-  const bool timeStages_ = stageTimesRequested();
   double stageWallS_[kStageCount] = {};
   std::vector<double> pairThreadBusyS_;
   // continuous fill: the grains still to pour (in order) and where they go

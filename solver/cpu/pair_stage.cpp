@@ -210,16 +210,16 @@ auto CpuSolver<Real>::pairForcesBatched() -> void {
   // came for them measured 7 % slower on two threads (dense pile), and
   // letting a thread done with its own chunks take the others' last
   // ones (tried in session 12) did not pay either.
-  if (timeStages_) pairThreadBusyS_.resize(size_t(threads_), 0.0);
+  if (options_.stageTimes) pairThreadBusyS_.resize(size_t(threads_), 0.0);
 #pragma omp parallel num_threads(threads_)
   {
-    const double start = timeStages_ ? omp_get_wtime() : 0.0;
+    const double start = options_.stageTimes ? omp_get_wtime() : 0.0;
 #pragma omp for schedule(static) nowait
     for (int c = 0; c < chunks; ++c) {
       stage(args, pairChunks_[size_t(c)]);
       pairChunkDone(c);
     }
-    if (timeStages_) pairThreadBusyS_[size_t(omp_get_thread_num())] += omp_get_wtime() - start;
+    if (options_.stageTimes) pairThreadBusyS_[size_t(omp_get_thread_num())] += omp_get_wtime() - start;
   }
 }
 

@@ -7,8 +7,10 @@ namespace sp::cpu {
 // A new run from `grains`, or (resume != nullptr) the continuation of a
 // run of the same scene from its checkpoint.
 template <class Real>
-CpuSolver<Real>::CpuSolver(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model, int threads, const SolverCheckpoint* resume)
-    : scene_(scene), threads_(std::max(1, threads)) {
+CpuSolver<Real>::CpuSolver(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model, int threads,
+                           const CpuOptions& options, const SolverCheckpoint* resume)
+    : scene_(scene), threads_(std::max(1, threads)), options_(options) {
+  options_.pairChunkOwners = std::clamp(options_.pairChunkOwners, 1, 1 << 20);
   for (int k = 0; k < kPairKinds; ++k) laws_[k] = convertLaw<Real>(model.laws[k]);
   for (int k = 0; k < kPairKinds; ++k) {
     history_ = history_ || L::lawHasHistory(laws_[k]);
@@ -97,7 +99,7 @@ auto CpuSolver<Real>::stats() const -> RunStats {
   s.insertedGrains = int(nextQueued_);
   s.insertionWaitSteps = insertionWaits_;
   s.lastInsertionTimeS = lastInsertionS_;
-  if (timeStages_) {
+  if (options_.stageTimes) {
     for (int k = 0; k < kStageCount; ++k) s.stageWallS.emplace_back(kStageNames[k], stageWallS_[k]);
     s.pairStageThreadBusyS = pairThreadBusyS_;
   }
@@ -213,7 +215,8 @@ auto CpuSolver<Real>::computeForces(bool spheresUpdated, bool reduce) -> void {
 }
 
 #define SANDPILE_CPU_INSTANTIATE(Real) \
-  template CpuSolver<Real>::CpuSolver(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model, int threads, const SolverCheckpoint* resume); \
+  template CpuSolver<Real>::CpuSolver(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model, int threads, \
+                                      const CpuOptions& options, const SolverCheckpoint* resume); \
   template auto CpuSolver<Real>::step(std::int64_t n) -> void; \
   template auto CpuSolver<Real>::device() const -> std::string; \
   template auto CpuSolver<Real>::stats() const -> RunStats; \

@@ -74,11 +74,11 @@ struct Built {
   std::unique_ptr<Backend> backend;
 };
 
-inline Built build(const Scene& s, Precision p = Precision::Double, int threads = 1) {
+inline Built build(const Scene& s, Precision p = Precision::Double, int threads = 1, const CpuOptions& options = {}) {
   Built b;
   b.grains = buildInitialGrains(s).grains;
   b.model = resolveModel(s, b.grains);
-  b.backend = makeCpuBackend(s, b.grains, b.model, p, threads);
+  b.backend = makeCpuBackend(s, b.grains, b.model, p, threads, options);
   return b;
 }
 

@@ -1,8 +1,8 @@
-// Issue 13: the per-grain stages that run as one pass a chunk of grains at
+// The per-grain stages that run as one pass a chunk of grains at
 // a time (the kick with the sphere update; the reduction to grains with the
 // closing kick or the Euler step, the regions and the watchdog's scan; the
 // next step's escape test taken from the drift) give the run the stages
-// give one by one (SANDPILE_FUSED_PASSES=0), bit for bit, for every
+// give one by one (CpuOptions::fusedPasses false), bit for bit, for every
 // integrator, in both precisions, on one thread and on two.
 #include <gtest/gtest.h>
 
@@ -15,10 +15,9 @@ namespace sp::test {
 namespace {
 
 Built buildFused(const Scene& s, Precision p, int threads, bool fused) {
-  setenv("SANDPILE_FUSED_PASSES", fused ? "1" : "0", 1);
-  Built b = build(s, p, threads);
-  unsetenv("SANDPILE_FUSED_PASSES");
-  return b;
+  CpuOptions o;
+  o.fusedPasses = fused;
+  return build(s, p, threads, o);
 }
 
 const char* schemeName(Integrator i) {

@@ -17,9 +17,9 @@ namespace {
 
 // Builds with SANDPILE_SIMD set to `stage` (the choice is made when the
 // backend is made), then puts the default back.
-Built buildWithStage(const Scene& s, Precision p, int threads, const char* stage) {
+Built buildWithStage(const Scene& s, Precision p, int threads, const char* stage, const CpuOptions& options = {}) {
   setenv("SANDPILE_SIMD", stage, 1);
-  Built b = build(s, p, threads);
+  Built b = build(s, p, threads, options);
   unsetenv("SANDPILE_SIMD");
   return b;
 }
@@ -74,13 +74,12 @@ TEST(PairStage, BatchedStageIsBitIdenticalToTheScalarLoop) {
 #endif
 }
 
-// Builds with SANDPILE_SIMD and SANDPILE_PAIR_CHUNK set (the pair stage's
-// chunk length: owners whose partners lie past it spill their sides).
+// Builds with SANDPILE_SIMD set and CpuOptions::pairChunkOwners (the pair
+// stage's chunk length: owners whose partners lie past it spill their sides).
 Built buildWithChunk(const Scene& s, Precision p, int threads, const char* stage, int chunkOwners) {
-  setenv("SANDPILE_PAIR_CHUNK", std::to_string(chunkOwners).c_str(), 1);
-  Built b = buildWithStage(s, p, threads, stage);
-  unsetenv("SANDPILE_PAIR_CHUNK");
-  return b;
+  CpuOptions o;
+  o.pairChunkOwners = chunkOwners;
+  return buildWithStage(s, p, threads, stage, o);
 }
 
 // A block of 1,200 spheres on a cubic lattice, each pressed 0.5 % of a
@@ -135,7 +134,7 @@ TEST(PairStage, SpilledPartnerSidesAreJoinedInOneOrder) {
 // After a renumbering (every 200 steps, and when grains leave), each entry
 // of the rebuilt lists takes its pair's history through the renumbering,
 // from the old owner's parked list (CpuSolver::restoreFromParked),
-// where it was taken by the pair's stable key (SANDPILE_KEYED_HISTORY=1
+// where it was taken by the pair's stable key (CpuOptions::keyedHistory
 // still does): the same run bit for bit. The pressed block's grains are
 // given in reverse order, so that the first renumbering moves every one of
 // them and half of the pairs change owner (their springs change sign).
@@ -144,9 +143,9 @@ TEST(ContactHistory, RenumberedListsTakeTheSameHistoriesAsByKey) {
   std::reverse(s.grains.begin(), s.grains.end());
   constexpr int kSteps = 450;  // two renumberings
   for (Precision p : {Precision::Double, Precision::Float}) {
-    setenv("SANDPILE_KEYED_HISTORY", "1", 1);
-    Built keyed = build(s, p, 1);
-    unsetenv("SANDPILE_KEYED_HISTORY");
+    CpuOptions byKey;
+    byKey.keyedHistory = true;
+    Built keyed = build(s, p, 1, byKey);
     keyed.backend->step(kSteps);
     ASSERT_GT(keyed.backend->stats().contactsPerStep, 2400);
     for (int threads : {1, 2}) {
@@ -181,14 +180,14 @@ TEST(PairStage, ChunkLengthChangesOnlyTheRounding) {
   EXPECT_LT(largest, 1e-12);  // 250 um grains: a quarter of a billionth of a diameter
 }
 
-// SANDPILE_STAGE_TIMES=1 reports each stage's wall time and the pair
+// CpuOptions::stageTimes reports each stage's wall time and the pair
 // stage's per-thread busy time, and changes nothing in the run.
 TEST(PairStage, StageTimesAreReportedAndChangeNothing) {
   const Scene s = pouringScene(TangentialModel::Mindlin, RollingModel::Epsd);
   Built plain = build(s, Precision::Double, 2);
-  setenv("SANDPILE_STAGE_TIMES", "1", 1);
-  Built timed = build(s, Precision::Double, 2);
-  unsetenv("SANDPILE_STAGE_TIMES");
+  CpuOptions timing;
+  timing.stageTimes = true;
+  Built timed = build(s, Precision::Double, 2, timing);
   plain.backend->step(300);
   timed.backend->step(300);
   expectSameRun(*plain.backend, *timed.backend, "stage times on");

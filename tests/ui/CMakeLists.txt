@@ -10,7 +10,7 @@ set(CMAKE_AUTOMOC ON)
 # discovery start the binary through the Xvfb wrapper.
 set(CMAKE_CROSSCOMPILING_EMULATOR ${CMAKE_CURRENT_SOURCE_DIR}/run_under_xvfb.sh)
 sandpile_add_test(ui_gui_tests
-  SOURCES gui_test_main.cpp test_panels.cpp test_run.cpp test_screenshots.cpp test_avalanches.cpp test_gpu_run.cpp test_bad_files.cpp test_substep_run.cpp
+  SOURCES gui_test_main.cpp test_panels.cpp test_materials.cpp test_run.cpp test_screenshots.cpp test_avalanches.cpp test_gpu_run.cpp test_bad_files.cpp test_substep_run.cpp
   DEPS sandpile_ui Qt6::Test
   LABELS gui TIMEOUT 170)
 unset(CMAKE_CROSSCOMPILING_EMULATOR)
