@@ -56,3 +56,5 @@ endif()
 if(SANDPILE_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()
+
+include(cmake/install.cmake)
