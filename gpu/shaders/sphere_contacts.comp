@@ -93,8 +93,8 @@ int findPairSlot(int s, uint uid, inout uint hint) {
 // One wall contact of sphere s; part is the wall slot (0 floor, 1 funnel, 2 gate).
 void wallContact(WallHit hit, PairLaw law, int part, int s, vec3 xi, float ri, vec3 Xi, vec3 Vi, vec3 Wi, float mi) {
   vec3 normal = -hit.normal;  // sphere -> wall
-  vec3 c = xi + normal * (ri - 0.5 * hit.overlap);
-  vec3 vci = Vi + cross(Wi, c - Xi);
+  vec3 c = contactPoint(xi, ri, normal, hit.overlap);
+  vec3 vci = pointVelocity(Vi, Wi, Xi, c);
   vec3 F;
   if (SP_CONTACT_PATH == 0) {
     F = contactForce(law, dampingFor(law, mi), normal, hit.overlap, -vci);
@@ -172,9 +172,9 @@ void main() {
             float mj = gPos[gj].w;
             if (SP_CONTACT_PATH == 0) {
               vec3 normal = dist > 0.0 ? d * (1.0 / dist) : vec3(0.0, 0.0, uint(s) < sorted[k].x ? 1.0 : -1.0);
-              vec3 c = xi + normal * (ri - 0.5 * overlap);
-              vec3 vci = Vi + cross(Wi, c - Xi);
-              vec3 vcj = gVel[gj].xyz + cross(gOmega[gj].xyz, c - gPos[gj].xyz);
+              vec3 c = contactPoint(xi, ri, normal, overlap);
+              vec3 vci = pointVelocity(Vi, Wi, Xi, c);
+              vec3 vcj = pointVelocity(gVel[gj].xyz, gOmega[gj].xyz, gPos[gj].xyz, c);
               float damping = dampingFor(lawGG, mi * mj / (mi + mj));
               vec3 F = contactForce(lawGG, damping, normal, overlap, vcj - vci);
               sumF += F;
@@ -189,10 +189,10 @@ void main() {
               vec3 xa = ownLower ? xi : pj.xyz;
               float ra = ownLower ? ri : pj.w;
               vec3 na = ownLower ? normal : -normal;
-              vec3 c = xa + na * (ra - 0.5 * overlap);
+              vec3 c = contactPoint(xa, ra, na, overlap);
               vec3 Xa = gPos[ga].xyz, Xb = gPos[gb].xyz, Wa = gOmega[ga].xyz, Wb = gOmega[gb].xyz;
-              vec3 vca = gVel[ga].xyz + cross(Wa, c - Xa);
-              vec3 vcb = gVel[gb].xyz + cross(Wb, c - Xb);
+              vec3 vca = pointVelocity(gVel[ga].xyz, Wa, Xa, c);
+              vec3 vcb = pointVelocity(gVel[gb].xyz, Wb, Xb, c);
               float ma = gPos[ga].w, mb = gPos[gb].w;
               float damping = dampingFor(lawGG, ma * mb / (ma + mb));
               // History is stored as seen from the lower uid, used as seen from a.

@@ -129,11 +129,11 @@ auto CpuSolver<Real>::pairChunkScalar(simd::PairChunk<Real>& chunk) -> void {
       const Real dist = std::sqrt(dist2);
       const real3 normal = dist > Real(0) ? d / dist : real3(Real(0), Real(0), Real(1));  // s < sj
       const Real overlap = reach - dist;
-      const real3 c = xi + normal * (ri - Real(0.5) * overlap);
+      const real3 c = L::contactPoint(xi, ri, normal, overlap);
       const real3 Xj(sjs.centre.x, sjs.centre.y, sjs.centre.z);
       const real3 Wj(sjs.spin.x, sjs.spin.y, sjs.spin.z);
-      const real3 vci = Vi + cross(Wi, c - Xi);
-      const real3 vcj = real3(sjs.velocity.x, sjs.velocity.y, sjs.velocity.z) + cross(Wj, c - Xj);
+      const real3 vci = L::pointVelocity(Vi, Wi, Xi, c);
+      const real3 vcj = L::pointVelocity(real3(sjs.velocity.x, sjs.velocity.y, sjs.velocity.z), Wj, Xj, c);
       const Real mj = sjs.velocity.w;
       const Real damping = uniformMass ? uniformDamping : L::dampingFor(lawGG, mi * mj / (mi + mj));
       real3 F, couple(Real(0));

@@ -67,9 +67,9 @@ auto CpuSolver<Real>::sphereContacts() -> void {
         // use opposite ones (ordered by sphere index).
         const real3 normal = dist > Real(0) ? d / dist : real3(Real(0), Real(0), s < sj ? Real(1) : Real(-1));
         const Real overlap = reach - dist;
-        const real3 c = xi + normal * (ri - Real(0.5) * overlap);
-        const real3 vci = Vi + cross(Wi, c - Xi);
-        const real3 vcj = vel_[gj] + cross(omega_[gj], c - pos_[gj]);
+        const real3 c = L::contactPoint(xi, ri, normal, overlap);
+        const real3 vci = L::pointVelocity(Vi, Wi, Xi, c);
+        const real3 vcj = L::pointVelocity(vel_[gj], omega_[gj], pos_[gj], c);
         const Real mj = mass_[gj];
         const Real damping = L::dampingFor(lawGG, mi * mj / (mi + mj));
         const real3 F = L::contactForce(lawGG, damping, normal, overlap, vcj - vci);
@@ -129,8 +129,8 @@ auto CpuSolver<Real>::sphereContacts() -> void {
       const real3 normal = -hit.normal;  // sphere -> wall
       // (dampingFor calls pow for a grain's mass against the law's reference)
       const Real damping = uniformMass_ ? uniformWallDamping_[kind] : L::dampingFor(law, mi);
-      const real3 c = xi + normal * (ri - Real(0.5) * hit.overlap);
-      const real3 vci = Vi + cross(Wi, c - Xi);
+      const real3 c = L::contactPoint(xi, ri, normal, hit.overlap);
+      const real3 vci = L::pointVelocity(Vi, Wi, Xi, c);
       real3 F;
       if (pairPath) {
         typename L::ContactHistory h;

@@ -151,6 +151,19 @@ SP_FN real tangentialStiffnessAt(PairLaw law, real overlap) {
   return tangentialStiffnessWithRoot(law, overlap, sqrt(overlap));
 }
 
+// The geometry of a contact, the same for a pair of spheres and for a
+// sphere against a wall: it acts on the normal N (from sphere i, centre xi,
+// radius ri, towards the partner), halfway into the overlap, and each body's
+// velocity is taken there (pointVelocity: a rigid body moving at v, spinning
+// at w about its centre). Every pair and wall stage, scalar, batched and on
+// the GPU, takes the contact point and the relative velocity from these.
+SP_FN lane3 contactPoint(lane3 xi, lane ri, lane3 normal, lane overlap) {
+  return xi + normal * (ri - real(0.5) * overlap);
+}
+SP_FN lane3 pointVelocity(lane3 v, lane3 w, lane3 centre, lane3 point) {
+  return v + cross(w, point - centre);
+}
+
 // A history vector carried into the current tangent plane: its component
 // along N is removed and its length kept (the contact frame has turned).
 // A zero vector stays zero; one along N (no tangent part left) is dropped.

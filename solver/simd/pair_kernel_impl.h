@@ -550,15 +550,15 @@ void pairStageBatched(const PairStageArgs<Real>& a, PairChunk<Real>& chunk) {
       const lane dist = Lanes::sqrt(L::dot(d, d));
       const lane3 normal = L::ifElse(dist > lane(Real(0)), d / dist, lane3(lane(Real(0)), lane(Real(0)), lane(Real(1))));  // owner < partner
       const lane overlap = reach - dist;
-      const lane3 c = xi + normal * (ri - Real(0.5) * overlap);
+      const lane3 c = L::contactPoint(xi, ri, normal, overlap);
       Loader::load(records, ownerAt, 4, Vi.x, Vi.y, Vi.z, unused);
       Loader::load(records, ownerAt, 8, Wi.x, Wi.y, Wi.z, unused);
       Loader::load(records, ownerAt, 12, Xi.x, Xi.y, Xi.z, pileI);
       Loader::load(records, partnerAt, 4, Vj.x, Vj.y, Vj.z, unused);
       Loader::load(records, partnerAt, 8, Wj.x, Wj.y, Wj.z, unused);
       Loader::load(records, partnerAt, 12, Xj.x, Xj.y, Xj.z, pileJ);
-      const lane3 vci = Vi + L::cross(Wi, c - Xi);
-      const lane3 vcj = Vj + L::cross(Wj, c - Xj);
+      const lane3 vci = L::pointVelocity(Vi, Wi, Xi, c);
+      const lane3 vcj = L::pointVelocity(Vj, Wj, Xj, c);
       // Each pair's results as rows of four reals: the owner's force with
       // the overlap ratio, its torque (and couple) with the partner's pile
       // flag, the partner's two rows and the springs to keep.
