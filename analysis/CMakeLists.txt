@@ -36,6 +36,8 @@ sandpile_add_library(sandpile_analyze_command
   SOURCES ${PROJECT_SOURCE_DIR}/app/analyze_command.cpp
           report_figures.cpp
           run_frames.cpp
+          tilt_hysteresis.cpp
+          tilt_report.cpp
   DEPS sandpile_analysis sandpile_analysis_io sandpile_plot sandpile_io)
 # VTK headers are third-party: SYSTEM, so our warning flags stay quiet for them.
 get_target_property(_sandpile_analysis_vtk_includes VTK::CommonCore INTERFACE_INCLUDE_DIRECTORIES)

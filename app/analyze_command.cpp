@@ -10,6 +10,7 @@
 #include "analysis/report_figures.h"
 #include "analysis/run_folder.h"
 #include "analysis/run_frames.h"
+#include "analysis/tilt_report.h"
 #include "io/scene_json.h"
 #include "solver/fill.h"
 #include "plot/render_png.h"
@@ -64,8 +65,10 @@ int runAnalyzeCommand(const AnalyzeOptions& options) {
     // the avalanche size floor: grains' landing energies of the run's own scene
     double landingJ = 0;
     std::string landingNote;
+    std::optional<Scene> runScene;
     if (fs::exists(dir / "scene.json", ec)) {
       const io::SceneParse scene = io::parseSceneFile((dir / "scene.json").string());
+      if (scene.ok()) runScene = scene.scene;
       if (scene.ok()) landingJ = grainLandingEnergyJ(scene.scene);
       else landingNote = (dir / "scene.json").string() + " does not parse: no avalanche size floor";
     } else {
@@ -112,6 +115,17 @@ int runAnalyzeCommand(const AnalyzeOptions& options) {
       for (const auto& f : report.figures) made = made || f.file == name;
       std::error_code rmEc;
       if (!made && fs::remove(out / name, rmEc)) say("removed stale " + (out / name).string());
+    }
+    // A run whose gravity tilts: the hysteresis of its slope (tilt.json, tilt.md).
+    if (runScene && runScene->gravityTilt.enabled() && series) {
+      try {
+        const TiltReport tilt = analyseTiltRun(dir, *series, *runScene);
+        writeFileAtomic(out / "tilt.json", tiltReportJson(tilt));
+        writeFileAtomic(out / "tilt.md", tiltReportMarkdown(tilt));
+        say(tiltReportSummary(tilt));
+      } catch (const std::exception& e) {
+        report.messages.push_back(std::string("tilt hysteresis: ") + e.what());
+      }
     }
     writeFileAtomic(out / "report.json", reportJson(report));
     writeFileAtomic(out / "report.md", reportMarkdown(report));

@@ -885,6 +885,10 @@ std::unique_ptr<Backend> makeGpuBackend(std::shared_ptr<GlContext> context, cons
     error = model.refusal;
     return nullptr;
   }
+  if (scene.gravityTilt.enabled()) {
+    error = "GPU backend: gravity_tilt is CPU-only (run it with --backend cpu)";
+    return nullptr;
+  }
   if (grains.empty()) {
     error = "GPU backend: the scene has no grains";
     return nullptr;

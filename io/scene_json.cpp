@@ -250,6 +250,13 @@ SceneParse parseScene(const json& j) {
   ObjectReader r(&j, "", is);
   r.string("name", s.name);
   r.vec3("gravity_mps2", s.gravityMps2);
+  {
+    ObjectReader t = r.child("gravity_tilt");
+    t.number("rate_deg_per_s", s.gravityTilt.rateDegPerS);
+    t.number("start_s", s.gravityTilt.startS);
+    t.number("max_deg", s.gravityTilt.maxDeg);
+    t.finish();
+  }
   r.unsignedInteger("seed", s.seed);
   {
     ObjectReader m = r.child("materials");
@@ -316,6 +323,9 @@ json sceneToJson(const Scene& s) {
   json j;
   j["name"] = s.name;
   j["gravity_mps2"] = vec(s.gravityMps2);
+  j["gravity_tilt"] = {{"rate_deg_per_s", s.gravityTilt.rateDegPerS},
+                       {"start_s", s.gravityTilt.startS},
+                       {"max_deg", s.gravityTilt.maxDeg}};
   j["seed"] = s.seed;
   j["materials"] = {{"grain", materialJson(s.grainMaterial)},
                     {"funnel", materialJson(s.funnelMaterial)},

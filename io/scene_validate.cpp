@@ -202,6 +202,10 @@ std::vector<SceneIssue> validateScene(const Scene& s) {
   if (!finite(s.gravityMps2) || !(length(s.gravityMps2) <= kMaxGravity))
     c.fail("gravity_mps2", "must be 3 finite numbers (m/s^2) with a magnitude <= 1e4 m/s^2, got magnitude " +
                                formatNumber(length(s.gravityMps2)));
+  c.require(s.gravityTilt.rateDegPerS >= 0 && s.gravityTilt.rateDegPerS <= 10, "gravity_tilt.rate_deg_per_s",
+            ">= 0 and <= 10 deg/s (0: no tilt)", s.gravityTilt.rateDegPerS);
+  c.require(s.gravityTilt.startS >= 0 && std::isfinite(s.gravityTilt.startS), "gravity_tilt.start_s", ">= 0 s", s.gravityTilt.startS);
+  c.require(s.gravityTilt.maxDeg > 0 && s.gravityTilt.maxDeg <= 90, "gravity_tilt.max_deg", "> 0 and <= 90 deg", s.gravityTilt.maxDeg);
   checkMaterial(c, "materials.grain", s.grainMaterial);
   checkMaterial(c, "materials.funnel", s.funnelMaterial);
   checkMaterial(c, "materials.floor", s.floorMaterial);

@@ -1,6 +1,6 @@
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 sandpile_add_library(sandpile_solver
-  SOURCES clump.cpp contact_model.cpp fill.cpp insertion.cpp resolve_model.cpp pair_chunks.cpp flow_monitor.cpp contact_law_check.cpp run_loop.cpp
+  SOURCES clump.cpp contact_model.cpp fill.cpp gravity.cpp insertion.cpp resolve_model.cpp pair_chunks.cpp flow_monitor.cpp contact_law_check.cpp run_loop.cpp
   DEPS Eigen3::Eigen OpenMP::OpenMP_CXX)
 
 # The batched pair stage (solver/simd): xsimd (header-only), one unit per

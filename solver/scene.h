@@ -149,9 +149,24 @@ struct Savings {
   double neighbourSkinRatio = 1.0;  // [-]
 };
 
+/// A slow tilt of gravity about the y axis, for measuring the angles at
+/// which a slope starts and stops flowing (docs/calibration.md,
+/// "Hysteresis"): from start_s on, gravity_mps2 turns towards +x at
+/// rate_deg_per_s, up to max_deg, so a slope facing +x steepens by the
+/// tilt angle. Off while the rate is 0.
+struct GravityTilt {
+  double rateDegPerS = 0;  // [deg/s]
+  double startS = 0;       // [s]
+  double maxDeg = 30;      // [deg]
+  bool enabled() const { return rateDegPerS > 0; }
+  /// The tilt angle at time t [deg].
+  double angleDegAt(double timeS) const;
+};
+
 struct Scene {
   std::string name = "default-funnel";
   Vec3d gravityMps2{0, 0, -9.81};
+  GravityTilt gravityTilt;
   Material grainMaterial{"sand", 1.0e6, 0.3, 2650.0};
   Material funnelMaterial{"steel", 1.0e6, 0.3, 7800.0};
   Material floorMaterial{"floor", 1.0e6, 0.3, 2500.0};
@@ -169,5 +184,9 @@ struct Scene {
   bool hasExplicitGrains = false;
   std::vector<ExplicitGrain> grains;
 };
+
+/// The scene's gravity at time t [m/s^2]: gravity_mps2 turned about the y
+/// axis by the tilt angle (towards +x).
+Vec3d gravityAt(const Scene& scene, double timeS);
 
 }  // namespace sp

@@ -110,7 +110,8 @@ template <class Real>
 auto CpuSolver<Real>::sample() -> EnergySample {
   EnergySample e;
   e.timeS = time();
-  const real3 g = gravity_;
+  // The potential in the gravity of the sample's time (gravity_tilt turns it).
+  const real3 g = scene_.gravityTilt.enabled() ? real3(gravityAt(scene_, time())) : gravity_;
   for (size_t i = 0; i < pos_.size(); ++i) {
     const double m = mass_[i];
     e.potentialJ += -m * (double(g.x) * pos_[i].x + double(g.y) * pos_[i].y + double(g.z) * pos_[i].z);
@@ -171,6 +172,9 @@ auto CpuSolver<Real>::snapshot() -> Snapshot {
 template <class Real>
 auto CpuSolver<Real>::integrationStep() -> void {
   if (!gateOpen_ && time() + double(dt_) * 0.5 >= scene_.fill.gateOpenTimeS) gateOpen_ = true;
+  // A tilting gravity (gravity_tilt) takes its value at the step's start,
+  // from the step count alone (a resumed run takes the same).
+  if (scene_.gravityTilt.enabled()) gravity_ = real3(gravityAt(scene_, double(substepCount_) * double(dt_)));
   const bool verlet = scene_.integration.scheme == Integrator::VelocityVerlet;
   // Removal and reordering come first, so that the sphere arrays a
   // snapshot reads after the step belong to the grain order they show.

@@ -7,7 +7,7 @@ sandpile_add_test(test_analysis_algorithms
   LABELS analysis TIMEOUT 120)
 
 sandpile_add_test(test_analysis_command
-  SOURCES test_analyze_command.cpp test_plot.cpp test_run_folder.cpp
+  SOURCES test_analyze_command.cpp test_plot.cpp test_run_folder.cpp test_tilt_hysteresis.cpp
   DEPS sandpile_analyze_command sandpile_analysis_io sandpile_plot nlohmann_json::nlohmann_json
   LABELS analysis TIMEOUT 120)
 
