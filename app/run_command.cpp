@@ -409,7 +409,9 @@ int runRunCommand(const RunOptions& o) {
   auto lastPrint = start;
   const std::int64_t stepsAtStart = backend->stepCount(), sphereStepsAtStart = backend->stats().sphereSteps;
   RunLoopHooks hooks;
+  int peakGrains = backend->grainCount();
   hooks.sampleReady = [&](const EnergySample& sample) {
+    peakGrains = std::max(peakGrains, sample.grainsPerRegion[0] + sample.grainsPerRegion[1] + sample.grainsPerRegion[2]);
     folder->appendEnergy(sample);
     watchFlow(sample, tty);
   };
@@ -453,6 +455,10 @@ int runRunCommand(const RunOptions& o) {
     info["sphere_steps_per_s"] = double(st.sphereSteps - sphereStepsAtStart) / std::max(wall, 1e-9);  // this process's share
     info["contacts_per_step"] = st.contactsPerStep;
     info["removed_grains"] = st.removedGrains;
+    // "grains" and "spheres" are the run's start (0 for a continuous fill); these its end and its most.
+    info["final_grains"] = backend->grainCount();
+    info["final_spheres"] = backend->sphereCount();
+    info["peak_grains"] = peakGrains;
     info["neighbour_list_builds"] = st.neighbourListBuilds;  // CPU Verlet-list rebuilds over the whole run (0: grid every step)
     if (continuousFill(l.scene)) {
       // The pour: how much of it went in, and when the last grain did.

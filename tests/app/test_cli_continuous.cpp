@@ -53,6 +53,11 @@ TEST(CliContinuous, RunJsonSaysHowManyWentInAndWhenTheLastDid) {
   EXPECT_NEAR(ins["last_insertion_time_s"].get<double>(), 39.0 / 20000, 1e-5);
   EXPECT_EQ(ins["grains_in_domain"], 40);
   EXPECT_EQ(info["status"], "finished");
+  // "grains" is the start's count (none yet); the end's and the most are reported beside it.
+  EXPECT_EQ(info["grains"], 0);
+  EXPECT_EQ(info["final_grains"], 40);
+  EXPECT_EQ(info["peak_grains"], 40);
+  EXPECT_GT(info["final_spheres"].get<int>(), 40);
   // The resolved scene keeps the mode and the rate: run it again to repeat the pour.
   std::ifstream sceneIn(dir / "out" / "scene.json");
   const nlohmann::json resolved = nlohmann::json::parse(sceneIn);
