@@ -1,4 +1,4 @@
-# Analysis layer (issue 4): algorithms on plain arrays, their file I/O, and the
+# Analysis layer: algorithms on plain arrays, their file I/O, and the
 # `sandpile analyze` command body. See docs/analysis-report.md.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)

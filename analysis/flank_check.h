@@ -1,5 +1,5 @@
 #pragma once
-// The frame-based check of the avalanche detector (issue 12 item 6): what the
+// The frame-based check of the avalanche detector: what the
 // frames show on the cone's flank, compared with the avalanches that
 // detectPourAvalanches finds in the pile kinetic energy.
 //

@@ -1,4 +1,4 @@
-// sandpile-gui: the Qt6 desktop app (issue 5, docs/gui.md).
+// sandpile-gui: the Qt6 desktop app (docs/gui.md).
 //   sandpile-gui [SCENE.json]
 //   sandpile-gui --screenshot out.png --steps N [--viewport-only] [SCENE.json]
 // The screenshot mode renders after N steps, writes the PNG and exits (0 ok,

@@ -29,7 +29,7 @@ bool finite(const Vec3d& v) { return std::isfinite(v.x) && std::isfinite(v.y) &&
 
 // Bounds far beyond any sand pile that keep every derived quantity (masses,
 // energies, impact speeds, stable steps) finite in double: a grain faster than
-// kMaxSpeed or a gravity beyond kMaxGravity overflowed the energies (issue 14).
+// kMaxSpeed or a gravity beyond kMaxGravity overflowed the energies.
 constexpr double kMaxDensity = 1e5;        // kg/m^3 (osmium: 2.3e4)
 constexpr double kMaxSpeed = 1e3;          // m/s
 constexpr double kMaxAngularSpeed = 1e6;   // rad/s (a 250 um sphere's rim at 125 m/s)
@@ -143,7 +143,7 @@ void checkFill(Checker& c, const Scene& s) {
 
 void checkIntegration(Checker& c, const Integration& in) {
   c.require(in.timeStepS > 0 && in.timeStepS <= 1e-3, "integration.time_step_s", "> 0 and <= 1e-3 s", in.timeStepS);
-  // A denormal step (5e-324) made the paper damping (~1/dt) infinite (issue 14).
+  // A denormal step (5e-324) made the paper damping (~1/dt) infinite.
   if (in.timeStepS > 0 && in.timeStepS < 1e-10)
     c.fail("integration.time_step_s", "must be >= 1e-10 s (DEM steps of granular flows are 1e-8 s or more), got " +
                                           formatNumber(in.timeStepS));

@@ -1,4 +1,4 @@
-# The one plotting layer (issue 4): Qt6 Charts rendered offscreen to PNG for
+# The one plotting layer: Qt6 Charts rendered offscreen to PNG for
 # `sandpile analyze`, and the same charts for the GUI's energy and spectra panels.
 find_package(Qt6 REQUIRED COMPONENTS Core Gui Widgets Charts)
 sandpile_add_library(sandpile_plot

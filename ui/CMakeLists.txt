@@ -1,4 +1,4 @@
-# The Qt6 desktop app (issue 5): QMainWindow with a VTK viewport (Qt6
+# The Qt6 desktop app: QMainWindow with a VTK viewport (Qt6
 # QOpenGLWidget driving a vtkGenericOpenGLRenderWindow; Debian's VTK Qt module
 # is Qt5-only and is not used), dock panels, and the worker-thread run loop.
 if(NOT SANDPILE_BUILD_GUI)

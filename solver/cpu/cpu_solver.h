@@ -396,7 +396,7 @@ class CpuSolver final : public Backend {
   // choosePairChunks). Longer than the span of a sphere's partners in sphere
   // order (up to an xy-slab of the grid, ~2,000 spheres on the dense bench
   // pile), or most partner sides spill (2,048 measured 0.93x on two
-  // threads, 8,192 1.00x; docs/performance.md, session 11).
+  // threads, 8,192 1.00x; docs/performance.md).
   static constexpr int kPairChunkOwners = 4096;
   static constexpr int kMaxPairChunks = 1024;
   // A touching pair's cost in choosePairChunks, against 1 for a listed pair

@@ -54,7 +54,7 @@ auto CpuSolver<Real>::removeEscaped() -> void {
   // space are neighbours in memory (the contact stage reads partners'
   // grain data at random otherwise). Results do not depend on the order.
   // (Halves west and east of the median x, each from the floor up, were
-  // tried in session 12: they balance two threads' pair work, but gave
+  // tried: they balance two threads' pair work, but gave
   // +2 % on one thread and nothing measurable on two, and the GPU
   // backend renumbers as this does, its tests grain for grain.)
   if (++stepsSinceReorder_ >= kReorderInterval) {

@@ -209,7 +209,7 @@ auto CpuSolver<Real>::pairForcesBatched() -> void {
   // are then still in its core's L2; handing chunks out as threads
   // came for them measured 7 % slower on two threads (dense pile), and
   // letting a thread done with its own chunks take the others' last
-  // ones (tried in session 12) did not pay either.
+  // ones did not pay either.
   if (options_.stageTimes) pairThreadBusyS_.resize(size_t(threads_), 0.0);
 #pragma omp parallel num_threads(threads_)
   {

@@ -1,4 +1,4 @@
-# Tests of the analysis layer (issue 4): synthetic signals with known answers,
+# Tests of the analysis layer: synthetic signals with known answers,
 # bad input, and `sandpile analyze` end to end on a synthetic run folder.
 sandpile_add_test(test_analysis_algorithms
   SOURCES test_energy_series.cpp test_spectrum.cpp test_power_law.cpp test_collapse.cpp
@@ -11,7 +11,7 @@ sandpile_add_test(test_analysis_command
   DEPS sandpile_analyze_command sandpile_analysis_io sandpile_plot nlohmann_json::nlohmann_json
   LABELS analysis TIMEOUT 120)
 
-# Issue 12 item 6: the flank check on a small real run (`sandpile run` pours a
+# The flank check on a small real run (`sandpile run` pours a
 # pile; `sandpile analyze` compares its frames with the detected avalanches).
 if(TARGET sandpile)
   sandpile_add_test(test_flank_check_run

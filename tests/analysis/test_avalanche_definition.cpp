@@ -1,5 +1,5 @@
 // The avalanche definition that `sandpile analyze` and the Avalanches dock
-// share (analysis::detectPourAvalanches, issue 12 item 6), on synthetic pile
+// share (analysis::detectPourAvalanches), on synthetic pile
 // kinetic-energy series with known injected events: noise of the level seen
 // in the paper-scale run (about 12 % of the level, correlated over ~3 ms), a
 // slow rise of the level as the pile grows, events of different sizes and

@@ -1,4 +1,4 @@
-// The flank check on a real run folder (issue 12 item 6): `sandpile run`
+// The flank check on a real run folder: `sandpile run`
 // pours a small pile of spheres (continuous fill), `sandpile analyze` reads
 // its frames, and the flank check in report.json is checked against the run's
 // own files: the frames it read, the pile grains in each frame against

@@ -14,7 +14,7 @@ if(TARGET sandpile_bench_command)
   target_compile_definitions(test_bench_cli PRIVATE SANDPILE_EXE="$<TARGET_FILE:sandpile>")
   add_dependencies(test_bench_cli sandpile)
 
-  # `sandpile bench --peers`, the dense-pile case (issue 13): a 1,500-sphere pile in every code.
+  # `sandpile bench --peers`, the dense-pile case: a 1,500-sphere pile in every code.
   sandpile_add_test(test_bench_peers_dense
     SOURCES test_bench_peers_dense.cpp
     DEPS nlohmann_json::nlohmann_json
@@ -22,7 +22,7 @@ if(TARGET sandpile_bench_command)
   target_compile_definitions(test_bench_peers_dense PRIVATE SANDPILE_EXE="$<TARGET_FILE:sandpile>")
   add_dependencies(test_bench_peers_dense sandpile)
 
-  # `sandpile calibrate` (issue 12): a small sweep's files, bad options.
+  # `sandpile calibrate`: a small sweep's files, bad options.
   sandpile_add_test(test_calibrate_cli
     SOURCES test_calibrate_cli.cpp
     LABELS app TIMEOUT 300)
@@ -30,7 +30,7 @@ if(TARGET sandpile_bench_command)
   add_dependencies(test_calibrate_cli sandpile)
 endif()
 
-# Bad input never crashes `sandpile run` (issue 14): mutated scenes and runs
+# Bad input never crashes `sandpile run`: mutated scenes and runs
 # killed with SIGKILL; both check every file of the folders they leave.
 if(TARGET sandpile_analysis_io)
   sandpile_add_test(test_run_robustness
@@ -46,7 +46,7 @@ if(TARGET sandpile_analysis_io)
   endif()
 endif()
 
-# Issue 12: `sandpile run` with fill.mode "continuous": run.json's insertion record, bad rates, GPU refusal.
+# `sandpile run` with fill.mode "continuous": run.json's insertion record, bad rates, GPU refusal.
 sandpile_add_test(test_cli_continuous
   SOURCES test_cli_continuous.cpp
   DEPS nlohmann_json::nlohmann_json
@@ -54,7 +54,7 @@ sandpile_add_test(test_cli_continuous
 target_compile_definitions(test_cli_continuous PRIVATE SANDPILE_EXE="$<TARGET_FILE:sandpile>")
 add_dependencies(test_cli_continuous sandpile)
 
-# Issue 12: `sandpile run --resume`: killed and resumed runs equal the uninterrupted one, byte for byte.
+# `sandpile run --resume`: killed and resumed runs equal the uninterrupted one, byte for byte.
 sandpile_add_test(test_run_resume
   SOURCES test_run_resume.cpp
   DEPS nlohmann_json::nlohmann_json

@@ -1,5 +1,5 @@
 #pragma once
-// Checks that every file of a run folder parses (issue 14: mutated and killed
+// Checks that every file of a run folder parses (mutated and killed
 // runs): scene.json validates, run.json is JSON with only finite numbers,
 // energy.csv has whole rows of finite numbers, final_grains.csv parses, the
 // .pvd lists only frames that VTK reads completely with finite values, and

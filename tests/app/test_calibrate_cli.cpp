@@ -1,4 +1,4 @@
-// `sandpile calibrate` (issue 12 item 2): a small sweep writes its table,
+// `sandpile calibrate`: a small sweep writes its table,
 // CSV and plot with one row per combination, a point that cannot be
 // measured says why and the sweep goes on, bad options exit 2 and run nothing.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// `sandpile run` with fill.mode "continuous" (issue 12 item 1): run.json
+// `sandpile run` with fill.mode "continuous": run.json
 // says how many grains went in and when the last one did, on the CPU and
 // the GPU backend; bad rates and a funnel top too small for a grain exit 2
 // on both and name the key.

@@ -1,4 +1,4 @@
-// `sandpile run` killed with SIGKILL at random moments (issue 14): the folder
+// `sandpile run` killed with SIGKILL at random moments: the folder
 // it leaves must parse completely (energy.csv whole rows, the .pvd lists only
 // complete frames, run.json valid), `sandpile analyze` must read it, and the
 // GUI's replay must open it (sandpile-gui --replay, when built). Every file of

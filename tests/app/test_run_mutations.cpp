@@ -1,4 +1,4 @@
-// Mutation test of `sandpile run` (issue 14): a few hundred small scenes, each
+// Mutation test of `sandpile run`: a few hundred small scenes, each
 // a valid seed scene with one to three random changes (a number scaled,
 // negated, zeroed or made extreme; a value of the wrong type; a key removed; a
 // different enum name; a flipped boolean; a grain duplicated; the text

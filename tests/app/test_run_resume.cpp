@@ -1,4 +1,4 @@
-// `sandpile run --resume DIR` (issue 12 item 5): a run killed with SIGKILL at
+// `sandpile run --resume DIR`: a run killed with SIGKILL at
 // random moments (also while it is resuming) and resumed from its last
 // checkpoint ends with the same bytes as an uninterrupted run: energy.csv
 // without a gap or a duplicate row, every frame, the .pvd, final_grains.csv.

@@ -1,4 +1,4 @@
-// Contacts that remember on the GPU (issue 11): every tangential and rolling
+// Contacts that remember on the GPU: every tangential and rolling
 // sub-model against the CPU float backend on small deterministic cases
 // (oblique impacts with spin, a sphere that slides then rolls, two clumps
 // colliding, a settling heap), the history carried through the GPU's

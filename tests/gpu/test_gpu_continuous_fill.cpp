@@ -1,4 +1,4 @@
-// fill.mode "continuous" on the GPU backend (issue 12 item 1): the queued
+// fill.mode "continuous" on the GPU backend: the queued
 // grains go in at their due time, in pour order, where their bounding sphere
 // overlaps nothing, by the CPU's rule through the same code
 // (solver/insertion.h): on llvmpipe the pour is step for step the CPU float

@@ -1,5 +1,5 @@
 // Reading a run folder back (io/run_reader.h) and what RunFolder refuses to
-// write (issue 14): a good .pvd and .vtu read; a truncated, empty, foreign or
+// write: a good .pvd and .vtu read; a truncated, empty, foreign or
 // non-finite one is an error naming the file; a NaN sample or snapshot is
 // left out of the folder, so that every file of it parses.
 #include <gtest/gtest.h>

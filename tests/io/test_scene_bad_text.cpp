@@ -1,4 +1,4 @@
-// Scene text that the JSON library itself rejects (issue 14): a number that
+// Scene text that the JSON library itself rejects: a number that
 // overflows a double, nesting deeper than any scene needs, odd key names. Each
 // is one issue naming the key (or FILE:LINE:COLUMN), never an exception; and
 // every input the fuzzer ever crashed on (fuzz/regressions/scene/) parses.

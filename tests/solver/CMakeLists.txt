@@ -3,7 +3,7 @@ sandpile_add_test(test_solver
   DEPS sandpile_solver
   LABELS solver)
 
-# Issue 6's hard cases that take many steps (about a minute each at 1 thread;
+# The hard cases that take many steps (about a minute each at 1 thread;
 # docs/hard-cases.md).
 sandpile_add_test(test_hard_cases_long
   SOURCES test_hard_cases_long.cpp
@@ -29,43 +29,43 @@ sandpile_add_test(test_run_loop
   DEPS sandpile_solver
   LABELS solver)
 
-# Issue 11: tangential springs, rolling resistance and per-contact history against exact answers.
+# Tangential springs, rolling resistance and per-contact history against exact answers.
 sandpile_add_test(test_contact_history
   SOURCES test_contact_history.cpp
   DEPS sandpile_solver
   LABELS solver TIMEOUT 600)
 
-# Issue 12: fill.mode "continuous" on the CPU: rate, layers, no overlap at insertion, seeds, threads, history.
+# fill.mode "continuous" on the CPU: rate, layers, no overlap at insertion, seeds, threads, history.
 sandpile_add_test(test_continuous_fill
   SOURCES test_continuous_fill.cpp
   DEPS sandpile_solver
   LABELS solver TIMEOUT 600)
 
-# Issue 12: checkpoint and resume, bit-identical on the CPU.
+# Checkpoint and resume, bit-identical on the CPU.
 sandpile_add_test(test_checkpoint
   SOURCES test_checkpoint.cpp
   DEPS sandpile_io
   LABELS solver TIMEOUT 600)
 
-# Issue 13: the batched (SIMD) pair stage is the scalar pair loop, bit for bit.
+# The batched (SIMD) pair stage is the scalar pair loop, bit for bit.
 sandpile_add_test(test_pair_stage
   SOURCES test_pair_stage.cpp
   DEPS sandpile_solver
   LABELS solver TIMEOUT 600)
 
-# Issue 13: the pair stage's chunks cost the same; their spills join in order.
+# The pair stage's chunks cost the same; their spills join in order.
 sandpile_add_test(test_pair_chunks
   SOURCES test_pair_chunks.cpp
   DEPS sandpile_solver
   LABELS solver)
 
-# Issue 13: the fused per-grain passes are the stages one by one, bit for bit.
+# The fused per-grain passes are the stages one by one, bit for bit.
 sandpile_add_test(test_fused_passes
   SOURCES test_fused_passes.cpp
   DEPS sandpile_solver
   LABELS solver TIMEOUT 600)
 
-# Issue 13: the batched kick is the scalar kick, bit for bit.
+# The batched kick is the scalar kick, bit for bit.
 sandpile_add_test(test_kick_stage
   SOURCES test_kick_stage.cpp
   DEPS sandpile_solver

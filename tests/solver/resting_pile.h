@@ -1,5 +1,5 @@
 #pragma once
-// Resting piles and columns for the long hard cases (issue 6): build a pile,
+// Resting piles and columns for the long hard cases: build a pile,
 // settle it, restart it with other contact parameters, and watch a resting
 // phase sample by sample against stated bounds.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Contacts that remember (issue 11): the tangential springs (mindlin,
+// Contacts that remember: the tangential springs (mindlin,
 // linear-spring), rolling resistance (constant-torque, epsd) and the
 // per-contact history, against exact answers: restitution over e_n and
 // oblique impacts (Chung & Ooi 2011 tests 2 and 3; the sliding regime in

@@ -1,4 +1,4 @@
-// fill.mode "continuous" on the CPU backend (issue 12 item 1): grains go in
+// fill.mode "continuous" on the CPU backend: grains go in
 // at the top of the funnel at insertion_rate_grains_per_s, layer after layer,
 // never overlapping anything when they appear; the schedule, the positions
 // and the orientations are seeded, and the result is the same for 1 and 2

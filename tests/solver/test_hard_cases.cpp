@@ -1,5 +1,5 @@
 // Hard cases the solver must survive or refuse with a diagnostic (part of
-// issue 6's suite: the cheap ones; the 1e6-step ones are in
+// The suite: the cheap ones; the 1e6-step ones are in
 // test_hard_cases_long.cpp, all of them in docs/hard-cases.md).
 #include <gtest/gtest.h>
 

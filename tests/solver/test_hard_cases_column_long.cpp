@@ -1,4 +1,4 @@
-// The full-size resting column of issue 6: 1,000 tetrahedral grains in the
+// The full-size resting column of the hard-case suite: 1,000 tetrahedral grains in the
 // closed funnel for 1e6 steps (10 s). About 40 minutes on the 2-core
 // development machine, so ctest label `long`, left out of the default run:
 // `scripts/test.sh --long` runs it.

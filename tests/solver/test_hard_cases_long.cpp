@@ -1,4 +1,4 @@
-// Hard cases of issue 6 that need many steps: resting piles at e_n = 0.01 and
+// Hard cases that need many steps: resting piles at e_n = 0.01 and
 // e_n = 1 for 1e6 steps, a small column in a closed funnel for 1e6 steps, and
 // the 1,000-grain column for as long as CI affords (its 1e6-step version is in
 // test_hard_cases_column_long.cpp, label long; the wedged outlet is in

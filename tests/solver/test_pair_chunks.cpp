@@ -1,4 +1,4 @@
-// Issue 13: the pair stage's chunks are cut where they cost the same, from
+// The pair stage's chunks are cut where they cost the same, from
 // the owners' costs alone, and each chunk's spilled rows wait for the right
 // chunks (solver/pair_chunks.h).
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// The batched (SIMD) pair stage against the scalar pair loop (issue 13): the
+// The batched (SIMD) pair stage against the scalar pair loop: the
 // same run, bit for bit, on every instruction set this CPU has, in both
 // precisions, for the history models and the history-free law.
 #include <gtest/gtest.h>

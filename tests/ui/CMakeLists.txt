@@ -1,4 +1,4 @@
-# GUI tests (issue 5): QTest-driven panels and screenshot regression tests
+# GUI tests: QTest-driven panels and screenshot regression tests
 # against tests/baselines/, each test under its own Xvfb (run_under_xvfb.sh is
 # the tests' launcher, also for gtest discovery, where it needs no display).
 if(NOT TARGET sandpile_ui OR NOT TARGET sandpile-gui)
@@ -25,7 +25,7 @@ if(TARGET sandpile)
   target_compile_definitions(ui_gui_tests PRIVATE SANDPILE_EXE="$<TARGET_FILE:sandpile>")
 endif()
 
-# Issue 12: the Run dock with a fill.mode "continuous" scene (its own binary
+# the Run dock with a fill.mode "continuous" scene (its own binary
 # under Xvfb, like ui_gui_tests).
 set(CMAKE_CROSSCOMPILING_EMULATOR ${CMAKE_CURRENT_SOURCE_DIR}/run_under_xvfb.sh)
 sandpile_add_test(ui_continuous_tests

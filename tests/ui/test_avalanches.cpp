@@ -116,7 +116,7 @@ TEST(GuiAvalanches, DetectedAvalancheReleasesFollowTheLaw) {
 }
 
 TEST(GuiAvalanches, TheDockCountsTheEventsSandpileAnalyzeCounts) {
-  // one definition (issue 12): the dock's events are detectPourAvalanches's
+  // one definition: the dock's events are detectPourAvalanches's
   // with the default AvalancheDefinition over the same pour, as in report.cpp
   const auto s = burstSamples(60);
   std::vector<double> t, ek, funnel, stream, pile;

@@ -1,4 +1,4 @@
-// Bad files in the GUI (issue 14): a malformed scene, a folder that is not a
+// Bad files in the GUI: a malformed scene, a folder that is not a
 // run, a run whose frame is truncated. Each shows a message naming the file
 // and the problem; nothing changes and the window keeps working.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Issue 12 item 1: the GUI's Run dock runs a fill.mode "continuous" scene on
+// The GUI's Run dock runs a fill.mode "continuous" scene on
 // the CPU and on the GPU backend and shows the pour (inserted of planned, the
 // last insertion time, the waits) as RunStats counts it; the preview shows no
 // grains at t = 0.

@@ -1,4 +1,4 @@
-// Issue 11: the GUI's live run counts scene time steps (integration.
+// The GUI's live run counts scene time steps (integration.
 // time_step_s) like the CLI, so a scene under the `substep` policy runs its
 // duration, with the CLI's samples and frames, not substeps times as long.
 #include <gtest/gtest.h>
