@@ -195,7 +195,7 @@ class GpuSolver final : public Backend {
     latch(0);
     // As the CPU backend: the initial forces are computed, then the history
     // is cleared, so the springs start stretching in the first step.
-    if (contactPath_ == 2) clearContactSlots();
+    if (contactPath_ == kPathPairedWithHistory) clearContactSlots();
     if (const GLenum e = glGetError(); e != GL_NO_ERROR) {
       error = "OpenGL error " + std::to_string(e) + " while setting up the GPU backend";
       return false;
@@ -333,8 +333,22 @@ class GpuSolver final : public Backend {
     return f;
   }
 
+  // Loading a run, in named steps: the grains' rows and the run's
+  // capacity, the parameters every shader reads, the buffers, the uniforms.
   void load(const std::vector<GrainInit>& grains, const ResolvedModel& model) {
     GrainRows rows;
+    const float maxR = takeGrains(grains, model, rows);
+    const GpuParams p = packParams(model, maxR);
+    allocateBuffers(rows, p);
+    lookUpUniforms();
+    bindAll();
+    if (contactPath_ == kPathPairedWithHistory) clearContactSlots();  // nothing remembered yet
+  }
+
+  // The grains present now as rows (queued ones wait in queue_), the
+  // capacity of every array (all grains the run will hold), the clocks of
+  // the gate and the continuous fill. Returns the largest sphere radius.
+  float takeGrains(const std::vector<GrainInit>& grains, const ResolvedModel& model, GrainRows& rows) {
     float maxR = 0;
     size_t capSpheres = 0;
     for (const GrainInit& g : grains) {
@@ -361,7 +375,11 @@ class GpuSolver final : public Backend {
     if (!queue_.empty()) insertion_ = insertionRegion(scene_);
     insertionEverySteps_ = insertionIntervalSteps(scene_, model.stepS);
     insertionRng_.seed(insertionSeed(scene_));
+    return maxR;
+  }
 
+  // The parameters every shader reads (the std430 block GpuParams).
+  GpuParams packParams(const ResolvedModel& model, float maxR) const {
     GpuParams p{};
     p.dt = dt_;
     p.halfDt = 0.5f * dt_;
@@ -386,17 +404,20 @@ class GpuSolver final : public Backend {
     p.grainCount = grainCount_;
     p.sphereCount = sphereCount_;
     p.slotStride = capSpheres_;
-    p.scheme = scene_.integration.scheme == Integrator::Euler ? 0 : scene_.integration.scheme == Integrator::SymplecticEuler ? 1 : 2;
+    p.scheme = integratorCode(scene_.integration.scheme);
     p.funnelScene = scene_.funnel.enabled && !scene_.hasExplicitGrains ? 1 : 0;
     p.funnel = funnelShapeFor<float>(scene_.funnel);
     for (int k = 0; k < kPairKinds; ++k) p.laws[k] = convertLaw<float>(model.laws[k]);
+    return p;
+  }
 
+  // Every buffer, sized for the run's capacity (all grains, queued ones
+  // too), zeroed, with the present grains' rows at its start.
+  void allocateBuffers(const GrainRows& rows, const GpuParams& p) {
     GpuWatch w{};
     w.pendingNan = w.pendingOverlap = 0xFFFFFFFFu;
 
     buffers_.assign(kBindingCount, 0);
-    // Every buffer holds the run's capacity (all grains, queued ones too),
-    // zeroed, with the present grains' rows at its start.
     const auto make = [&](unsigned binding, size_t bytes, const void* data = nullptr, size_t dataBytes = 0) {
       glGenBuffers(1, &buffers_[binding]);
       glBindBuffer(GL_SHADER_STORAGE_BUFFER, buffers_[binding]);
@@ -463,6 +484,10 @@ class GpuSolver final : public Backend {
       glBufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(16 + ns * 16), nullptr, GL_DYNAMIC_COPY);
       uNearFloor_ = programs_[kInsertionNear].uniform("uFloor");
     }
+  }
+
+  // The uniforms each kernel sets per dispatch, and the ones set once.
+  void lookUpUniforms() {
     updateCounts();
     for (int k = 0; k < kKernelCount; ++k) {
       uMode_[k] = programs_[size_t(k)].uniform("uMode");
@@ -478,9 +503,8 @@ class GpuSolver final : public Backend {
                        float(zone.centreYM), float(zone.radiusM));
     uSlotRead_ = programs_[kSphereContacts].uniform("uSlotRead");
     uSlotWrite_ = programs_[kSphereContacts].uniform("uSlotWrite");
-    bindAll();
-    if (contactPath_ == 2) clearContactSlots();  // nothing remembered yet
   }
+
 
   // Which way sphere_contacts.comp evaluates a contact: the history-free
   // laws keep the original per-side evaluation (0); springs and rolling
@@ -493,7 +517,7 @@ class GpuSolver final : public Backend {
       rolling_ = rolling_ || model.laws[k].rollingModel != Law<double>::kRollingNone;
       rollingSpring_ = rollingSpring_ || model.laws[k].rollingModel == Law<double>::kRollingEpsd;
     }
-    contactPath_ = history ? 2 : rolling_ ? 1 : 0;
+    contactPath_ = history ? kPathPairedWithHistory : rolling_ ? kPathPaired : kPathPerSide;
     slotRows_ = history ? kSlotRows * (rollingSpring_ ? 2u : 1u) : 0u;
   }
 
@@ -685,12 +709,12 @@ class GpuSolver final : public Backend {
     dispatch(tableSize_, 256);
     use(kSphereContacts);
     glUniform1i(uGateClosed_, gateOpen_ ? 0 : 1);
-    if (contactPath_ == 2) {
+    if (contactPath_ == kPathPairedWithHistory) {
       glUniform1ui(uSlotRead_, slotRead_ * slotHalfEntries_);
       glUniform1ui(uSlotWrite_, (1u - slotRead_) * slotHalfEntries_);
     }
     dispatch(sphereCount_, 256);
-    slotRead_ = contactPath_ == 2 ? 1u - slotRead_ : slotRead_;  // what was written is read next
+    slotRead_ = contactPath_ == kPathPairedWithHistory ? 1u - slotRead_ : slotRead_;  // what was written is read next
     use(kGrainUpdate);
     glUniform1i(uMode_[kGrainUpdate], mode);
     dispatch(grainCount_, 256);
@@ -817,7 +841,13 @@ class GpuSolver final : public Backend {
   std::vector<unsigned> scanCounts_;
   GLint uMode_[kKernelCount] = {}, uStep_[kKernelCount] = {}, uCount_[kKernelCount] = {}, uGateClosed_ = -1;
   // persistent contacts: 0 history-free, 1 pair orientation, 2 with history slots
-  int contactPath_ = 0;
+  // sphere_contacts.comp's SP_CONTACT_PATH (SP_PATH_* there): each side on
+  // its own (the history-free laws), the CPU's pair orientation, and that
+  // with history slots.
+  static constexpr int kPathPerSide = 0, kPathPaired = 1, kPathPairedWithHistory = 2;
+  // GpuParams::scheme, common.glsl's SP_EULER, SP_SYMPLECTIC_EULER, SP_VELOCITY_VERLET.
+  static int integratorCode(Integrator i) { return i == Integrator::Euler ? 0 : i == Integrator::SymplecticEuler ? 1 : 2; }
+  int contactPath_ = kPathPerSide;
   bool rolling_ = false, rollingSpring_ = false;  // a rolling couple; epsd springs (B rows)
   unsigned slotRows_ = 0, slotHalfEntries_ = 0;  // rows per sphere; entries per half
   unsigned slotRead_ = 0;                        // the half holding the current history

@@ -32,8 +32,11 @@ SP_SORTED_META
 SP_CONTACT_SLOTS
 layout(local_size_x = 256) in;
 uniform int uGateClosed;
+#define SP_PATH_PER_SIDE 0
+#define SP_PATH_PAIRED 1
+#define SP_PATH_PAIRED_WITH_HISTORY 2
 #ifndef SP_CONTACT_PATH
-#define SP_CONTACT_PATH 0
+#define SP_CONTACT_PATH SP_PATH_PER_SIDE
 #endif
 uniform int uRolling;      // 1: the law has a rolling couple (added to the torque as the CPU does)
 uniform int uRollingRows;  // 1: slots carry B rows (epsd rolling springs)
@@ -96,19 +99,19 @@ void wallContact(WallHit hit, PairLaw law, int part, int s, vec3 xi, float ri, v
   vec3 c = contactPoint(xi, ri, normal, hit.overlap);
   vec3 vci = pointVelocity(Vi, Wi, Xi, c);
   vec3 F;
-  if (SP_CONTACT_PATH == 0) {
+  if (SP_CONTACT_PATH == SP_PATH_PER_SIDE) {
     F = contactForce(law, dampingFor(law, mi), normal, hit.overlap, -vci);
   } else {
     uint row = uint(SP_PAIR_SLOTS + part);
     ContactHistory h = noHistory();
-    if (SP_CONTACT_PATH == 2) {
+    if (SP_CONTACT_PATH == SP_PATH_PAIRED_WITH_HISTORY) {
       uvec4 a = slots[contactSlot(uSlotRead, row, s)];
       if (a.w != SP_NONE) h = readSlot(row, s, a);
     }
     ContactResult r = contactWithHistory(law, dampingFor(law, mi), normal, hit.overlap, -vci, Wi, h, P.dt);
     F = r.force;
     sumT += r.couple;
-    if (SP_CONTACT_PATH == 2) writeSlot(row, s, 0u, r.history);
+    if (SP_CONTACT_PATH == SP_PATH_PAIRED_WITH_HISTORY) writeSlot(row, s, 0u, r.history);
   }
   sumF += F;
   sumT += cross(c - Xi, F);
@@ -118,7 +121,7 @@ void wallContact(WallHit hit, PairLaw law, int part, int s, vec3 xi, float ri, v
 
 // A wall part the sphere does not touch this step: its contact forgets.
 void wallOpen(int part, int s) {
-  if (SP_CONTACT_PATH == 2) clearSlot(uint(SP_PAIR_SLOTS + part), s);
+  if (SP_CONTACT_PATH == SP_PATH_PAIRED_WITH_HISTORY) clearSlot(uint(SP_PAIR_SLOTS + part), s);
 }
 
 void main() {
@@ -140,7 +143,7 @@ void main() {
     vec3 Xi = gPos[gi].xyz, Vi = gVel[gi].xyz, Wi = gOmega[gi].xyz;
     float mi = gPos[gi].w;
     PairLaw lawGG = P.laws[0];
-    uint ownUid = SP_CONTACT_PATH == 2 ? sphereUid(s, gi) : 0u;
+    uint ownUid = SP_CONTACT_PATH == SP_PATH_PAIRED_WITH_HISTORY ? sphereUid(s, gi) : 0u;
     uint hint = 0u, written = 0u, overflows = 0u;
     sumF = vec3(0.0);
     sumT = vec3(0.0);
@@ -170,7 +173,7 @@ void main() {
             float dist = sqrt(dist2);
             float overlap = reach - dist;
             float mj = gPos[gj].w;
-            if (SP_CONTACT_PATH == 0) {
+            if (SP_CONTACT_PATH == SP_PATH_PER_SIDE) {
               vec3 normal = dist > 0.0 ? d * (1.0 / dist) : vec3(0.0, 0.0, uint(s) < sorted[k].x ? 1.0 : -1.0);
               vec3 c = contactPoint(xi, ri, normal, overlap);
               vec3 vci = pointVelocity(Vi, Wi, Xi, c);
@@ -198,7 +201,7 @@ void main() {
               // History is stored as seen from the lower uid, used as seen from a.
               ContactHistory h = noHistory();
               float toA = 1.0;
-              if (SP_CONTACT_PATH == 2) {
+              if (SP_CONTACT_PATH == SP_PATH_PAIRED_WITH_HISTORY) {
                 uint uidA = ownLower ? ownUid : other.y, uidB = ownLower ? other.y : ownUid;
                 toA = uidA < uidB ? 1.0 : -1.0;
                 int found = findPairSlot(s, other.y, hint);
@@ -210,7 +213,7 @@ void main() {
                 }
               }
               ContactResult r = contactWithHistory(lawGG, damping, na, overlap, vcb - vca, Wa - Wb, h, P.dt);
-              if (SP_CONTACT_PATH == 2) {
+              if (SP_CONTACT_PATH == SP_PATH_PAIRED_WITH_HISTORY) {
                 if (written < uint(SP_PAIR_SLOTS)) {
                   r.history.spring = r.history.spring * toA;
                   r.history.rollingSpring = r.history.rollingSpring * toA;
@@ -232,7 +235,7 @@ void main() {
           }
         }
       }
-    if (SP_CONTACT_PATH == 2) {
+    if (SP_CONTACT_PATH == SP_PATH_PAIRED_WITH_HISTORY) {
       if (written < uint(SP_PAIR_SLOTS)) clearSlot(written, s);  // ends this sphere's used slots
       if (overflows > 0u) atomicAdd(W.slotOverflows, overflows);
     }
