@@ -83,7 +83,7 @@ TEST(ExampleScenes, SlowFeedExperimentsParseAndFill) {
   // 200 to 1,000 grains/s
   int seen = 0;
   for (const auto& e : std::filesystem::directory_iterator(kSource + "/resources/scenes/experiments")) {
-    if (e.path().extension() != ".json") continue;
+    if (e.path().extension() != ".json" || e.path().filename().string().rfind("hysteresis", 0) == 0) continue;
     ++seen;
     const SceneParse p = parseSceneFile(e.path().string());
     ASSERT_TRUE(p.ok()) << e.path() << "\n" << formatIssues(p.issues);
@@ -92,6 +92,25 @@ TEST(ExampleScenes, SlowFeedExperimentsParseAndFill) {
     const FillResult fill = buildInitialGrains(p.scene);
     EXPECT_TRUE(fill.error.empty()) << e.path() << ": " << fill.error;
     EXPECT_TRUE(validateScene(p.scene).empty()) << e.path();
+  }
+  EXPECT_EQ(seen, 4);
+}
+
+// docs/calibration.md, "Hysteresis": the default grains poured, then tilted
+// at 1 deg/s (no faster, so that the slope is quasi-static).
+TEST(ExampleScenes, HysteresisScenesPourAndThenTiltSlowly) {
+  int seen = 0;
+  for (const char* name : {"hysteresis", "hysteresis-mur03", "hysteresis-spheres", "hysteresis-spheres-mur03"}) {
+    const std::string path = kSource + "/resources/scenes/experiments/" + name + ".json";
+    const SceneParse p = parseSceneFile(path);
+    ASSERT_TRUE(p.ok()) << path << "\n" << formatIssues(p.issues);
+    EXPECT_TRUE(validateScene(p.scene).empty()) << path;
+    EXPECT_TRUE(p.scene.gravityTilt.enabled()) << path;
+    EXPECT_LE(p.scene.gravityTilt.rateDegPerS, 1.0) << path;
+    EXPECT_GT(p.scene.integration.durationS, p.scene.gravityTilt.startS + 10) << path;
+    const FillResult fill = buildInitialGrains(p.scene);
+    EXPECT_TRUE(fill.error.empty()) << path << ": " << fill.error;
+    ++seen;
   }
   EXPECT_EQ(seen, 4);
 }
