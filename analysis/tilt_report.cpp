@@ -136,6 +136,21 @@ std::string tiltReportMarkdown(const TiltReport& r) {
         " J (one grain's weight times its size); the tilt added between two onsets is delta = theta_m - theta_r.\n\n";
   if (r.thetaStartKnown)
     md += "The pile's angle of repose at the tilt's start: " + fmt(r.thetaStartDeg) + " ± " + fmt(r.thetaStartErrDeg, 2) + " deg.\n\n";
+  {
+    // The downhill flank over the tilt, from the frames.
+    double first = std::numeric_limits<double>::quiet_NaN(), last = first, most = -1e300, tiltLast = 0;
+    for (std::size_t k = 0; k < h.frameTimeS.size(); ++k) {
+      const double a = h.frameFlankDeg[k];
+      if (!std::isfinite(a)) continue;
+      if (!std::isfinite(first)) first = a;
+      last = a;
+      tiltLast = h.frameTiltDeg[k];
+      most = std::max(most, a);
+    }
+    if (std::isfinite(first))
+      md += "The flank facing +x, to the tilted gravity: " + fmt(first) + " deg in the first frame, " + fmt(last) + " deg in the last (tilt " +
+            fmt(tiltLast) + " deg), " + fmt(most) + " deg at most; every frame is in tilt.json.\n\n";
+  }
   md += "| quantity | value (95 % interval) |\n|---|---|\n";
   md += "| events | " + std::to_string(h.events.size()) + " |\n";
   md += "| first onset: tilt from the start (theta_m - theta_0) | " +

@@ -9,6 +9,7 @@
 
 #include "analysis/stats.h"
 #include "analysis/tilt_hysteresis.h"
+#include "analysis/tilt_report.h"
 
 namespace sp::analysis {
 namespace {
@@ -90,6 +91,28 @@ TEST(TiltHysteresis, TheFramesGiveTheFlankBeforeAndAfterEachEvent) {
 TEST(TiltHysteresis, ARunWithoutATiltIsRefused) {
   std::vector<double> t{0, 1, 2}, e{0, 0, 0};
   EXPECT_THROW(detectTiltEvents(t, e, GravityTilt{}, 1e-10), AnalysisError);
+}
+
+}  // namespace
+}  // namespace sp::analysis
+
+namespace sp::analysis {
+namespace {
+
+// The report says what the frames saw even when no event passed the threshold.
+TEST(TiltReport, TheMarkdownSaysTheFlankAndTheEventsAndTheJsonEveryFrame) {
+  std::vector<double> t, e;
+  series({2.5, 4.5, 6.5}, t, e);
+  TiltReport r;
+  r.result = detectTiltEvents(t, e, tiltAt(1.0, 0.5), 1e-10);
+  addFlankAngles(r.result, std::vector<double>{0.25, 2.25, 2.75, 9.0}, std::vector<double>{28.0, 29.75, 28.5, 33.0});
+  const std::string md = tiltReportMarkdown(r);
+  EXPECT_NE(md.find("28 deg in the first frame, 33 deg in the last (tilt 8.5 deg), 33 deg at most"), std::string::npos) << md;
+  EXPECT_NE(md.find("| events | 3 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 1 | 2.5 |"), std::string::npos) << md;
+  const std::string json = tiltReportJson(r);
+  EXPECT_NE(json.find("\"flank_deg\": 29.75"), std::string::npos) << json;
+  EXPECT_NE(tiltReportSummary(r).find("3 events"), std::string::npos);
 }
 
 }  // namespace
