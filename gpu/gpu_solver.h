@@ -1,5 +1,5 @@
 #pragma once
-// The GPU backend: the CPU reference's stages (solver/cpu_solver.cpp) as
+// The GPU backend: the CPU reference's stages (solver/cpu/) as
 // OpenGL 4.3 compute kernels over shader storage buffers. The step loop stays
 // on the GPU; sample() reduces the energies there and reads back a few
 // numbers; snapshot() downloads the buffers. See docs/gpu.md.

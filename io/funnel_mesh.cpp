@@ -30,7 +30,7 @@ P2 meet(P2 p, P2 u, P2 q, P2 v) {
 
 std::vector<P2> funnelProfile(const Funnel& f, int rimSegments) {
   // Centre line: the inner surface moved outwards by half the wall thickness,
-  // exactly as the solver's FunnelShape (solver/cpu_solver.cpp).
+  // exactly as the solver's FunnelShape (solver/shared/contact_law.glsl).
   const double h = 0.5 * f.wallThicknessM;
   const P2 innerLow{f.outletRadiusM, f.outletHeightM};
   const P2 innerTop{f.topRadiusM, f.outletHeightM + f.coneHeightM};

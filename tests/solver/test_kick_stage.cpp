@@ -18,7 +18,7 @@ namespace sp::test {
 namespace {
 
 // The arrays of a set of grains and the scalar kick of one: the solver's
-// kickGrain (cpu_solver.cpp), formula for formula.
+// kickGrain (solver/cpu/kernels.h), formula for formula.
 template <class Real>
 struct Grains {
   using L = Law<Real>;
