@@ -204,6 +204,22 @@ TEST(RunFolderBudget, FramesOfSeveralGigabytesAreWarnedOfAtTheStart) {
   fs::remove_all(root);
 }
 
+// The tests run with OMP_WAIT_POLICY=PASSIVE (ctest sets it: the shared
+// machine's other jobs), users with sandpile's own short spin
+// (GOMP_SPINCOUNT=300, app/main.cpp): the wait changes only how threads
+// wait, never the results. Both ways, two threads, byte for byte.
+TEST(RunResume, TheOpenMpWaitPolicyDoesNotChangeTheResults) {
+  const fs::path root = test::tempDir("sandpile-resume-", "wait");
+  fs::create_directories(root);
+  std::ofstream(root / "scene.json") << resumeScene(0.03).dump(2);
+  const std::string args = "run " + (root / "scene.json").string() + " --quiet --threads 2 -o ";
+  ASSERT_EQ(test::run(args + (root / "passive").string(), "OMP_WAIT_POLICY=PASSIVE").code, 0);
+  ASSERT_EQ(test::run(args + (root / "spin").string(), "env -u OMP_WAIT_POLICY -u GOMP_SPINCOUNT").code, 0);
+  for (const char* f : {"energy.csv", "final_grains.csv"})
+    EXPECT_TRUE(readAll(root / "passive" / f) == readAll(root / "spin" / f)) << f << " depends on the wait policy";
+  fs::remove_all(root);
+}
+
 TEST(RunResume, LongerDurationExtendsAFinishedRunAsIfItHadBeenThatLong) {
   const fs::path root = test::tempDir("sandpile-resume-", "extend");
   fs::create_directories(root);
