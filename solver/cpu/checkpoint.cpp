@@ -15,30 +15,11 @@ auto CpuSolver<Real>::checkpoint(SolverCheckpoint& c) const -> bool {
   c.backend = name();
   c.step = steps_;
   c.substepCount = substepCount_;
-  const size_t ng = pos_.size();
-  for (size_t g = 0; g < ng; ++g) {
-    c.grainId.push_back(id_[g]);
-    c.layer.push_back(layer_[g]);
-    c.region.push_back(region_[g]);
-    c.firstSphere.push_back(firstSphere_[g]);
-    c.sphereCount.push_back(sphereCountOf_[g]);
-    c.position.push_back(Vec3d(pos_[g]));
-    c.velocity.push_back(Vec3d(vel_[g]));
-    c.angularMomentum.push_back(Vec3d(angMom_[g]));
-    c.angularVelocity.push_back(Vec3d(omega_[g]));
-    c.force.push_back(Vec3d(force_[g]));
-    c.torque.push_back(Vec3d(torque_[g]));
-    c.inverseInertia.push_back(Vec3d(invInertia_[g]));
-    c.orientation.push_back(Vec4d(quat_[g]));
-    c.mass.push_back(double(mass_[g]));
-    c.boundingRadius.push_back(double(boundingRadius_[g]));
-    c.stillTime.push_back(double(stillTime_[g]));
-    c.asleep.push_back(asleep_[g]);
-  }
-  for (size_t s = 0; s < bodyOffset_.size(); ++s) {
-    c.bodyOffset.push_back(Vec3d(bodyOffset_[s]));
-    c.radius.push_back(double(radius_[s]));
-  }
+  forEachGrainField(*this, [&c](const auto& mine, auto member) { convertInto(c.*member, mine); });
+  convertInto(c.firstSphere, firstSphere_);
+  convertInto(c.sphereCount, sphereCountOf_);
+  convertInto(c.bodyOffset, bodyOffset_);
+  convertInto(c.radius, radius_);
   if (history_)
     for (const CarriedContact& h : keyedHistories()) {
       c.pairKey.push_back(h.key);
@@ -84,30 +65,14 @@ auto CpuSolver<Real>::checkpoint(SolverCheckpoint& c) const -> bool {
 // The state of a checkpoint (checked by makeCpuBackendFromCheckpoint).
 template <class Real>
 auto CpuSolver<Real>::restore(const SolverCheckpoint& c) -> void {
-  for (size_t g = 0; g < c.grainId.size(); ++g) {
-    pos_.push_back(real3(c.position[g]));
-    vel_.push_back(real3(c.velocity[g]));
-    angMom_.push_back(real3(c.angularMomentum[g]));
-    omega_.push_back(real3(c.angularVelocity[g]));
-    force_.push_back(real3(c.force[g]));
-    torque_.push_back(real3(c.torque[g]));
-    invInertia_.push_back(real3(c.inverseInertia[g]));
-    quat_.push_back(real4(c.orientation[g]));
-    mass_.push_back(Real(c.mass[g]));
-    layer_.push_back(c.layer[g]);
-    region_.push_back(c.region[g]);
-    id_.push_back(c.grainId[g]);
-    firstSphere_.push_back(c.firstSphere[g]);
-    sphereCountOf_.push_back(c.sphereCount[g]);
-    boundingRadius_.push_back(Real(c.boundingRadius[g]));
-    stillTime_.push_back(Real(c.stillTime[g]));
-    asleep_.push_back(c.asleep[g]);
+  forEachGrainField(*this, [&c](auto& mine, auto member) { convertInto(mine, c.*member); });
+  convertInto(firstSphere_, c.firstSphere);
+  convertInto(sphereCountOf_, c.sphereCount);
+  convertInto(bodyOffset_, c.bodyOffset);
+  convertInto(radius_, c.radius);
+  sphereGrain_.clear();
+  for (size_t g = 0; g < c.grainId.size(); ++g)
     for (int k = 0; k < c.sphereCount[g]; ++k) sphereGrain_.push_back(int(g));
-  }
-  for (size_t s = 0; s < c.radius.size(); ++s) {
-    bodyOffset_.push_back(real3(c.bodyOffset[s]));
-    radius_.push_back(Real(c.radius[s]));
-  }
   resizeSphereArrays();
   wallHeld_.clear();  // (restoreLists takes the wall springs and flags)
   carried_.clear();

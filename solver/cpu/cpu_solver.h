@@ -90,6 +90,35 @@ class CpuSolver final : public Backend {
 
  private:
   void load(const std::vector<GrainInit>& grains);
+  // Every per-grain array that travels with its grain, beside the
+  // checkpoint's array of it: renumbering, checkpoint and restore walk this
+  // one list, so a new field cannot be left out of one of them. (The sphere
+  // ranges, firstSphere_ and sphereCountOf_, follow from the grains' order.)
+  template <class Self, class Visit>
+  static void forEachGrainField(Self& self, Visit&& visit) {
+    visit(self.pos_, &SolverCheckpoint::position);
+    visit(self.vel_, &SolverCheckpoint::velocity);
+    visit(self.angMom_, &SolverCheckpoint::angularMomentum);
+    visit(self.omega_, &SolverCheckpoint::angularVelocity);
+    visit(self.force_, &SolverCheckpoint::force);
+    visit(self.torque_, &SolverCheckpoint::torque);
+    visit(self.invInertia_, &SolverCheckpoint::inverseInertia);
+    visit(self.quat_, &SolverCheckpoint::orientation);
+    visit(self.mass_, &SolverCheckpoint::mass);
+    visit(self.layer_, &SolverCheckpoint::layer);
+    visit(self.region_, &SolverCheckpoint::region);
+    visit(self.id_, &SolverCheckpoint::grainId);
+    visit(self.boundingRadius_, &SolverCheckpoint::boundingRadius);
+    visit(self.stillTime_, &SolverCheckpoint::stillTime);
+    visit(self.asleep_, &SolverCheckpoint::asleep);
+  }
+  // A checkpoint's array from the solver's (doubles for reals), and back.
+  template <class To, class From>
+  static void convertInto(std::vector<To>& to, const std::vector<From>& from) {
+    to.clear();
+    to.reserve(from.size());
+    for (const From& v : from) to.push_back(To(v));
+  }
 
   void restore(const SolverCheckpoint& c);
 

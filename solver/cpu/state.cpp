@@ -145,9 +145,7 @@ auto CpuSolver<Real>::permuteGrains(const std::vector<int>& order) -> void {
   wallSpring_.swap(wallSpring);
   wallRolling_.swap(wallRolling);
   wallHeld_.clear();
-  gather(pos_); gather(vel_); gather(quat_); gather(invInertia_); gather(angMom_); gather(omega_);
-  gather(mass_); gather(force_); gather(torque_); gather(layer_); gather(region_); gather(id_);
-  gather(boundingRadius_); gather(asleep_); gather(stillTime_);
+  forEachGrainField(*this, [&gather](auto& v, auto) { gather(v); });
   firstSphere_.swap(first);
   sphereCountOf_.swap(count);
   bodyOffset_.swap(offsets);
