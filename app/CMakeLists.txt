@@ -8,12 +8,11 @@ if(TARGET sandpile_gpu)
   target_compile_definitions(sandpile_run_command PUBLIC SANDPILE_HAVE_GPU=1)
 endif()
 
-# `sandpile bench` (speed against error; needs the analysis and plot layers).
+# `sandpile bench` (its harness in bench/harness/) and `sandpile calibrate`:
+# both need the analysis and plot layers.
 if(TARGET sandpile_analysis AND TARGET sandpile_plot)
-  add_library(sandpile_bench_command STATIC bench_command.cpp bench_peers.cpp bench_peers_dense.cpp calibrate_command.cpp)
-  target_compile_options(sandpile_bench_command PRIVATE ${SANDPILE_WARNINGS})
-  target_compile_definitions(sandpile_bench_command PRIVATE SANDPILE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_link_libraries(sandpile_bench_command PUBLIC sandpile_run_command sandpile_analysis sandpile_plot)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/bench/harness ${PROJECT_BINARY_DIR}/bench/harness)
+  target_sources(sandpile_bench_command PRIVATE calibrate_command.cpp)
 endif()
 
 add_executable(sandpile main.cpp)

@@ -12,7 +12,7 @@
 #include "app/analyze_command.h"
 #endif
 #ifdef SANDPILE_HAVE_BENCH
-#include "app/bench_command.h"
+#include "bench/harness/bench_command.h"
 #include "app/calibrate_command.h"
 #endif
 

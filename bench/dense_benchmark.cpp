@@ -12,7 +12,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "app/bench_peers.h"
+#include "bench/harness/bench_peers.h"
 #include "solver/backend.h"
 #include "solver/fill.h"
 

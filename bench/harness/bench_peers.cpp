@@ -1,4 +1,4 @@
-#include "app/bench_peers.h"
+#include "bench/harness/bench_peers.h"
 
 #include <cmath>
 #include <cstdio>

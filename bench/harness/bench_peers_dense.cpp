@@ -16,7 +16,7 @@
 
 #include "analysis/number_format.h"
 #include "analysis/stats.h"
-#include "app/bench_peers.h"
+#include "bench/harness/bench_peers.h"
 #include "io/atomic_file.h"
 #include "io/scene_json.h"
 #include "solver/backend.h"

@@ -1,5 +1,5 @@
 // `sandpile bench`: cases, references, timing, error measures, table, plot.
-#include "app/bench_command.h"
+#include "bench/harness/bench_command.h"
 
 #include <omp.h>
 
@@ -17,7 +17,7 @@
 
 #include "analysis/number_format.h"
 #include "analysis/pile_compare.h"
-#include "app/bench_peers.h"
+#include "bench/harness/bench_peers.h"
 #include "io/atomic_file.h"
 #include "io/scene_json.h"
 #include "plot/render_png.h"

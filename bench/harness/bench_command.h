@@ -5,7 +5,7 @@
 // compared with a reference run of the same physics (double precision,
 // velocity-verlet, time step / reference_divisor). Optionally the peers
 // (LIGGGHTS, LAMMPS; bench/peers/) run two sphere scenes beside ours: the
-// settling block and the settled dense pile (app/bench_peers.h).
+// settling block and the settled dense pile (bench/harness/bench_peers.h).
 #include <string>
 #include <vector>
 
