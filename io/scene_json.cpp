@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "io/json_text.h"
+#include "io/pair_coefficients.h"
 #include "io/scene_reader.h"
 
 namespace sp::io {
@@ -50,13 +51,7 @@ void readMaterial(ObjectReader&& r, Material& m) {
 }
 
 void readPair(ObjectReader&& r, PairProperties& p) {
-  r.number("friction", p.frictionCoefficient);
-  r.number("restitution", p.restitutionCoefficient);
-  r.number("tangential_viscosity_ns_per_m", p.tangentialViscosityNsPerM);
-  r.number("tangential_stiffness_ratio", p.tangentialStiffnessRatio);
-  r.number("tangential_damping_ratio", p.tangentialDampingRatio);
-  r.number("rolling_friction", p.rollingFriction);
-  r.number("rolling_damping_ratio", p.rollingDampingRatio);
+  for (const PairCoefficient& c : kPairCoefficients) r.number(c.key, p.*c.member);  // io/pair_coefficients.h
   r.finish();
 }
 
@@ -229,12 +224,9 @@ json materialJson(const Material& m) {
 }
 
 json pairJson(const PairProperties& p) {
-  return {{"friction", p.frictionCoefficient}, {"restitution", p.restitutionCoefficient},
-          {"tangential_viscosity_ns_per_m", p.tangentialViscosityNsPerM},
-          {"tangential_stiffness_ratio", p.tangentialStiffnessRatio},
-          {"tangential_damping_ratio", p.tangentialDampingRatio},
-          {"rolling_friction", p.rollingFriction},
-          {"rolling_damping_ratio", p.rollingDampingRatio}};
+  json j = json::object();
+  for (const PairCoefficient& c : kPairCoefficients) j[std::string(c.key)] = p.*c.member;
+  return j;
 }
 
 }  // namespace

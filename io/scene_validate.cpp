@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "io/pair_coefficients.h"
 #include "io/scene_json.h"
 #include "io/scene_reader.h"
 
@@ -43,21 +44,10 @@ void checkMaterial(Checker& c, const std::string& p, const Material& m) {
             m.densityKgPerM3);
 }
 
+// Every coefficient in its range (io/pair_coefficients.h).
 void checkPair(Checker& c, const std::string& p, const PairProperties& q) {
-  c.require(q.frictionCoefficient >= 0 && std::isfinite(q.frictionCoefficient), p + ".friction", ">= 0",
-            q.frictionCoefficient);
-  c.require(q.restitutionCoefficient > 0 && q.restitutionCoefficient <= 1, p + ".restitution",
-            "> 0 and <= 1 (the damping uses ln e_n)", q.restitutionCoefficient);
-  c.require(q.tangentialViscosityNsPerM >= 0 && std::isfinite(q.tangentialViscosityNsPerM),
-            p + ".tangential_viscosity_ns_per_m", ">= 0 N s/m", q.tangentialViscosityNsPerM);
-  c.require(q.tangentialStiffnessRatio > 0 && q.tangentialStiffnessRatio <= 10, p + ".tangential_stiffness_ratio",
-            "> 0 and <= 10 (k_t / k_n)", q.tangentialStiffnessRatio);
-  c.require(q.tangentialDampingRatio >= 0 && q.tangentialDampingRatio <= 10, p + ".tangential_damping_ratio",
-            ">= 0 and <= 10", q.tangentialDampingRatio);
-  c.require(q.rollingFriction >= 0 && q.rollingFriction <= 1, p + ".rolling_friction", ">= 0 and <= 1 (mu_r)",
-            q.rollingFriction);
-  c.require(q.rollingDampingRatio >= 0 && q.rollingDampingRatio <= 10, p + ".rolling_damping_ratio", ">= 0 and <= 10",
-            q.rollingDampingRatio);
+  for (const PairCoefficient& k : kPairCoefficients)
+    c.require(inRange(k, q.*k.member), p + "." + std::string(k.key), rangeRule(k), q.*k.member);
 }
 
 void checkFunnel(Checker& c, const Funnel& f) {

@@ -10,6 +10,7 @@
 #include <QScrollArea>
 #include <QVBoxLayout>
 
+#include "io/pair_coefficients.h"
 #include "solver/contact_model.h"
 #include "ui/scene_document.h"
 #include "ui/scene_fields.h"
@@ -65,68 +66,34 @@ MaterialsDock::MaterialsDock(SceneDocument* doc, QWidget* parent) : QDockWidget(
   }
   layout->addWidget(matBox);
 
-  auto* pairBox = new QGroupBox("Material pairs");
-  auto* pg = new QGridLayout(pairBox);
-  pg->addWidget(new QLabel("μ"), 0, 1);
-  pg->addWidget(new QLabel("e_n"), 0, 2);
-  pg->addWidget(new QLabel("k_t (mN·s/m)"), 0, 3);
+  // The pairs' coefficients, one field per pair and coefficient, from the
+  // table the parser and the validator read (io/pair_coefficients.h).
   const char* pairNames[] = {"grain_grain", "grain_funnel", "grain_floor"};
   const char* pairLabels[] = {"grain–grain", "grain–funnel", "grain–floor"};
-  for (int i = 0; i < 3; ++i) {
-    pg->addWidget(new QLabel(pairLabels[i]), i + 1, 0);
-    pg->addWidget(fields_->addDouble(QString("mu_%1").arg(pairNames[i]), 0.0, 10.0, 3, 1.0, {},
-                                     [i](const Scene& s) { return pair(s, i).frictionCoefficient; },
-                                     [i](Scene& s, double v) { pair(s, i).frictionCoefficient = v; },
-                                     QString("pairs.%1.friction").arg(pairNames[i])),
-                  i + 1, 1);
-    pg->addWidget(fields_->addDouble(QString("en_%1").arg(pairNames[i]), 0.0, 1.0, 3, 1.0, {},
-                                     [i](const Scene& s) { return pair(s, i).restitutionCoefficient; },
-                                     [i](Scene& s, double v) { pair(s, i).restitutionCoefficient = v; },
-                                     QString("pairs.%1.restitution: in (0, 1]").arg(pairNames[i])),
-                  i + 1, 2);
-    pg->addWidget(fields_->addDouble(QString("kt_%1").arg(pairNames[i]), 0.0, 1e6, 4, 1e3, {},
-                                     [i](const Scene& s) { return pair(s, i).tangentialViscosityNsPerM; },
-                                     [i](Scene& s, double v) { pair(s, i).tangentialViscosityNsPerM = v; },
-                                     QString("pairs.%1.tangential_viscosity_ns_per_m").arg(pairNames[i])),
-                  i + 1, 3);
+  const char* groupTitles[] = {"Material pairs", "Tangential and rolling, per pair"};
+  for (int group = 0; group < 2; ++group) {
+    auto* box = new QGroupBox(groupTitles[group]);
+    auto* grid = new QGridLayout(box);
+    for (int i = 0; i < 3; ++i) grid->addWidget(new QLabel(pairLabels[i]), i + 1, 0);
+    int column = 1;
+    for (const io::PairCoefficient& c : io::kPairCoefficients) {
+      if (c.guiGroup != group) continue;
+      grid->addWidget(new QLabel(QString::fromUtf8(c.label.data(), int(c.label.size()))), 0, column);
+      const auto member = c.member;
+      for (int i = 0; i < 3; ++i) {
+        const QString key = QString("pairs.%1.%2").arg(pairNames[i]).arg(QString::fromUtf8(c.key.data(), int(c.key.size())));
+        const QString tip = key + ": " + QString::fromStdString(io::rangeDoc(c)) + (c.unit.empty() ? "" : " " + QString::fromUtf8(c.unit.data(), int(c.unit.size()))) +
+                            "; " + QString::fromUtf8(c.usedBy.data(), int(c.usedBy.size()));
+        grid->addWidget(fields_->addDouble(QString("%1_%2").arg(QString::fromUtf8(c.guiName.data(), int(c.guiName.size()))).arg(pairNames[i]),
+                                           c.min * c.guiScale, c.guiMax * c.guiScale, c.guiDecimals, c.guiScale, {},
+                                           [i, member](const Scene& s) { return pair(s, i).*member; },
+                                           [i, member](Scene& s, double v) { pair(s, i).*member = v; }, tip),
+                        i + 1, column);
+      }
+      ++column;
+    }
+    layout->addWidget(box);
   }
-  layout->addWidget(pairBox);
-
-  // The tangential and rolling sub-models' coefficients, per pair (the
-  // contact model below says which of them are in use).
-  auto* subBox = new QGroupBox("Tangential and rolling, per pair");
-  auto* sg = new QGridLayout(subBox);
-  sg->addWidget(new QLabel("k_t/k_n"), 0, 1);
-  sg->addWidget(new QLabel("η_t"), 0, 2);
-  sg->addWidget(new QLabel("μ_r"), 0, 3);
-  sg->addWidget(new QLabel("η_r"), 0, 4);
-  for (int i = 0; i < 3; ++i) {
-    sg->addWidget(new QLabel(pairLabels[i]), i + 1, 0);
-    sg->addWidget(fields_->addDouble(QString("ktRatio_%1").arg(pairNames[i]), 0.0, 10.0, 4, 1.0, {},
-                                     [i](const Scene& s) { return pair(s, i).tangentialStiffnessRatio; },
-                                     [i](Scene& s, double v) { pair(s, i).tangentialStiffnessRatio = v; },
-                                     QString("pairs.%1.tangential_stiffness_ratio: k_t / k_n of mindlin and linear-spring, in (0, 10]")
-                                         .arg(pairNames[i])),
-                  i + 1, 1);
-    sg->addWidget(fields_->addDouble(QString("etaT_%1").arg(pairNames[i]), 0.0, 10.0, 3, 1.0, {},
-                                     [i](const Scene& s) { return pair(s, i).tangentialDampingRatio; },
-                                     [i](Scene& s, double v) { pair(s, i).tangentialDampingRatio = v; },
-                                     QString("pairs.%1.tangential_damping_ratio: the tangential dashpot against the normal one, in [0, 10]")
-                                         .arg(pairNames[i])),
-                  i + 1, 2);
-    sg->addWidget(fields_->addDouble(QString("muR_%1").arg(pairNames[i]), 0.0, 1.0, 3, 1.0, {},
-                                     [i](const Scene& s) { return pair(s, i).rollingFriction; },
-                                     [i](Scene& s, double v) { pair(s, i).rollingFriction = v; },
-                                     QString("pairs.%1.rolling_friction: μ_r, the rolling couple is at most μ_r R* f_n, in [0, 1]")
-                                         .arg(pairNames[i])),
-                  i + 1, 3);
-    sg->addWidget(fields_->addDouble(QString("etaR_%1").arg(pairNames[i]), 0.0, 10.0, 3, 1.0, {},
-                                     [i](const Scene& s) { return pair(s, i).rollingDampingRatio; },
-                                     [i](Scene& s, double v) { pair(s, i).rollingDampingRatio = v; },
-                                     QString("pairs.%1.rolling_damping_ratio: epsd's rolling dashpot, in [0, 10]").arg(pairNames[i])),
-                  i + 1, 4);
-  }
-  layout->addWidget(subBox);
 
   auto* contactBox = new QGroupBox("Contact model");
   auto* cf = new QFormLayout(contactBox);

@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "io/pair_coefficients.h"
 #include "io/scene_json.h"
 #include "solver/fill.h"
 
@@ -313,4 +314,29 @@ TEST(SceneJson, TheDefaultFrameIntervalOfALongRunKeepsItsFramesToAThousand) {
   EXPECT_EQ(parseSceneText(shortRun, "a.json").scene.integration.frameIntervalS, 10e-3);
   EXPECT_DOUBLE_EQ(parseSceneText(longRun, "b.json").scene.integration.frameIntervalS, 100 / sp::kDefaultFramesPerRun);
   EXPECT_EQ(parseSceneText(given, "c.json").scene.integration.frameIntervalS, 0.01);
+}
+
+// docs/scene-format.md's Material pairs table gives every coefficient of
+// io/pair_coefficients.h with the range the validator applies, and the
+// validator refuses a value just outside it and takes one at its edge.
+TEST(PairCoefficients, TheDocsAndTheValidatorFollowTheTable) {
+  const std::string doc = readFile(kSource + "/docs/scene-format.md");
+  for (const PairCoefficient& c : kPairCoefficients) {
+    const std::string key(c.key);
+    const size_t row = doc.find("| `" + key + "` |");
+    ASSERT_NE(row, std::string::npos) << key << " has no row in docs/scene-format.md";
+    const std::string line = doc.substr(row, doc.find('\n', row) - row);
+    EXPECT_NE(line.find("| " + rangeDoc(c) + " |"), std::string::npos) << key << ": the docs do not give the range " << rangeDoc(c)
+                                                                       << ": " << line;
+    Scene s;
+    s.grainFunnel.*c.member = c.min;
+    const auto issuesAtMin = validateScene(s);
+    bool named = false;
+    for (const auto& i : issuesAtMin) named = named || i.path == "pairs.grain_funnel." + key;
+    EXPECT_EQ(named, !c.minIncluded) << key << " at its minimum " << c.min;
+    s.grainFunnel.*c.member = c.min - 1e-9;
+    named = false;
+    for (const auto& i : validateScene(s)) named = named || (i.path == "pairs.grain_funnel." + key && i.message.find(rangeRule(c)) != std::string::npos);
+    EXPECT_TRUE(named) << key << " below its minimum is not refused with the rule " << rangeRule(c);
+  }
 }
