@@ -63,6 +63,7 @@ void expectDockShows(QWidget* d, const Scene& s) {
 }
 
 TEST(GuiMaterials, TheDockShowsEveryModelAndCoefficientOfTheDefaultAndPaperLawScenes) {
+  ASSERT_TRUE(QDir().mkpath(outputDir()));  // (a fresh build may run this test first)
   for (const char* file : {"resources/scenes/default.json", "resources/scenes/paper-law.json"}) {
     SCOPED_TRACE(file);
     auto w = makeWindow(sourcePath(file));
