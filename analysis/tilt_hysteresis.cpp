@@ -34,9 +34,7 @@ TiltHysteresis detectTiltEvents(std::span<const double> t, std::span<const doubl
   if (!tilt.enabled()) throw AnalysisError("the run's scene does not tilt gravity (gravity_tilt.rate_deg_per_s is 0)");
   if (t.size() != e.size() || t.size() < 3) throw AnalysisError("the energy series is too short for the tilt analysis");
   TiltHysteresis h;
-  h.rateDegPerS = tilt.rateDegPerS;
-  h.startS = tilt.startS;
-  h.maxDeg = tilt.maxDeg;
+  h.tilt = tilt;
   h.thresholdJ = o.thresholdJ > 0 ? o.thresholdJ : grainWeightTimesSizeJ;
   if (!(h.thresholdJ > 0)) throw AnalysisError("no threshold for the tilt events (give one: the grains' weight is unknown)");
   // Intervals above the threshold after the tilt starts, merged across
@@ -85,11 +83,7 @@ void addFlankAngles(TiltHysteresis& h, std::span<const double> ft, std::span<con
   h.frameTimeS.assign(ft.begin(), ft.end());
   h.frameFlankDeg.assign(angle.begin(), angle.end());
   h.frameTiltDeg.clear();
-  GravityTilt tilt;
-  tilt.rateDegPerS = h.rateDegPerS;
-  tilt.startS = h.startS;
-  tilt.maxDeg = h.maxDeg;
-  for (double t : ft) h.frameTiltDeg.push_back(tilt.angleDegAt(t));
+  for (double t : ft) h.frameTiltDeg.push_back(h.tilt.angleDegAt(t));
   std::vector<double> before, after, drop;
   for (TiltEvent& ev : h.events) {
     double b = std::numeric_limits<double>::quiet_NaN(), a = b;

@@ -40,7 +40,7 @@ struct MeanInterval {
 };
 
 struct TiltHysteresis {
-  double rateDegPerS = 0, startS = 0, maxDeg = 0;
+  GravityTilt tilt;  // the run's (scene.gravity_tilt)
   double thresholdJ = 0;
   std::vector<TiltEvent> events;
   std::vector<double> tiltIncrementsDeg;  // onset to onset; [0] from the tilt's start

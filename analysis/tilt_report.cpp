@@ -100,7 +100,7 @@ std::string tiltReportJson(const TiltReport& r) {
   const TiltHysteresis& h = r.result;
   const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
   nlohmann::json j;
-  j["tilt"] = {{"rate_deg_per_s", h.rateDegPerS}, {"start_s", h.startS}, {"max_deg", h.maxDeg}};
+  j["tilt"] = {{"rate_deg_per_s", h.tilt.rateDegPerS}, {"start_s", h.tilt.startS}, {"max_deg", h.tilt.maxDeg}};
   j["threshold_j"] = h.thresholdJ;
   j["threshold_definition"] = "one grain's weight times its size (m g d)";
   j["grain_mass_kg"] = r.grainMassKg;
@@ -131,7 +131,7 @@ std::string tiltReportJson(const TiltReport& r) {
 std::string tiltReportMarkdown(const TiltReport& r) {
   const TiltHysteresis& h = r.result;
   std::string md = "# Tilt hysteresis\n\n";
-  md += "Gravity tilts at " + fmt(h.rateDegPerS) + " deg/s from t = " + fmt(h.startS) + " s (up to " + fmt(h.maxDeg) +
+  md += "Gravity tilts at " + fmt(h.tilt.rateDegPerS) + " deg/s from t = " + fmt(h.tilt.startS) + " s (up to " + fmt(h.tilt.maxDeg) +
         " deg), steepening the flank that faces +x. An event is E_k above " + fmt(h.thresholdJ) +
         " J (one grain's weight times its size); the tilt added between two onsets is delta = theta_m - theta_r.\n\n";
   if (r.thetaStartKnown)

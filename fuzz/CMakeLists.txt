@@ -40,7 +40,7 @@ endfunction()
 # Scene text -> parse -> validate -> resolved JSON -> parse again.
 sandpile_fuzzer(scene_fuzzer scene_fuzzer.cpp
   ${SANDPILE_ROOT}/io/scene_json.cpp ${SANDPILE_ROOT}/io/json_text.cpp ${SANDPILE_ROOT}/io/scene_reader.cpp
-  ${SANDPILE_ROOT}/io/scene_validate.cpp ${DEFAULT_SCENE_CPP})
+  ${SANDPILE_ROOT}/io/scene_validate.cpp ${SANDPILE_ROOT}/io/pair_coefficients.cpp ${DEFAULT_SCENE_CPP})
 
 # energy.csv text -> EnergySeries (the reader of `sandpile analyze`), and the
 # same bytes through the final_grains.csv reader.

@@ -15,7 +15,7 @@ add_custom_command(
   VERBATIM)
 
 sandpile_add_library(sandpile_io
-  SOURCES scene_json.cpp json_text.cpp scene_reader.cpp scene_validate.cpp atomic_file.cpp checkpoint_file.cpp funnel_mesh.cpp run_writer.cpp run_reader.cpp vtk_output.cpp pvtu_writer.cpp
+  SOURCES scene_json.cpp json_text.cpp scene_reader.cpp scene_validate.cpp pair_coefficients.cpp atomic_file.cpp checkpoint_file.cpp funnel_mesh.cpp run_writer.cpp run_reader.cpp vtk_output.cpp pvtu_writer.cpp
           ${SANDPILE_DEFAULT_SCENE_CPP}
   DEPS sandpile_solver nlohmann_json::nlohmann_json ${VTK_LIBRARIES})
 # VTK headers are third-party: SYSTEM, so our warning flags stay quiet for them.

@@ -61,30 +61,8 @@ inline bool inRange(const PairCoefficient& c, double v) {
 }
 
 /// The range as the validator says it: ">= 0 N s/m", "> 0 and <= 1 (the damping uses ln e_n)".
-inline std::string rangeRule(const PairCoefficient& c) {
-  const auto num = [](double v) {
-    std::string s = std::to_string(v);
-    s.erase(s.find_last_not_of('0') + 1);
-    if (!s.empty() && s.back() == '.') s.pop_back();
-    return s;
-  };
-  std::string r = std::string(c.minIncluded ? ">= " : "> ") + num(c.min);
-  if (std::isfinite(c.max)) r += " and <= " + num(c.max);
-  if (!c.unit.empty()) r += " " + std::string(c.unit);
-  if (!c.why.empty()) r += " (" + std::string(c.why) + ")";
-  return r;
-}
-
+std::string rangeRule(const PairCoefficient& c);
 /// The range as docs/scene-format.md writes it: "≥ 0", "(0, 1]", "[0, 10]".
-inline std::string rangeDoc(const PairCoefficient& c) {
-  const auto num = [](double v) {
-    std::string s = std::to_string(v);
-    s.erase(s.find_last_not_of('0') + 1);
-    if (!s.empty() && s.back() == '.') s.pop_back();
-    return s;
-  };
-  if (!std::isfinite(c.max)) return std::string(c.minIncluded ? "≥ " : "> ") + num(c.min);
-  return std::string(c.minIncluded ? "[" : "(") + num(c.min) + ", " + num(c.max) + "]";
-}
+std::string rangeDoc(const PairCoefficient& c);
 
 }  // namespace sp::io

@@ -78,13 +78,13 @@ MaterialsDock::MaterialsDock(SceneDocument* doc, QWidget* parent) : QDockWidget(
     int column = 1;
     for (const io::PairCoefficient& c : io::kPairCoefficients) {
       if (c.guiGroup != group) continue;
-      grid->addWidget(new QLabel(QString::fromUtf8(c.label.data(), int(c.label.size()))), 0, column);
+      grid->addWidget(new QLabel(qstr(c.label)), 0, column);
       const auto member = c.member;
       for (int i = 0; i < 3; ++i) {
-        const QString key = QString("pairs.%1.%2").arg(pairNames[i]).arg(QString::fromUtf8(c.key.data(), int(c.key.size())));
-        const QString tip = key + ": " + QString::fromStdString(io::rangeDoc(c)) + (c.unit.empty() ? "" : " " + QString::fromUtf8(c.unit.data(), int(c.unit.size()))) +
-                            "; " + QString::fromUtf8(c.usedBy.data(), int(c.usedBy.size()));
-        grid->addWidget(fields_->addDouble(QString("%1_%2").arg(QString::fromUtf8(c.guiName.data(), int(c.guiName.size()))).arg(pairNames[i]),
+        const QString key = QString("pairs.%1.%2").arg(pairNames[i]).arg(qstr(c.key));
+        const QString tip = key + ": " + QString::fromStdString(io::rangeDoc(c)) + (c.unit.empty() ? "" : " " + qstr(c.unit)) +
+                            "; " + qstr(c.usedBy);
+        grid->addWidget(fields_->addDouble(QString("%1_%2").arg(qstr(c.guiName)).arg(pairNames[i]),
                                            c.min * c.guiScale, c.guiMax * c.guiScale, c.guiDecimals, c.guiScale, {},
                                            [i, member](const Scene& s) { return pair(s, i).*member; },
                                            [i, member](Scene& s, double v) { pair(s, i).*member = v; }, tip),

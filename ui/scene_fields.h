@@ -7,6 +7,7 @@
 #include <QObject>
 #include <QString>
 #include <QStringList>
+#include <string_view>
 #include <functional>
 #include <vector>
 
@@ -22,6 +23,9 @@ class QWidget;
 namespace sp::ui {
 
 class SceneDocument;
+
+/// A name from the scene format's tables (UTF-8 string views) as a QString.
+inline QString qstr(std::string_view s) { return QString::fromUtf8(s.data(), qsizetype(s.size())); }
 
 class SceneFields : public QObject {
   Q_OBJECT
@@ -41,7 +45,7 @@ class SceneFields : public QObject {
   QComboBox* addEnum(const QString& name, const io::EnumTable<E>& table, std::function<E(const Scene&)> get,
                      std::function<void(Scene&, E)> set, const QString& tip = {}) {
     QStringList items;
-    for (const auto& entry : table) items << QString::fromUtf8(entry.first.data(), int(entry.first.size()));
+    for (const auto& entry : table) items << qstr(entry.first);
     return addChoice(
         name, items, [&table, get](const Scene& s) { return double(io::enumIndex(table, get(s))); },
         [&table, set](Scene& s, double index) {

@@ -208,15 +208,22 @@ TEST(Cli, GrainsLeavingTheDomainAreCountedInRunJsonAndTheSummary) {
 
 // A funnel whose outlet radius (0.5 mm) is under one grain size: the grains
 // jam in it after the gate opens at 10 ms (the scene of the solver test
-// HardCases.GrainsWedgedInANarrowOutlet...). The run reports it once and goes on.
-TEST(Cli, JammedOutletIsReportedOnceOnStderrAndInRunJsonAndTheRunGoesOn) {
-  const fs::path dir = tempDir("jam");
-  fs::create_directories(dir);
-  const nlohmann::json scene = nlohmann::json::parse(R"({
+// HardCases.GrainsWedgedInANarrowOutlet...); 0.2 s long.
+nlohmann::json narrowOutletScene(double frameIntervalS) {
+  nlohmann::json scene = nlohmann::json::parse(R"({
     "name": "narrow-outlet",
     "funnel": {"outlet_radius_m": 0.5e-3, "top_radius_m": 4e-3, "cone_height_m": 6e-3, "outlet_height_m": 5e-3},
     "fill": {"gate_open_time_s": 0.01, "layers": [{"name": "a", "color": "#ff0000", "grain_count": 100}]},
-    "integration": {"duration_s": 0.2, "frame_interval_s": 0.1, "time_step_policy": "warn"}})");
+    "integration": {"duration_s": 0.2, "time_step_policy": "warn"}})");
+  scene["integration"]["frame_interval_s"] = frameIntervalS;
+  return scene;
+}
+
+// The narrow outlet jams; the run reports it once and goes on.
+TEST(Cli, JammedOutletIsReportedOnceOnStderrAndInRunJsonAndTheRunGoesOn) {
+  const fs::path dir = tempDir("jam");
+  fs::create_directories(dir);
+  const nlohmann::json scene = narrowOutletScene(0.1);
   writeText(dir / "jam.json", scene.dump());
   const Result r = run("run " + (dir / "jam.json").string() + " --threads 1 -o " + (dir / "out").string());
   ASSERT_EQ(r.code, 0) << r.output;
@@ -249,11 +256,7 @@ TEST(Cli, JammedOutletIsReportedOnceOnStderrAndInRunJsonAndTheRunGoesOn) {
 TEST(Cli, AResumedRunReportsTheJamOfTheUninterruptedRunOnce) {
   const fs::path dir = tempDir("jamresume");
   fs::create_directories(dir);
-  const nlohmann::json scene = nlohmann::json::parse(R"({
-    "name": "narrow-outlet",
-    "funnel": {"outlet_radius_m": 0.5e-3, "top_radius_m": 4e-3, "cone_height_m": 6e-3, "outlet_height_m": 5e-3},
-    "fill": {"gate_open_time_s": 0.01, "layers": [{"name": "a", "color": "#ff0000", "grain_count": 100}]},
-    "integration": {"duration_s": 0.2, "frame_interval_s": 0.01, "time_step_policy": "warn"}})");
+  const nlohmann::json scene = narrowOutletScene(0.01);
   writeText(dir / "jam.json", scene.dump());
   ASSERT_EQ(run("run " + (dir / "jam.json").string() + " --quiet --threads 1 -o " + (dir / "whole").string()).code, 0);
   std::ifstream wholeJson(dir / "whole" / "run.json");

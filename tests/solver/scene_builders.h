@@ -42,6 +42,19 @@ inline Scene explicitScene(double e, DampingSource damping = DampingSource::Rest
   return s;
 }
 
+// A two-layer pour of 300 tetrahedra with per-contact history (Mindlin) and
+// rolling resistance (EPSD): the pile that the checkpoint and tilt tests run.
+inline Scene pileScene(double gateOpenTimeS = 0.012, DampingSource damping = DampingSource::Restitution) {
+  Scene s;
+  s.fill.layers = {Layer{"a", {1, 0, 0}, 150}, Layer{"b", {0, 0, 1}, 150}};
+  s.fill.gateOpenTimeS = gateOpenTimeS;
+  s.integration.policy = TimeStepPolicy::Warn;
+  s.contact.tangential = TangentialModel::Mindlin;
+  s.contact.rolling = RollingModel::Epsd;
+  s.contact.damping = damping;
+  return s;
+}
+
 inline ExplicitGrain sphereAt(Vec3d p, Vec3d v = {}, Vec3d w = {}) {
   ExplicitGrain g;
   g.positionM = p;

@@ -13,17 +13,6 @@
 namespace sp::test {
 namespace {
 
-Scene pileScene() {
-  Scene s;
-  s.fill.layers = {Layer{"a", {1, 0, 0}, 150}, Layer{"b", {0, 0, 1}, 150}};
-  s.fill.gateOpenTimeS = 0.012;
-  s.integration.policy = TimeStepPolicy::Warn;
-  s.contact.tangential = TangentialModel::Mindlin;
-  s.contact.rolling = RollingModel::Epsd;
-  s.contact.damping = DampingSource::Restitution;
-  return s;
-}
-
 void expectSameState(Backend& a, Backend& b) {
   const Snapshot x = a.snapshot(), y = b.snapshot();
   ASSERT_EQ(x.grainId, y.grainId);

@@ -62,12 +62,7 @@ TEST(GravityTilt, AClumpOnTheFloorHoldsBelowItsFrictionAngleAndSlidesTowardsPlus
 }
 
 TEST(GravityTilt, ARunResumedMidTiltGoesOnBitForBit) {
-  Scene s;
-  s.fill.layers = {Layer{"a", {1, 0, 0}, 150}, Layer{"b", {0, 0, 1}, 150}};
-  s.fill.gateOpenTimeS = 0.005;
-  s.integration.policy = TimeStepPolicy::Warn;
-  s.contact.tangential = TangentialModel::Mindlin;
-  s.contact.rolling = RollingModel::Epsd;
+  Scene s = pileScene(0.005, DampingSource::Paper);
   s.gravityTilt.rateDegPerS = 10.0;  // fast, so that the 15 ms tilt matters
   s.gravityTilt.startS = 0.005;
   Built run = build(s, Precision::Double, 2);

@@ -17,6 +17,7 @@
 #include "io/scene_json.h"
 #include "ui/materials_dock.h"
 #include "ui/scene_document.h"
+#include "ui/scene_fields.h"
 
 namespace sp::ui::test {
 namespace {
@@ -96,11 +97,11 @@ TEST(GuiMaterials, ChoosingATangentialOrRollingModelSetsThatModel) {
   auto* rolling = w->materialsDock()->findChild<QComboBox*>("rollingModel");
   ASSERT_TRUE(tangential && rolling);
   for (const auto& [name, value] : io::kTangentialModels) {
-    tangential->setCurrentText(QString::fromUtf8(name.data(), int(name.size())));
+    tangential->setCurrentText(qstr(name));
     EXPECT_EQ(w->document()->scene().contact.tangential, value) << name;
   }
   for (const auto& [name, value] : io::kRollingModels) {
-    rolling->setCurrentText(QString::fromUtf8(name.data(), int(name.size())));
+    rolling->setCurrentText(qstr(name));
     EXPECT_EQ(w->document()->scene().contact.rolling, value) << name;
   }
   // A coefficient edit reaches the scene.
