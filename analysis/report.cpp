@@ -156,6 +156,41 @@ std::string Report::status() const {
   return all ? "ok" : "partial";
 }
 
+namespace {
+
+// Per event: the quiet time before it, the potential energy it released, and
+// on a bounded plate what it pushed over the rim.
+std::vector<EventEffects> eventEffects(const EnergySeries& s, Report& r, const AvalancheResult& a, double pourStartS,
+                                       double rimFallS) {
+  const std::vector<double>& t = r.time;
+  const std::vector<double>& ep = s.column("potential");
+  r.avalancheRimColumns = s.has("removed_grains") && s.has("pile_mass");
+  r.rimFallS = rimFallS;
+  std::vector<EventEffects> out;
+  double previousEnd = pourStartS;
+  for (const Avalanche& e : a.events) {
+    EventEffects x;
+    x.waitingS = e.tStart - previousEnd;
+    previousEnd = e.tEnd;
+    const auto first = std::size_t(std::lower_bound(t.begin(), t.end(), e.tStart) - t.begin());
+    const auto last = std::size_t(std::upper_bound(t.begin(), t.end(), e.tEnd) - t.begin());
+    const auto lastFall = std::size_t(std::upper_bound(t.begin(), t.end(), e.tEnd + rimFallS) - t.begin());
+    if (first < last && last <= ep.size())
+      x.potentialDropJ = ep[first] - *std::min_element(ep.begin() + std::ptrdiff_t(first), ep.begin() + std::ptrdiff_t(last));
+    if (r.avalancheRimColumns && first < lastFall) {
+      const std::vector<double>& removed = s.column("removed_grains");
+      const std::vector<double>& mass = s.column("pile_mass");
+      x.grainsLost = removed[lastFall - 1] - removed[first];
+      x.pileMassDropKg =
+          mass[first] - *std::min_element(mass.begin() + std::ptrdiff_t(first), mass.begin() + std::ptrdiff_t(lastFall));
+    }
+    out.push_back(x);
+  }
+  return out;
+}
+
+}  // namespace
+
 Report buildReport(const EnergySeries* series, const std::string& energyError, const GrainPositions* grains,
                    const std::string& grainsMessage, const ReportOptions& opt) {
   Report r;
@@ -380,6 +415,7 @@ Report buildReport(const EnergySeries* series, const std::string& energyError, c
     return p.result;
   });
   note("avalanches", r.avalanches.error);
+  if (r.avalanches.ok()) r.avalancheEffects = eventEffects(s, r, *r.avalanches.value, tp0, opt.rimFallS);
   if (r.avalanches.ok()) {
     std::vector<double> sizes, durations;
     for (const auto& a : r.avalanches.value->events) {

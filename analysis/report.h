@@ -40,6 +40,19 @@ struct ReportOptions {
   std::size_t bootstrap = 100;
   AvalancheDefinition avalanche;  // the one definition (analysis/avalanches.h), shared with the GUI
   std::uint64_t seed = 20240601;
+  /// How long after an event's end grains that it pushed over a bounded
+  /// plate's rim are still counted as its losses (their fall to the domain's
+  /// bottom) [s]; `sandpile analyze` sets it from the run's scene.
+  double rimFallS = 0.05;
+};
+
+/// What an avalanche event did besides releasing kinetic energy.
+struct EventEffects {
+  double waitingS = 0;         // quiet time before it: from the previous event's end (or the pour's start) [s]
+  double potentialDropJ = 0;   // E_p at its start minus the least E_p until its end [J]
+  // With energy.csv's removed_grains and pile_mass (a bounded plate):
+  double grainsLost = 0;       // grains removed from its start to rimFallS after its end
+  double pileMassDropKg = 0;   // pile_mass at its start minus the least pile_mass until rimFallS after its end [kg]
 };
 
 struct PeriodResult {
@@ -125,6 +138,9 @@ struct Report {
   AvalancheDefinition avalancheDefinition;
   Outcome<PowerLawFit> avalancheSizeFit;
   Outcome<PowerLawFit> avalancheDurationFit;
+  std::vector<EventEffects> avalancheEffects;  // one per event, in order
+  bool avalancheRimColumns = false;            // energy.csv has removed_grains and pile_mass
+  double rimFallS = 0;                         // ReportOptions::rimFallS as used
 
   Outcome<AngleOfRepose> angle;
 

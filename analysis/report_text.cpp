@@ -173,16 +173,29 @@ std::string reportJson(const Report& r) {
     o["max_peak_sigmas"] = number(a.maxPeakSigmas);
     o["max_peak_time"] = number(a.maxPeakTime);
     Json ev = Json::array();
-    for (const auto& e : a.events)
-      ev.push_back({{"t_start", number(e.tStart)},
-                    {"t_end", number(e.tEnd)},
-                    {"duration", number(e.duration)},
-                    {"peak", number(e.peak)},
-                    {"release", number(e.release)},
-                    {"increase", number(e.increase)},
-                    {"excess", number(e.excess)},
-                    {"peak_sigmas", number(e.peakSigmas)}});
+    for (std::size_t i = 0; i < a.events.size(); ++i) {
+      const auto& e = a.events[i];
+      Json one = {{"t_start", number(e.tStart)},
+                  {"t_end", number(e.tEnd)},
+                  {"duration", number(e.duration)},
+                  {"peak", number(e.peak)},
+                  {"release", number(e.release)},
+                  {"increase", number(e.increase)},
+                  {"excess", number(e.excess)},
+                  {"peak_sigmas", number(e.peakSigmas)}};
+      if (i < r.avalancheEffects.size()) {
+        const EventEffects& x = r.avalancheEffects[i];
+        one["waiting_s"] = number(x.waitingS);
+        one["potential_drop"] = number(x.potentialDropJ);
+        if (r.avalancheRimColumns) {
+          one["grains_lost"] = number(x.grainsLost);
+          one["pile_mass_drop_kg"] = number(x.pileMassDropKg);
+        }
+      }
+      ev.push_back(one);
+    }
     o["events"] = ev;
+    if (r.avalancheRimColumns) o["rim_fall_s"] = number(r.rimFallS);
     o["size_power_law"] = section(r.avalancheSizeFit, powerLawJson);
     o["duration_power_law"] = section(r.avalancheDurationFit, powerLawJson);
   });
@@ -380,6 +393,22 @@ std::string reportMarkdown(const Report& r) {
           << ci(r.avalancheSizeFit.value->betaCI) << " above " << num(r.avalancheSizeFit.value->xmin) << " J.";
       else m << " Size distribution fit: " << r.avalancheSizeFit.error << ".";
       m << "\n";
+      if (!a.events.empty() && r.avalancheEffects.size() == a.events.size()) {
+        m << "\n| # | start (s) | duration (s) | waiting before (s) | released (J) | ∫(E_k − baseline) dt (J s) | E_p drop (J) |";
+        if (r.avalancheRimColumns) m << " grains over the rim | plate mass drop (kg) |";
+        m << "\n|---|---|---|---|---|---|---|" << (r.avalancheRimColumns ? "---|---|" : "") << "\n";
+        for (std::size_t i = 0; i < a.events.size(); ++i) {
+          const auto& e = a.events[i];
+          const EventEffects& x = r.avalancheEffects[i];
+          m << "| " << i + 1 << " | " << num(e.tStart, 5) << " | " << num(e.duration, 3) << " | " << num(x.waitingS, 3)
+            << " | " << num(e.release) << " | " << num(e.excess) << " | " << num(x.potentialDropJ) << " |";
+          if (r.avalancheRimColumns) m << " " << num(x.grainsLost) << " | " << num(x.pileMassDropKg) << " |";
+          m << "\n";
+        }
+        if (r.avalancheRimColumns)
+          m << "\nGrains over the rim: removed_grains from the event's start to " << num(r.rimFallS, 3)
+            << " s after its end (a grain's fall out of the domain).\n";
+      }
     } else {
       m << "Not available: " << r.avalanches.error << "\n";
     }

@@ -1,6 +1,7 @@
 #include "app/analyze_command.h"
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <exception>
 #include <filesystem>
@@ -75,6 +76,12 @@ int runAnalyzeCommand(const AnalyzeOptions& options) {
       landingNote = "no scene.json: no avalanche size floor (grains' landing energy unknown)";
     }
     ro.avalanche.grainLandingEnergyJ = landingJ;
+    // A grain pushed over a bounded plate's rim counts as the event's loss
+    // until it has fallen out of the domain (with a 10 ms margin).
+    if (runScene && runScene->plate.bounded()) {
+      const double g = length(runScene->gravityMps2);
+      if (g > 0) ro.rimFallS = std::sqrt(2 * std::max(0.0, -runScene->domain.minM.z) / g) + 0.01;
+    }
     Report report = buildReport(series ? &*series : nullptr, energyError, grains ? &*grains : nullptr, grainsMessage, ro);
     report.runDir = dir.string();
     if (!landingNote.empty()) report.messages.push_back(landingNote);

@@ -261,10 +261,10 @@ class GpuSolver final : public Backend {
     e.timeS = time();
     const GLuint groups = (grainCount_ + 255) / 256;
     use(kEnergyPartial);
-    dispatch(groups * 16, 16);
+    dispatch(groups * kEnergyLanes, kEnergyLanes);
     use(kEnergyFinal);
     glUniform1ui(programs_[kEnergyFinal].uniform("uGroups"), groups);
-    dispatch(16, 16);
+    dispatch(kEnergyLanes, kEnergyLanes);
     double r[kEnergyTerms];
     read(kEnergyResult, 0, sizeof r, r);
     e.potentialJ = r[0];
@@ -276,6 +276,9 @@ class GpuSolver final : public Backend {
       e.grainsPerRegion[a] = int(std::lround(r[11 + a]));
     }
     e.kineticFlankJ = r[14];
+    e.pileMassKg = r[15];
+    e.potentialPileJ = r[16];
+    e.removedGrains = int(watch_.removedGrains);
     e.maxOverlapRatio = double(bitsToFloat(watch_.sampleMaxBits));
     const std::uint32_t zero = 0;
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, buffers_[kWatch]);
@@ -917,6 +920,14 @@ std::unique_ptr<Backend> makeGpuBackend(std::shared_ptr<GlContext> context, cons
   }
   if (scene.gravityTilt.enabled()) {
     error = "GPU backend: gravity_tilt is CPU-only (run it with --backend cpu)";
+    return nullptr;
+  }
+  if (scene.plate.bounded()) {
+    error = "GPU backend: a bounded plate (plate.radius_m > 0) is CPU-only (run it with --backend cpu)";
+    return nullptr;
+  }
+  if (scene.fill.mode == FillMode::Continuous && scene.fill.source.kind == FillSourceKind::Apex) {
+    error = "GPU backend: fill.source.kind \"apex\" is CPU-only (run it with --backend cpu)";
     return nullptr;
   }
   if (grains.empty()) {

@@ -93,7 +93,7 @@ bool finiteSnapshot(const Snapshot& s) {
 const char* energyCsvHeader() {
   return "time,potential,kinetic,kinetic_pile_x,kinetic_pile_y,kinetic_pile_z,kinetic_stream_x,kinetic_stream_y,"
          "kinetic_stream_z,rotational_x,rotational_y,rotational_z,grains_funnel,grains_stream,grains_pile,"
-         "max_overlap_ratio,kinetic_flank";
+         "max_overlap_ratio,kinetic_flank,pile_mass,removed_grains,potential_pile";
 }
 
 std::string energyCsvRow(const EnergySample& s) {
@@ -110,6 +110,9 @@ std::string energyCsvRow(const EnergySample& s) {
   for (int v : s.grainsPerRegion) add(std::to_string(v));
   add(g17(s.maxOverlapRatio));
   add(g17(s.kineticFlankJ));
+  add(g17(s.pileMassKg));
+  add(std::to_string(s.removedGrains));
+  add(g17(s.potentialPileJ));
   return row;
 }
 

@@ -31,6 +31,8 @@ inline const EnumTable<TimeStepPolicy> kTimeStepPolicies = {
 inline const EnumTable<GrainShapeKind> kGrainShapes = {{"tetrahedron", GrainShapeKind::Tetrahedron},
                                                        {"sphere", GrainShapeKind::Sphere}};
 inline const EnumTable<FillMode> kFillModes = {{"gate", FillMode::Gate}, {"continuous", FillMode::Continuous}};
+inline const EnumTable<FillSourceKind> kFillSources = {{"funnel-top", FillSourceKind::FunnelTop},
+                                                       {"apex", FillSourceKind::Apex}};
 
 /// The place of `value` in `table` (-1 if it is not there).
 template <class E>

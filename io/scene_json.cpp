@@ -32,6 +32,7 @@ const EnumTable<Integrator>& kIntegrator = kIntegrators;
 const EnumTable<TimeStepPolicy>& kPolicy = kTimeStepPolicies;
 const EnumTable<GrainShapeKind>& kShape = kGrainShapes;
 const EnumTable<FillMode>& kFillMode = kFillModes;
+const EnumTable<FillSourceKind>& kFillSource = kFillSources;
 
 template <class E>
 std::string_view nameOf(const EnumTable<E>& table, E v) {
@@ -142,6 +143,15 @@ void readFill(ObjectReader&& r, Fill& f) {
   r.number("insertion_rate_grains_per_s", f.insertionRateGrainsPerS);
   r.number("insertion_interval_s", f.insertionIntervalS);
   r.number("lattice_gap_ratio", f.latticeGapRatio);
+  {
+    ObjectReader src = r.child("source");
+    src.enumeration("kind", f.source.kind, kFillSource);
+    src.number("centre_x_m", f.source.centreXM);
+    src.number("centre_y_m", f.source.centreYM);
+    src.number("drop_height_m", f.source.dropHeightM);
+    src.number("radius_m", f.source.radiusM);
+    src.finish();
+  }
   if (const json* layers = r.get("layers")) {
     if (!layers->is_array()) {
       r.issue("layers", "must be an array of layer objects, got " + detail::describe(*layers));
@@ -158,11 +168,19 @@ void readFill(ObjectReader&& r, Fill& f) {
         readColor(lr, layer.colorRgb);
         lr.integer("grain_count", layer.grainCount);
         lr.number("height_m", layer.heightM);
+        lr.number("insertion_rate_grains_per_s", layer.insertionRateGrainsPerS);
         lr.finish();
         f.layers.push_back(layer);
       }
     }
   }
+  r.finish();
+}
+
+void readPlate(ObjectReader&& r, Plate& p) {
+  r.number("radius_m", p.radiusM);
+  r.number("centre_x_m", p.centreXM);
+  r.number("centre_y_m", p.centreYM);
   r.finish();
 }
 
@@ -268,6 +286,7 @@ SceneParse parseScene(const json& j) {
   readShape(r.child("grain_shape"), s.shape);
   readFunnel(r.child("funnel"), s.funnel);
   readFill(r.child("fill"), s.fill);
+  readPlate(r.child("plate"), s.plate);
   readDomain(r.child("domain"), s.domain);
   readIntegration(r.child("integration"), s.integration);
   readSavings(r.child("savings"), s.savings);
@@ -355,13 +374,21 @@ json sceneToJson(const Scene& s) {
     layers.push_back({{"name", l.name},
                       {"color", json::array({l.colorRgb[0], l.colorRgb[1], l.colorRgb[2]})},
                       {"grain_count", l.grainCount},
-                      {"height_m", l.heightM}});
+                      {"height_m", l.heightM},
+                      {"insertion_rate_grains_per_s", l.insertionRateGrainsPerS}});
   j["fill"] = {{"mode", toString(s.fill.mode)},
                {"gate_open_time_s", s.fill.gateOpenTimeS},
                {"insertion_rate_grains_per_s", s.fill.insertionRateGrainsPerS},
                {"insertion_interval_s", s.fill.insertionIntervalS},
                {"lattice_gap_ratio", s.fill.latticeGapRatio},
+               {"source",
+                {{"kind", toString(s.fill.source.kind)},
+                 {"centre_x_m", s.fill.source.centreXM},
+                 {"centre_y_m", s.fill.source.centreYM},
+                 {"drop_height_m", s.fill.source.dropHeightM},
+                 {"radius_m", s.fill.source.radiusM}}},
                {"layers", layers}};
+  j["plate"] = {{"radius_m", s.plate.radiusM}, {"centre_x_m", s.plate.centreXM}, {"centre_y_m", s.plate.centreYM}};
   j["domain"] = {{"min_m", vec(s.domain.minM)}, {"max_m", vec(s.domain.maxM)}};
   const Integration& in = s.integration;
   j["integration"] = {{"integrator", toString(in.scheme)},
@@ -417,5 +444,6 @@ std::string_view toString(Integrator v) { return nameOf(kIntegrator, v); }
 std::string_view toString(TimeStepPolicy v) { return nameOf(kPolicy, v); }
 std::string_view toString(GrainShapeKind v) { return nameOf(kShape, v); }
 std::string_view toString(FillMode v) { return nameOf(kFillMode, v); }
+std::string_view toString(FillSourceKind v) { return nameOf(kFillSource, v); }
 
 }  // namespace sp::io

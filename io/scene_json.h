@@ -60,5 +60,6 @@ std::string_view toString(Integrator v);
 std::string_view toString(TimeStepPolicy v);
 std::string_view toString(GrainShapeKind v);
 std::string_view toString(FillMode v);
+std::string_view toString(FillSourceKind v);
 
 }  // namespace sp::io

@@ -108,6 +108,17 @@ void checkFill(Checker& c, const Scene& s) {
             "fill.insertion_interval_s", ">= 0 and <= 1 s (0: insert at every step)", f.insertionIntervalS);
   c.require(f.latticeGapRatio >= 0 && f.latticeGapRatio <= 1, "fill.lattice_gap_ratio", ">= 0 and <= 1",
             f.latticeGapRatio);
+  const FillSource& src = f.source;
+  if (src.kind == FillSourceKind::Apex && f.mode != FillMode::Continuous)
+    c.fail("fill.source.kind", "\"apex\" releases grains one by one: it needs fill.mode \"continuous\"");
+  if (src.kind == FillSourceKind::Apex && s.funnel.enabled)
+    c.fail("fill.source.kind", "\"apex\" drops grains onto the pile from above: it needs funnel.enabled false");
+  c.require(src.dropHeightM >= 0 && src.dropHeightM <= 1, "fill.source.drop_height_m", ">= 0 and <= 1 m", src.dropHeightM);
+  c.require(src.radiusM >= 0 && src.radiusM <= 1, "fill.source.radius_m", ">= 0 and <= 1 m", src.radiusM);
+  const DomainBox& d = s.domain;
+  if (src.kind == FillSourceKind::Apex && !(src.centreXM - src.radiusM >= d.minM.x && src.centreXM + src.radiusM <= d.maxM.x &&
+                                            src.centreYM - src.radiusM >= d.minM.y && src.centreYM + src.radiusM <= d.maxM.y))
+    c.fail("fill.source", "the source disc (centre_x_m, centre_y_m, radius_m) must lie inside the domain's x and y range");
   if (!s.hasExplicitGrains && f.layers.empty())
     c.fail("fill.layers", "must list at least one layer (with grain_count >= 1 or height_m > 0) unless the scene lists "
                           "explicit grains");
@@ -123,12 +134,28 @@ void checkFill(Checker& c, const Scene& s) {
     }
     c.require(l.grainCount >= 0, p + ".grain_count", ">= 0", l.grainCount);
     c.require(l.heightM >= 0 && std::isfinite(l.heightM), p + ".height_m", ">= 0 m", l.heightM);
+    c.require(l.insertionRateGrainsPerS >= 0 && l.insertionRateGrainsPerS <= 1e7, p + ".insertion_rate_grains_per_s",
+              ">= 0 and <= 1e7 grains/s (0: fill.insertion_rate_grains_per_s)", l.insertionRateGrainsPerS);
     if (s.hasExplicitGrains) continue;  // layers only name and colour explicit grains
     if (l.grainCount > 0 && l.heightM > 0)
       c.fail(p, "give either grain_count >= 1 or height_m > 0, not both");
     else if (l.grainCount <= 0 && !(l.heightM > 0))
       c.fail(p, "needs grain_count >= 1 or height_m > 0");
   }
+}
+
+void checkPlate(Checker& c, const Scene& s) {
+  const Plate& p = s.plate;
+  c.require(p.radiusM >= 0 && p.radiusM <= 10, "plate.radius_m", ">= 0 and <= 10 m (0: an unbounded floor)", p.radiusM);
+  c.require(std::isfinite(p.centreXM), "plate.centre_x_m", "a finite number of m", p.centreXM);
+  c.require(std::isfinite(p.centreYM), "plate.centre_y_m", "a finite number of m", p.centreYM);
+  const DomainBox& d = s.domain;
+  if (p.bounded() && !(p.centreXM - p.radiusM >= d.minM.x && p.centreXM + p.radiusM <= d.maxM.x &&
+                       p.centreYM - p.radiusM >= d.minM.y && p.centreYM + p.radiusM <= d.maxM.y))
+    c.fail("plate", "the plate (centre_x_m, centre_y_m, radius_m) must lie inside the domain's x and y range");
+  if (p.bounded() && !(d.minM.z < 0))
+    c.fail("domain.min_m", "with a bounded plate the domain must reach below z = 0 (min z < 0), so that grains falling "
+                           "over the rim leave it, got min z " + formatNumber(d.minM.z) + " m");
 }
 
 void checkIntegration(Checker& c, const Integration& in) {
@@ -231,6 +258,7 @@ std::vector<SceneIssue> validateScene(const Scene& s) {
   checkFunnel(c, s.funnel);
   checkDomain(c, s);
   checkFill(c, s);
+  checkPlate(c, s);
   checkIntegration(c, s.integration);
   checkGrains(c, s);
   checkSavings(c, s.savings);

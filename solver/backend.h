@@ -18,6 +18,7 @@ namespace sp {
 struct EnergySample {
   double timeS = 0;
   double potentialJ = 0;         // sum m g z of grain centres (z above the floor)
+  double potentialPileJ = 0;     // the same over the pile grains: a growing pile's own E_p
   double kineticJ = 0;           // translational, all grains
   double kineticPileJ[3] = {0, 0, 0};
   double kineticFlankJ = 0;      // translational, pile grains outside the impact zone (fill.h, ImpactZone)
@@ -25,6 +26,10 @@ struct EnergySample {
   double rotationalJ[3] = {0, 0, 0};  // 1/2 omega_a L_a per world axis, all grains
   int grainsPerRegion[3] = {0, 0, 0};
   double maxOverlapRatio = 0;    // largest overlap / radius over the last sample interval
+  /// Mass of the pile grains whose centre is above the floor plane z = 0:
+  /// on a bounded plate, the mass the plate carries (Held's signal) [kg].
+  double pileMassKg = 0;
+  int removedGrains = 0;         // grains that have left the domain since t = 0
 };
 
 /// Everything a frame writer needs, in double, one entry per sphere / grain.

@@ -9,6 +9,16 @@
 
 namespace sp {
 
+// Bounding radius of a fill grain: the largest child distance plus the
+// sphere radius (the spread can only push a child out to a (1 + spread)).
+static double fillGrainBound(const GrainShape& shape) {
+  const double radius = 0.5 * shape.sphereDiameterM;
+  const double childMax = shape.kind == GrainShapeKind::Tetrahedron
+                              ? shape.childDistanceRatio * shape.sphereDiameterM * (1 + shape.childDistanceSpread)
+                              : 0.0;
+  return childMax + radius;
+}
+
 double Funnel::halfAngleDeg() const {
   return std::atan2(topRadiusM - outletRadiusM, coneHeightM) * 180.0 / std::numbers::pi;
 }
@@ -30,6 +40,14 @@ int regionFromPosition(const Scene& scene, const Vec3d& p) {
 
 ImpactZone impactZone(const Scene& scene) {
   ImpactZone z;
+  if (scene.fill.mode == FillMode::Continuous && scene.fill.source.kind == FillSourceKind::Apex && !scene.hasExplicitGrains) {
+    // A released grain lands on the apex and comes to rest within a grain
+    // size or two of it.
+    z.centreXM = scene.fill.source.centreXM;
+    z.centreYM = scene.fill.source.centreYM;
+    z.radiusM = scene.fill.source.radiusM + kImpactZoneApexBounds * fillGrainBound(scene.shape);
+    return z;
+  }
   const Funnel& f = scene.funnel;
   if (!f.enabled || scene.hasExplicitGrains) return z;
   z.centreXM = f.centreXM;
@@ -40,11 +58,14 @@ ImpactZone impactZone(const Scene& scene) {
 
 double grainLandingEnergyJ(const Scene& scene) {
   const Funnel& f = scene.funnel;
-  if (!f.enabled || scene.hasExplicitGrains) return 0;
+  const bool apex = scene.fill.mode == FillMode::Continuous && scene.fill.source.kind == FillSourceKind::Apex;
+  if ((!f.enabled && !apex) || scene.hasExplicitGrains) return 0;
   std::mt19937_64 rng(scene.seed);
   const ClumpGeometry c = makeClump(scene.shape, scene.shape.kind, scene.grainMaterial.densityKgPerM3, rng);
   const Vec3d& g = scene.gravityMps2;
-  return c.massKg * std::sqrt(g.x * g.x + g.y * g.y + g.z * g.z) * f.outletHeightM;
+  // The apex source: the drop plus a grain size of roll before it stops.
+  const double h = apex ? scene.fill.source.dropHeightM + 2 * fillGrainBound(scene.shape) : f.outletHeightM;
+  return c.massKg * std::sqrt(g.x * g.x + g.y * g.y + g.z * g.z) * h;
 }
 
 // Uniformly random rotation (Shoemake's method).
@@ -77,15 +98,6 @@ static FillResult fromExplicit(const Scene& scene) {
   return r;
 }
 
-// Bounding radius of a fill grain: the largest child distance plus the
-// sphere radius (the spread can only push a child out to a (1 + spread)).
-static double fillGrainBound(const GrainShape& shape) {
-  const double radius = 0.5 * shape.sphereDiameterM;
-  const double childMax = shape.kind == GrainShapeKind::Tetrahedron
-                              ? shape.childDistanceRatio * shape.sphereDiameterM * (1 + shape.childDistanceSpread)
-                              : 0.0;
-  return childMax + radius;
-}
 
 InsertionRegion insertionRegion(const Scene& scene) {
   InsertionRegion r;
@@ -94,6 +106,19 @@ InsertionRegion insertionRegion(const Scene& scene) {
   r.centreYM = f.centreYM;
   r.grainBoundM = fillGrainBound(scene.shape);
   const double b = r.grainBoundM;
+  if (scene.fill.source.kind == FillSourceKind::Apex) {
+    const FillSource& src = scene.fill.source;
+    r.centreXM = src.centreXM;
+    r.centreYM = src.centreYM;
+    r.radiusM = src.radiusM;
+    r.followsApex = true;
+    r.dropHeightM = src.dropHeightM;
+    r.apexSearchRadiusM = src.radiusM + 2 * b;
+    if (f.enabled)
+      r.error = "fill.source.kind \"apex\" drops grains onto the pile from above: funnel.enabled must be false";
+    setApexBand(r, 0.0);
+    return r;
+  }
   if (!f.enabled) {
     r.error = "fill.mode \"continuous\" inserts grains at the top of the funnel: funnel.enabled must be true";
     return r;
@@ -119,6 +144,23 @@ InsertionRegion insertionRegion(const Scene& scene) {
   }
   r.radiusM = std::max(r.radiusM, 0.0);
   return r;
+}
+
+void setApexBand(InsertionRegion& region, double apexTopM) {
+  region.zLowM = apexTopM + region.dropHeightM + region.grainBoundM;
+  region.zHighM = region.zLowM + region.grainBoundM;
+}
+
+double apexReleaseCeilingM(const Scene& scene) {
+  const double top = scene.plate.bounded() ? scene.plate.radiusM : scene.domain.maxM.z;
+  const double b = fillGrainBound(scene.shape);
+  return top + scene.fill.source.dropHeightM + 2 * b;
+}
+
+bool Fill::layerRates() const {
+  for (const Layer& l : layers)
+    if (l.insertionRateGrainsPerS > 0) return true;
+  return false;
 }
 
 FillResult buildInitialGrains(const Scene& scene) {
@@ -173,8 +215,20 @@ FillResult buildInitialGrains(const Scene& scene) {
   std::stable_sort(sites.begin(), sites.end(), [](const Vec3d& a, const Vec3d& b) { return a.z < b.z; });
 
   size_t next = 0;  // lattice sites used so far (gate; continuous: by height_m layers)
+  const bool apex = continuous && region.followsApex;
+  // With layers of their own rates, grain k of layer l is due at the layer's
+  // start plus k / its rate; otherwise at (its place in the pour) / rate.
+  const bool layerRates = scene.fill.layerRates();
+  double layerStartS = 0;
   for (size_t li = 0; li < scene.fill.layers.size(); ++li) {
     const Layer& layer = scene.fill.layers[li];
+    const double layerRate = layer.insertionRateGrainsPerS > 0 ? layer.insertionRateGrainsPerS : scene.fill.insertionRateGrainsPerS;
+    if (apex && layer.grainCount <= 0) {
+      r.error = "fill.layers[" + std::to_string(li) + "].height_m: the apex source has no funnel to measure a height in; "
+                "give the layer a grain_count";
+      r.grains.clear();
+      return r;
+    }
     size_t count = static_cast<size_t>(std::max(0, layer.grainCount));
     if (layer.grainCount <= 0 && layer.heightM > 0) {
       const double zStart = next < sites.size() ? sites[next].z : zTop;
@@ -208,18 +262,20 @@ FillResult buildInitialGrains(const Scene& scene) {
         // Grain k of the pour is due at k / rate; its position is drawn when
         // it goes in (the backend), its orientation now (seeded, uniform).
         g.queued = true;
-        g.dueTimeS = double(r.grains.size()) / scene.fill.insertionRateGrainsPerS;
-        g.positionM = {region.centreXM, region.centreYM, region.zHighM};
-        g.velocityMps = {0, 0, -kInsertionSpeedMps};
+        g.dueTimeS = layerRates ? layerStartS + double(k) / layerRate
+                                : double(r.grains.size()) / scene.fill.insertionRateGrainsPerS;
+        g.positionM = {region.centreXM, region.centreYM, apex ? apexReleaseCeilingM(scene) : region.zHighM};
+        g.velocityMps = {0, 0, apex ? 0.0 : -kInsertionSpeedMps};  // the apex source releases at rest
         if (onLattice) ++next;
       } else {
         g.positionM = sites[next++];
       }
       g.orientation = randomRotation(rng);
       g.layer = static_cast<int>(li);
-      g.region = kRegionFunnel;
+      g.region = apex ? kRegionStream : kRegionFunnel;
       r.grains.push_back(std::move(g));
     }
+    if (layerRates) layerStartS += double(count) / layerRate;
   }
   return r;
 }

@@ -37,14 +37,31 @@ struct InsertionRegion {
   double radiusM = 0;
   double grainBoundM = 0;  // largest bounding radius a fill grain can have
   std::string error;       // non-empty: the funnel top cannot hold a grain (names the key)
+  /// fill.source "apex": the band moves with the pile's top (setApexBand).
+  bool followsApex = false;
+  double dropHeightM = 0;  // gap between a released grain's bound and the apex [m]
+  /// The apex is the highest point of the pile grains whose centre is within
+  /// this distance of the axis (the source radius plus one grain size) [m].
+  double apexSearchRadiusM = 0;
 };
 InsertionRegion insertionRegion(const Scene& scene);
+
+/// fill.source "apex": the band one bounding radius high whose lowest
+/// centre leaves drop_height_m between a grain's bounding sphere and the
+/// pile's top at height apexTopM (0: the bare floor).
+void setApexBand(InsertionRegion& region, double apexTopM);
+
+/// fill.source "apex": the highest a released grain's centre can start,
+/// for the stable-step and damping estimates (solver/backend.h
+/// maxImpactSpeed): above a pile as high as a bounded plate's radius (a 45
+/// degree cone), or the domain's top on an unbounded floor [m].
+double apexReleaseCeilingM(const Scene& scene);
 
 /// Grains enter moving straight down at this speed [m/s]: about the speed of
 /// a free fall over 0.5 mm, small against the stream below the outlet
 /// (~0.6 m/s) so the inflow does not hammer the fill, but enough that a new
 /// grain leaves the insertion band within a few ms.
-constexpr double kInsertionSpeedMps = 0.1;
+constexpr double kInsertionSpeedMps = 0.1;  // fill.source "apex": at rest instead
 /// Candidate positions tried for a due grain in one step before it waits for
 /// the next step (and the wait is counted).
 constexpr int kInsertionTries = 32;
@@ -78,6 +95,9 @@ int regionFromPosition(const Scene& scene, const Vec3d& p);
 /// landing grain comes to rest within about as far again. Without a funnel
 /// (explicit grains) the radius is 0: the flank is the whole pile.
 constexpr double kImpactZoneOutletRadii = 2.0;
+/// fill.source "apex": the impact zone is the source disc widened by this
+/// many grain bounding radii (two grain sizes: where a dropped grain stops).
+constexpr double kImpactZoneApexBounds = 4.0;
 struct ImpactZone {
   double centreXM = 0, centreYM = 0;
   double radiusM = 0;

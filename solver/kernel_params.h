@@ -63,4 +63,14 @@ typename Law<Real>::FunnelShape funnelShapeFor(const Funnel& f) {
   return s;
 }
 
+/// scene.plate as the contact law's PlateShape (meaningful when bounded).
+template <class Real>
+typename Law<Real>::PlateShape plateShapeFor(const Plate& p) {
+  typename Law<Real>::PlateShape s{};
+  s.centreX = Real(p.centreXM);
+  s.centreY = Real(p.centreYM);
+  s.radius = Real(p.radiusM);
+  return s;
+}
+
 }  // namespace sp

@@ -19,6 +19,8 @@ enum class Integrator { Euler, SymplecticEuler, VelocityVerlet };
 enum class TimeStepPolicy { Refuse, Warn, Substep };
 enum class GrainShapeKind { Tetrahedron, Sphere };
 enum class FillMode { Gate, Continuous };
+/// Where fill.mode "continuous" releases its grains.
+enum class FillSourceKind { FunnelTop, Apex };
 enum class Precision { Double, Float };
 
 struct Material {
@@ -81,6 +83,22 @@ struct Layer {
   std::array<double, 3> colorRgb{0.8, 0.7, 0.4};  // 0..1
   int grainCount = 0;     // grains in this layer (or from heightM)
   double heightM = 0.0;   // alternative to grainCount: layer thickness in the funnel
+  /// fill.mode "continuous": this layer's own feed rate [grains/s] (0: the
+  /// fill's insertion_rate_grains_per_s). A fast first layer builds the pile,
+  /// a slow one behind it feeds it.
+  double insertionRateGrainsPerS = 0.0;
+};
+
+/// fill.mode "continuous" with source "apex": grains released at rest, one
+/// by one, drop_height_m above the top of the pile (the highest pile grain
+/// within radius_m plus one grain size of the source axis), so a slow feed
+/// lands gently wherever the apex has grown to. Held et al. (PRL 65, 1990)
+/// dropped their grains this way onto a pile on a plate.
+struct FillSource {
+  FillSourceKind kind = FillSourceKind::FunnelTop;
+  double centreXM = 0.0, centreYM = 0.0;  // the source axis [m]
+  double dropHeightM = 1e-3;              // gap between a released grain's bound and the apex [m]
+  double radiusM = 0.0;                   // release points drawn in a disc of this radius [m]
 };
 
 struct Fill {
@@ -92,7 +110,22 @@ struct Fill {
   /// high rate batching saves most of them; a grain waits at most this long.
   double insertionIntervalS = 0;
   double latticeGapRatio = 0.05;       // extra spacing between lattice sites, fraction of grain size
+  FillSource source;
   std::vector<Layer> layers;
+  /// Whether any layer has its own insertion rate.
+  bool layerRates() const;
+};
+
+/// The floor, bounded or not: radius_m 0 is the infinite floor z = 0; a
+/// positive radius makes it a disc (a plate) of that radius at z = 0 around
+/// (centre_x_m, centre_y_m), whose rim is a sharp edge: grains that pass it
+/// fall, and leave the run when they leave the domain (counted in
+/// energy.csv's removed_grains). The mass left on the plate is energy.csv's
+/// pile_mass.
+struct Plate {
+  double radiusM = 0.0;  // [m]; 0: unbounded
+  double centreXM = 0.0, centreYM = 0.0;
+  bool bounded() const { return radiusM > 0; }
 };
 
 struct DomainBox {
@@ -177,6 +210,7 @@ struct Scene {
   GrainShape shape;
   Funnel funnel;
   Fill fill;
+  Plate plate;
   DomainBox domain;
   Integration integration;
   Savings savings;

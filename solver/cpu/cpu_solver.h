@@ -67,6 +67,7 @@ class CpuSolver final : public Backend {
   using real4 = Vec4<Real>;
   using PairLaw = typename L::PairLaw;
   using FunnelShape = typename L::FunnelShape;
+  using PlateShape = typename L::PlateShape;
 
  public:
   CpuSolver(const Scene& scene, const std::vector<GrainInit>& grains, const ResolvedModel& model, int threads, const CpuOptions& options,
@@ -348,6 +349,7 @@ class CpuSolver final : public Backend {
   void removeEscaped();
 
   void insertDue();
+  double apexTop() const;
 
   void permuteGrains(const std::vector<int>& order);
 
@@ -360,6 +362,8 @@ class CpuSolver final : public Backend {
   real3 gravity_;
   ImpactZone impact_;  // the stream's landing zone, left out of kinetic_flank
   FunnelShape funnel_;
+  PlateShape plate_{};          // scene.plate, when bounded
+  bool plateBounded_ = false;
   bool gateOpen_ = true;
   Real cellSize_;
   real3 origin_;

@@ -17,6 +17,9 @@ auto CpuSolver<Real>::insertDue() -> void {
   const double now = insertionStepTime(substepCount_, double(dt_));
   const double dueBy = insertionDueBy(substepCount_, double(dt_));
   if (nextQueued_ >= queue_.size() || queue_[nextQueued_].dueTimeS > dueBy) return;
+  // fill.source "apex": the band sits drop_height_m above the pile's top,
+  // measured now (a grain still falling from the source is not yet pile).
+  if (insertion_.followsApex) setApexBand(insertion_, apexTop());
   // Spheres that can reach the band: those of grains whose bounding
   // sphere comes within a new grain's bound of its bottom, at their
   // current poses (spherePos_ is a step old: the integrator has moved them).
@@ -50,8 +53,24 @@ auto CpuSolver<Real>::insertDue() -> void {
   resizeSphereArrays();  // clears the lists: the next force pass rebuilds them and restores the histories
 }
 
+// The pile's top near the source axis: the highest point (centre plus
+// bounding radius) of the pile grains whose centre is within the apex search
+// radius of the axis; 0 (the floor) when there is none.
+template <class Real>
+auto CpuSolver<Real>::apexTop() const -> double {
+  const double r2 = insertion_.apexSearchRadiusM * insertion_.apexSearchRadiusM;
+  double top = 0;
+  for (size_t g = 0; g < pos_.size(); ++g) {
+    if (region_[g] != kRegionPile) continue;
+    const double dx = double(pos_[g].x) - insertion_.centreXM, dy = double(pos_[g].y) - insertion_.centreYM;
+    if (dx * dx + dy * dy <= r2) top = std::max(top, double(pos_[g].z) + double(boundingRadius_[g]));
+  }
+  return top;
+}
+
 #define SANDPILE_CPU_INSTANTIATE(Real) \
-  template auto CpuSolver<Real>::insertDue() -> void;
+  template auto CpuSolver<Real>::insertDue() -> void; \
+  template auto CpuSolver<Real>::apexTop() const -> double;
 SANDPILE_CPU_FOR_EACH_REAL(SANDPILE_CPU_INSTANTIATE)
 #undef SANDPILE_CPU_INSTANTIATE
 

@@ -133,6 +133,7 @@ auto CpuSolver<Real>::buildWallCandidates() -> void {
   for (int s = 0; s < n; ++s) {
     const real3 xi = spherePos_[s];
     const Real ri = radius_[s];
+    // (A bounded plate: the infinite floor's test is a superset of its own.)
     bool near = L::floorContact(xi, ri).overlap > -margin;
     if (funnel_.enabled) near = near || L::funnelContact(funnel_, xi, ri).overlap > -margin;
     if (gateClosed) {

@@ -24,6 +24,8 @@ CpuSolver<Real>::CpuSolver(const Scene& scene, const std::vector<GrainInit>& gra
   substeps_ = model.substeps;
   gravity_ = real3(scene.gravityMps2);
   funnel_ = funnelShapeFor<Real>(scene.funnel);
+  plateBounded_ = scene.plate.bounded();
+  plate_ = plateShapeFor<Real>(scene.plate);
   impact_ = impactZone(scene);
   gateOpen_ = !(scene.funnel.enabled && !scene.hasExplicitGrains && scene.fill.mode == FillMode::Gate &&
                 scene.fill.gateOpenTimeS > 0);
@@ -114,12 +116,14 @@ auto CpuSolver<Real>::sample() -> EnergySample {
   const real3 g = scene_.gravityTilt.enabled() ? real3(gravityAt(scene_, time())) : gravity_;
   for (size_t i = 0; i < pos_.size(); ++i) {
     const double m = mass_[i];
-    e.potentialJ += -m * (double(g.x) * pos_[i].x + double(g.y) * pos_[i].y + double(g.z) * pos_[i].z);
+    const double ep = -m * (double(g.x) * pos_[i].x + double(g.y) * pos_[i].y + double(g.z) * pos_[i].z);
+    e.potentialJ += ep;
+    if (region_[i] == kRegionPile) e.potentialPileJ += ep;
     const double k[3] = {0.5 * m * double(vel_[i].x) * vel_[i].x, 0.5 * m * double(vel_[i].y) * vel_[i].y,
                          0.5 * m * double(vel_[i].z) * vel_[i].z};
     e.kineticJ += k[0] + k[1] + k[2];
     if (region_[i] == kRegionPile &&
-        L::outsideImpactZone(pos_[i], Real(impact_.centreXM), Real(impact_.centreYM), Real(impact_.radiusM)))
+        L::onTheFlank(pos_[i], Real(impact_.centreXM), Real(impact_.centreYM), Real(impact_.radiusM)))
       e.kineticFlankJ += k[0] + k[1] + k[2];
     for (int a = 0; a < 3; ++a) {
       if (region_[i] == kRegionPile) e.kineticPileJ[a] += k[a];
@@ -127,7 +131,9 @@ auto CpuSolver<Real>::sample() -> EnergySample {
       e.rotationalJ[a] += 0.5 * double(omega_[i][a]) * double(angMom_[i][a]);
     }
     e.grainsPerRegion[region_[i]]++;
+    if (region_[i] == kRegionPile && pos_[i].z >= Real(0)) e.pileMassKg += m;
   }
+  e.removedGrains = int(removed_);
   e.maxOverlapRatio = sampleMaxOverlap_;
   sampleMaxOverlap_ = 0;
   return e;

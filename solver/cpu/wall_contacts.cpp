@@ -90,7 +90,8 @@ auto CpuSolver<Real>::sphereContacts() -> void {
     // a wall to forget: their sums are pairForces' as they stand, and
     // their grain's pose and velocities are not read (the wall tests
     // below, the same ones, would find nothing to do). The floor by its
-    // overlap; the funnel only where culling shows it out of reach; the
+    // overlap (the infinite floor's: a plate's rim overlap is never
+    // larger); the funnel only where culling shows it out of reach; the
     // gate only open.
     if (useLists_ && !gateClosed && !(held & ((1u << kWallFloor) | (1u << kWallGate))) && !(L::floorContact(xi, ri).overlap > Real(0))) {
       bool funnelOutOfReach = !funnel_.enabled;
@@ -159,7 +160,9 @@ auto CpuSolver<Real>::sphereContacts() -> void {
       wallContact(hit, law, kind, part);
       return true;
     };
-    if (wall(L::floorContact(xi, ri), lawGF, kGrainFloor, kWallFloor)) pile = 1;
+    // The floor, or a bounded plate (whose test is the floor's over the disc).
+    const typename L::WallHit floorHit = plateBounded_ ? L::plateContact(plate_, xi, ri) : L::floorContact(xi, ri);
+    if (wall(floorHit, lawGF, kGrainFloor, kWallFloor)) pile = 1;
     if (culling) {
       // The funnel is fixed: a sphere that has moved less than the gap it
       // had when last tested cannot have reached it.

@@ -377,6 +377,34 @@ SP_FN WallHit floorContact(real3 p, real radius) {
   return h;
 }
 
+// A bounded floor (scene.plate): the disc z = 0, rho <= radius around
+// (centreX, centreY), whose rim is a sharp circular edge. Over the disc it
+// is the floor; beyond the rim the contact is with the edge, along the line
+// from the nearest rim point to the centre, so a grain rolls over it and
+// falls. The disc has no thickness and is solid from above only.
+struct PlateShape {
+  real centreX;  // [m]
+  real centreY;
+  real radius;   // [m]
+  int pad0;
+};
+
+SP_FN WallHit plateContact(PlateShape plate, real3 p, real radius) {
+  real dx = p.x - plate.centreX;
+  real dy = p.y - plate.centreY;
+  real rho = sqrt(dx * dx + dy * dy);
+  // Over the disc: the floor, solid from above only (a centre below z = 0
+  // there belongs to a grain that has already fallen past the rim).
+  if (rho <= plate.radius) return p.z >= real(0.0) ? floorContact(p, radius) : noWallHit();
+  // The rim point nearest the centre, and the line from it to the centre.
+  real er = rho - plate.radius;
+  real d = sqrt(er * er + p.z * p.z);
+  WallHit h;
+  h.overlap = radius - d;
+  h.normal = d > real(0.0) ? real3(er * dx / (rho * d), er * dy / (rho * d), p.z / d) : real3(real(0.0), real(0.0), real(1.0));
+  return h;
+}
+
 // Funnel: a conical shell (optionally continued by a cylinder) described in
 // its meridional (r, z) plane by the centre line of the wall; the wall is
 // that line thickened by halfThickness on each side, so the inner surface,
@@ -446,9 +474,11 @@ SP_FN WallHit gateContact(real3 p, real radius, real centreX, real centreY, real
 // Energy bookkeeping (energy.csv's kinetic_flank): a pile grain counts for
 // the flank when its centre lies outside the stream's impact zone, a vertical
 // cylinder of radius impactRadius around the funnel axis (solver/fill.h,
-// ImpactZone). Radius 0: every pile grain is on the flank.
-SP_FN bool outsideImpactZone(real3 p, real centreX, real centreY, real impactRadius) {
+// ImpactZone), and above the floor plane (below it, a grain has fallen past a
+// bounded plate's rim and is no longer on the pile). Radius 0: every pile
+// grain above z = 0 is on the flank.
+SP_FN bool onTheFlank(real3 p, real centreX, real centreY, real impactRadius) {
   real dx = p.x - centreX;
   real dy = p.y - centreY;
-  return dx * dx + dy * dy > impactRadius * impactRadius;
+  return dx * dx + dy * dy > impactRadius * impactRadius && p.z >= real(0.0);
 }

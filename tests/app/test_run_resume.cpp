@@ -273,13 +273,15 @@ TEST(RunResume, BadUsesExitTwoAndChangeNothing) {
     const fs::path older = root / "older";
     ASSERT_EQ(test::run("run " + scene.string() + " -o " + older.string() + " --quiet --threads 1").code, 0);
     std::string text = readAll(older / "energy.csv");
-    const auto cut = text.find(",kinetic_flank\n");
+    const std::string newer = ",pile_mass,removed_grains,potential_pile";
+    const auto cut = text.find(newer + "\n");
     ASSERT_NE(cut, std::string::npos);
-    text.erase(cut, std::string(",kinetic_flank").size());
+    text.erase(cut, newer.size());
     std::ofstream(older / "energy.csv") << text;
     const test::Result r = test::run("run --resume " + older.string());
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_NE(r.output.find("written by an older sandpile (this version adds the columns kinetic_flank)"), std::string::npos)
+    EXPECT_NE(r.output.find("written by an older sandpile (this version adds the columns " + newer.substr(1) + ")"),
+              std::string::npos)
         << r.output;
   }
   // A folder the GPU backend wrote (run.json's backend, no checkpoint.bin) is named as such.

@@ -61,6 +61,59 @@ TEST(GpuFunnel, PositionsMatchCpuForFirstThousandSteps) {
   for (int r = 0; r < 3; ++r) EXPECT_EQ(eg.grainsPerRegion[r], ec.grainsPerRegion[r]);
 }
 
+// The pile's terms of the sample (kinetic_flank, pile_mass, potential_pile)
+// are the CPU's sums over the same grains: spheres sliding on the floor,
+// all pile grains (no funnel: no impact zone), one of them gone out of the
+// domain.
+TEST(GpuFunnel, ThePilesSampleTermsMatchTheCpu) {
+  SP_REQUIRE_EGL_DISPLAY();
+  Scene s = test::explicitScene(0.5);
+  s.gravityMps2 = {0, 0, -9.81};
+  s.grainFloor = {0.3, 0.5, 0.0};
+  s.domain.minM = {-0.01, -0.01, -0.002};
+  s.domain.maxM = {0.0095, 0.01, 0.01};
+  const double r = 0.5 * s.shape.sphereDiameterM;
+  s.grains = {test::sphereAt({-2e-3, 0, 0.99 * r}, {0.05, 0, 0}), test::sphereAt({0, 1e-3, 0.99 * r}, {0, -0.03, 0}),
+              test::sphereAt({2e-3, -1e-3, 1.2 * r}, {0.02, 0.02, 0}), test::sphereAt({9.4e-3, 0, 0.99 * r}, {1.0, 0, 0})};
+  Pair p = buildPair(s);
+  ASSERT_TRUE(p.gpu);
+  p.cpu->step(300);
+  p.gpu->step(300);
+  const EnergySample ec = p.cpu->sample(), eg = p.gpu->sample();
+  EXPECT_EQ(ec.grainsPerRegion[kRegionPile], 3);
+  EXPECT_EQ(eg.grainsPerRegion[kRegionPile], 3);
+  EXPECT_EQ(ec.removedGrains, 1);
+  EXPECT_EQ(eg.removedGrains, 1);
+  EXPECT_GT(ec.kineticFlankJ, 0.0) << "pile grains moving";
+  EXPECT_NEAR(eg.kineticFlankJ, ec.kineticFlankJ, 1e-3 * ec.kineticFlankJ);
+  EXPECT_NEAR(eg.kineticFlankJ, ec.kineticPileJ[0] + ec.kineticPileJ[1] + ec.kineticPileJ[2], 1e-3 * ec.kineticFlankJ);
+  EXPECT_GT(ec.pileMassKg, 0.0);
+  EXPECT_NEAR(eg.pileMassKg, ec.pileMassKg, 1e-6 * ec.pileMassKg);
+  EXPECT_GT(ec.potentialPileJ, 0.0);
+  EXPECT_NEAR(eg.potentialPileJ, ec.potentialPileJ, 1e-5 * ec.potentialPileJ);
+  EXPECT_NEAR(eg.potentialJ, ec.potentialJ, 1e-5 * ec.potentialJ);
+}
+
+TEST(GpuFunnel, RefusesThePlateAndTheApexSourceNamingTheKey) {
+  SP_REQUIRE_EGL_DISPLAY();
+  Scene s = smallFunnelScene();
+  s.plate.radiusM = 5e-3;
+  std::vector<GrainInit> grains = buildInitialGrains(s).grains;
+  std::string error;
+  EXPECT_FALSE(makeGpuBackend(s, grains, resolveModel(s, grains), error));
+  EXPECT_NE(error.find("plate.radius_m"), std::string::npos) << error;
+  s = smallFunnelScene();
+  s.funnel.enabled = false;
+  s.fill.mode = FillMode::Continuous;
+  s.fill.insertionRateGrainsPerS = 100;
+  s.fill.source.kind = FillSourceKind::Apex;
+  grains = buildInitialGrains(s).grains;
+  ASSERT_FALSE(grains.empty());
+  error.clear();
+  EXPECT_FALSE(makeGpuBackend(s, grains, resolveModel(s, grains), error));
+  EXPECT_NE(error.find("fill.source.kind"), std::string::npos) << error;
+}
+
 bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 bool sameSample(const EnergySample& a, const EnergySample& b) {

@@ -167,6 +167,9 @@ TEST(RunFolder, EnergyCsv) {
     e.grainsPerRegion[2] = i;
     e.maxOverlapRatio = 0.015625;
     e.kineticFlankJ = 0.25 * i;
+    e.pileMassKg = 1e-6 * i;
+    e.removedGrains = 3 * i;
+    e.potentialPileJ = 0.125 * i;
     run->appendEnergy(e);
     run->flushEnergy();
   }
@@ -176,11 +179,11 @@ TEST(RunFolder, EnergyCsv) {
   EXPECT_EQ(rows[0],
             "time,potential,kinetic,kinetic_pile_x,kinetic_pile_y,kinetic_pile_z,kinetic_stream_x,kinetic_stream_y,"
             "kinetic_stream_z,rotational_x,rotational_y,rotational_z,grains_funnel,grains_stream,grains_pile,"
-            "max_overlap_ratio,kinetic_flank");
+            "max_overlap_ratio,kinetic_flank,pile_mass,removed_grains,potential_pile");
   std::vector<std::string> cells;
   std::istringstream row(rows[3]);
   for (std::string c; std::getline(row, c, ',');) cells.push_back(c);
-  ASSERT_EQ(cells.size(), 17u);
+  ASSERT_EQ(cells.size(), 20u);
   EXPECT_EQ(std::stod(cells[0]), 2e-4);
   EXPECT_EQ(std::stod(cells[1]), 0.1 + 0.2) << "full precision";
   EXPECT_EQ(std::stod(cells[2]), 1.0 / 3.0);
@@ -189,6 +192,9 @@ TEST(RunFolder, EnergyCsv) {
   EXPECT_EQ(cells[14], "2");
   EXPECT_EQ(std::stod(cells[15]), 0.015625);
   EXPECT_EQ(std::stod(cells[16]), 0.5);
+  EXPECT_EQ(std::stod(cells[17]), 2e-6);
+  EXPECT_EQ(cells[18], "6");
+  EXPECT_EQ(std::stod(cells[19]), 0.25);
   fs::remove_all(d);
 }
 

@@ -47,6 +47,35 @@ const std::vector<BadScene>& table() {
       {"tilt past 90 deg", Base::Funnel, [](json& j) { j["gravity_tilt"] = {{"rate_deg_per_s", 1}, {"max_deg", 91}}; },
        "gravity_tilt.max_deg", "<= 90 deg"},
       {"unknown tilt key", Base::Funnel, [](json& j) { j["gravity_tilt"]["rate"] = 1; }, "gravity_tilt.rate", "unknown"},
+      {"negative plate radius", Base::Funnel, [](json& j) { j["plate"]["radius_m"] = -1e-3; }, "plate.radius_m",
+       ">= 0 and <= 10 m"},
+      {"plate outside the domain", Base::Funnel, [](json& j) { j["plate"] = {{"radius_m", 0.2}}; }, "plate",
+       "inside the domain"},
+      {"plate with the domain's floor at 0", Base::Funnel,
+       [](json& j) {
+         j["plate"]["radius_m"] = 0.01;
+         j["domain"]["min_m"] = {-0.05, -0.05, 0.0};
+       },
+       "domain.min_m", "min z < 0"},
+      {"apex source behind a gate", Base::Funnel,
+       [](json& j) {
+         j["funnel"]["enabled"] = false;
+         j["fill"]["source"]["kind"] = "apex";
+       },
+       "fill.source.kind", "fill.mode \"continuous\""},
+      {"apex source under a funnel", Base::Funnel,
+       [](json& j) {
+         j["fill"]["mode"] = "continuous";
+         j["fill"]["insertion_rate_grains_per_s"] = 100;
+         j["fill"]["source"]["kind"] = "apex";
+       },
+       "fill.source.kind", "funnel.enabled false"},
+      {"unknown source kind", Base::Funnel, [](json& j) { j["fill"]["source"]["kind"] = "hopper"; }, "fill.source.kind",
+       "\"funnel-top\""},
+      {"negative drop height", Base::Funnel, [](json& j) { j["fill"]["source"]["drop_height_m"] = -1e-3; },
+       "fill.source.drop_height_m", ">= 0 and <= 1 m"},
+      {"negative layer rate", Base::Funnel, [](json& j) { j["fill"]["layers"][0]["insertion_rate_grains_per_s"] = -5; },
+       "fill.layers[0].insertion_rate_grains_per_s", ">= 0 and <= 1e7"},
       {"e_n = 0", Base::Funnel, [](json& j) { j["pairs"]["grain_grain"]["restitution"] = 0; },
        "pairs.grain_grain.restitution", "> 0 and <= 1"},
       {"e_n > 1", Base::Funnel, [](json& j) { j["pairs"]["grain_floor"]["restitution"] = 1.2; },

@@ -84,7 +84,7 @@ TEST(ExampleScenes, SlowFeedExperimentsParseAndFill) {
   // 200 to 1,000 grains/s
   int seen = 0;
   for (const auto& e : std::filesystem::directory_iterator(kSource + "/resources/scenes/experiments")) {
-    if (e.path().extension() != ".json" || e.path().filename().string().rfind("hysteresis", 0) == 0) continue;
+    if (e.path().extension() != ".json" || e.path().filename().string().rfind("slow-feed", 0) != 0) continue;
     ++seen;
     const SceneParse p = parseSceneFile(e.path().string());
     ASSERT_TRUE(p.ok()) << e.path() << "\n" << formatIssues(p.issues);
@@ -95,6 +95,21 @@ TEST(ExampleScenes, SlowFeedExperimentsParseAndFill) {
     EXPECT_TRUE(validateScene(p.scene).empty()) << e.path();
   }
   EXPECT_EQ(seen, 4);
+}
+
+// A pile fed from above its apex onto a bounded plate: the keys read back
+// and round-trip.
+TEST(ExampleScenes, PlatePileParsesWithItsApexSourceAndPlate) {
+  const SceneParse p = parseSceneFile(kSource + "/resources/scenes/experiments/plate-pile.json");
+  ASSERT_TRUE(p.ok()) << formatIssues(p.issues);
+  EXPECT_EQ(p.scene.fill.source.kind, FillSourceKind::Apex);
+  EXPECT_EQ(p.scene.fill.source.dropHeightM, 0.0005);
+  EXPECT_EQ(p.scene.plate.radiusM, 0.004);
+  EXPECT_GT(p.scene.fill.layers[0].insertionRateGrainsPerS, 0.0);
+  EXPECT_TRUE(buildInitialGrains(p.scene).error.empty());
+  const SceneParse back = parseScene(sceneToJson(p.scene));
+  ASSERT_TRUE(back.ok()) << formatIssues(back.issues);
+  EXPECT_EQ(sceneToJson(back.scene), sceneToJson(p.scene));
 }
 
 // docs/calibration.md, "Hysteresis": the default grains poured, then tilted
@@ -222,15 +237,17 @@ TEST(SceneRoundTrip, EveryFieldNonDefault) {
 TEST(SceneRoundTrip, EveryKeyPresent) {
   const json j = sceneToJson(defaultScene());
   for (const char* key : {"name", "gravity_mps2", "seed", "materials", "pairs", "contact", "grain_shape", "funnel",
-                          "fill", "domain", "integration"})
+                          "fill", "plate", "domain", "integration"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["materials"]["grain"].size(), 4u);
   EXPECT_EQ(j["pairs"]["grain_floor"].size(), 7u);  // friction, restitution, tangential viscosity, stiffness and damping ratios, rolling friction and damping
   EXPECT_EQ(j["contact"].size(), 10u);  // ... tangential, rolling
   EXPECT_EQ(j["grain_shape"].size(), 4u);
   EXPECT_EQ(j["funnel"].size(), 9u);
-  EXPECT_EQ(j["fill"].size(), 6u);
-  EXPECT_EQ(j["fill"]["layers"][0].size(), 4u);
+  EXPECT_EQ(j["fill"].size(), 7u);  // ... source
+  EXPECT_EQ(j["fill"]["source"].size(), 5u);
+  EXPECT_EQ(j["fill"]["layers"][0].size(), 5u);  // ... insertion_rate_grains_per_s
+  EXPECT_EQ(j["plate"].size(), 3u);
   EXPECT_EQ(j["integration"].size(), 8u);
 }
 
