@@ -15,6 +15,7 @@ sandpile_add_library(sandpile_analysis
     phase_plots.cpp
     spectrum.cpp
     avalanches.cpp
+    rim_events.cpp
     flank_check.cpp
     angle_of_repose.cpp
     pile_compare.cpp

@@ -191,6 +191,48 @@ std::vector<EventEffects> eventEffects(const EnergySeries& s, Report& r, const A
 
 }  // namespace
 
+namespace {
+
+// Held's signal on a bounded plate: the grains lost over the rim, in events.
+void rimEventsOf(const EnergySeries& s, Report& r, const ReportOptions& opt) {
+  const auto note = [&](const std::string& what, const std::string& err) {
+    if (!err.empty()) r.messages.push_back(what + ": " + err);
+  };
+  if (!s.has("removed_grains")) return;
+  const std::vector<double>& removed = s.column("removed_grains");
+  if (removed.empty() || removed.back() <= removed.front()) return;  // nothing fell: no plate, or a pile inside it
+  if (s.has("pile_mass")) r.pileMass = s.column("pile_mass");
+  r.rimEvents = attempt<RimEventResult>([&] {
+    return detectRimEvents(r.time, removed, s.has("potential_pile") ? std::span<const double>(s.column("potential_pile"))
+                                                                     : std::span<const double>(), opt.rimEvents);
+  });
+  note("mass-loss events", r.rimEvents.error);
+  if (!r.rimEvents.ok()) return;
+  const std::vector<RimEvent>& all = r.rimEvents.value->events;
+  const double from = std::max(opt.rimEvents.fromS, r.time.front());
+  for (int n : {1, 2, 3, 5, 10, 20}) r.rimCountsByThreshold.emplace_back(n, eventsOfAtLeast(all, n, from).size());
+  std::vector<double> sizes, energies;
+  for (const RimEvent& e : eventsOfAtLeast(all, r.rimFitMinGrains, from)) {
+    sizes.push_back(e.grainsLost);
+    if (e.potentialDropJ > 0) energies.push_back(e.potentialDropJ);
+  }
+  PowerLawOptions o;
+  o.minTail = 10;
+  o.bootstrap = opt.bootstrap;
+  o.seed = opt.seed + 4000;
+  r.rimSizeFit = attempt<PowerLawFit>([&] { return fitPowerLaw(sizes, o); });
+  note("mass-loss sizes, power law", r.rimSizeFit.error);
+  o.seed = opt.seed + 4100;
+  r.rimEnergyFit = attempt<PowerLawFit>([&] { return fitPowerLaw(energies, o); });
+  TruncatedParetoOptions t;
+  t.minTail = 10;
+  t.bootstrap = opt.bootstrap;
+  t.seed = opt.seed + 4200;
+  r.rimSizeTruncated = attempt<TruncatedParetoFit>([&] { return fitTruncatedPareto(sizes, t); });
+}
+
+}  // namespace
+
 Report buildReport(const EnergySeries* series, const std::string& energyError, const GrainPositions* grains,
                    const std::string& grainsMessage, const ReportOptions& opt) {
   Report r;
@@ -265,7 +307,13 @@ Report buildReport(const EnergySeries* series, const std::string& energyError, c
   // ---- pour and periods
   r.pour = attempt<PourInterval>([&] {
     if (r.time.size() < 2) throw AnalysisError("fewer than 2 samples");
-    return detectPour(r.time, s.column("grains_funnel"), s.column("grains_stream"), s.column("grains_pile"));
+    PourInterval p = detectPour(r.time, s.column("grains_funnel"), s.column("grains_stream"), s.column("grains_pile"));
+    if (opt.feedUntilS > 0) {
+      p.tEnd = std::min(opt.feedUntilS, r.time.back());
+      p.method += "; a feed of single drops (fill.source \"apex\"): the pour runs to " +
+                  std::string(opt.feedUntilS >= r.time.back() ? "the end of the series" : "the last insertion");
+    }
+    return p;
   });
   note("pour interval", r.pour.error);
   const double tp0 = r.pour.ok() ? r.pour.value->tStart : r.tStart;
@@ -440,6 +488,7 @@ Report buildReport(const EnergySeries* series, const std::string& energyError, c
     r.avalancheSizeFit.error = r.avalancheDurationFit.error = "skipped: no avalanches";
   }
 
+  rimEventsOf(s, r, opt);
   addComparison(r);
   return r;
 }

@@ -12,6 +12,7 @@
 
 #include "analysis/angle_of_repose.h"
 #include "analysis/avalanches.h"
+#include "analysis/rim_events.h"
 #include "analysis/energy_series.h"
 #include "analysis/finite_size_scaling.h"
 #include "analysis/flank_check.h"
@@ -44,6 +45,14 @@ struct ReportOptions {
   /// plate's rim are still counted as its losses (their fall to the domain's
   /// bottom) [s]; `sandpile analyze` sets it from the run's scene.
   double rimFallS = 0.05;
+  /// Mass-loss events (analysis/rim_events.h) are counted from this time on
+  /// (the pile's build-up before it); `sandpile analyze` sets it from the scene.
+  RimEventOptions rimEvents;
+  /// A feed that drops its grains one at a time (fill.source "apex"): its
+  /// stream is empty between drops, so the pour is taken to run from the
+  /// first grain on the pile to the end of the series (or this time, if
+  /// earlier) instead of ending at the first empty stream [s]; 0: off.
+  double feedUntilS = 0;
 };
 
 /// What an avalanche event did besides releasing kinetic energy.
@@ -138,6 +147,16 @@ struct Report {
   AvalancheDefinition avalancheDefinition;
   Outcome<PowerLawFit> avalancheSizeFit;
   Outcome<PowerLawFit> avalancheDurationFit;
+  // Mass lost over a bounded plate's rim (energy.csv's removed_grains):
+  // Held's signal. Events of every size, the sizes' fits over the events of
+  // at least rimFitMinGrains, and the counts at several size thresholds.
+  Outcome<RimEventResult> rimEvents;
+  std::vector<double> pileMass;  // energy.csv's pile_mass (kg), when present
+  int rimFitMinGrains = 2;
+  Outcome<PowerLawFit> rimSizeFit;               // grains lost, events >= rimFitMinGrains
+  Outcome<TruncatedParetoFit> rimSizeTruncated;  // the same, upper-truncated Pareto
+  Outcome<PowerLawFit> rimEnergyFit;             // E_p drop of those events (J)
+  std::vector<std::pair<int, std::size_t>> rimCountsByThreshold;  // (min grains, events)
   std::vector<EventEffects> avalancheEffects;  // one per event, in order
   bool avalancheRimColumns = false;            // energy.csv has removed_grains and pile_mass
   double rimFallS = 0;                         // ReportOptions::rimFallS as used

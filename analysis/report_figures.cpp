@@ -76,7 +76,8 @@ const std::vector<std::string>& allFigureFiles() {
       "potential_energy.png",  "pile_kinetic_energy.png", "ccdf_periods.png",    "ccdf_overall.png",
       "collapse.png",          "phase_ek_dek.png",        "phase_dek_d2ek.png",  "spectrum_pile.png",
       "spectrum_stream.png",   "spectrum_rotation.png",   "avalanche_sizes.png", "avalanche_durations.png",
-      "pile_profile.png",      "flank_moved.png",         "flank_slope.png"};
+      "pile_profile.png",      "flank_moved.png",         "flank_slope.png",     "plate_mass.png",
+      "mass_loss_sizes.png"};
   return files;
 }
 
@@ -362,6 +363,47 @@ std::vector<Figure> reportFigures(const Report& r) {
       };
       mk(sizes, r.avalancheSizeFit, "Avalanche sizes: kinetic energy released", "released energy (J)", "avalanche_sizes.png", "J");
       mk(durations, r.avalancheDurationFit, "Avalanche durations", "duration (s)", "avalanche_durations.png", "s");
+    }
+  }
+  if (r.rimEvents.ok() && !r.pileMass.empty() && r.pileMass.size() == r.time.size()) {
+    // Held's signal: the mass on the plate against time, the mass-loss
+    // events of at least rimFitMinGrains marked
+    const RimEventResult& rim = *r.rimEvents.value;
+    PlotSpec s;
+    s.title = "Mass on the plate (pile grains above z = 0), mass-loss events marked";
+    s.x.label = "time (s)";
+    s.y.label = "pile mass (kg)";
+    Series line{"pile_mass", {}, {}, SeriesStyle::Line, "#0072B2", 1.5, 6, true};
+    envelope(r.time, r.pileMass, 4000, line.x, line.y);
+    s.series.push_back(line);
+    std::size_t marked = 0;
+    for (const RimEvent& e : rim.events)
+      if (e.grainsLost >= r.rimFitMinGrains) {
+        s.verticalLines.push_back({e.tStart, "#D55E00"});
+        ++marked;
+      }
+    s.verticalLinesName = "events of >= " + std::to_string(r.rimFitMinGrains) + " grains lost (" + std::to_string(marked) + ")";
+    s.legend = LegendPosition::Bottom;
+    figs.push_back({"plate_mass.png", s});
+    std::vector<double> sizes;
+    for (const RimEvent& e : rim.events)
+      if (e.grainsLost >= r.rimFitMinGrains) sizes.push_back(e.grainsLost);
+    if (!sizes.empty()) {
+      PlotSpec c;
+      c.title = "Mass-loss event sizes (" + std::to_string(sizes.size()) + " events of >= " +
+                std::to_string(r.rimFitMinGrains) + " grains)";
+      c.x.label = "grains lost over the rim (1)";
+      c.y.label = "P(X >= x) (1)";
+      c.x.log = c.y.log = true;
+      const Ccdf cc = empiricalCcdf(sizes, 400);
+      c.series.push_back(ccdfSeries(cc, "events", 0));
+      if (r.rimSizeFit.ok())
+        c.series.push_back(powerLawLine(*r.rimSizeFit.value, cc,
+                                        "power law β=" + num(r.rimSizeFit.value->beta, 2) + " above " +
+                                            num(r.rimSizeFit.value->xmin, 2) + " grains",
+                                        1));
+      c.legend = LegendPosition::Bottom;
+      figs.push_back({"mass_loss_sizes.png", c});
     }
   }
   if (r.flank.ok()) {

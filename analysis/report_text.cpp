@@ -199,6 +199,31 @@ std::string reportJson(const Report& r) {
     o["size_power_law"] = section(r.avalancheSizeFit, powerLawJson);
     o["duration_power_law"] = section(r.avalancheDurationFit, powerLawJson);
   });
+  if (r.rimEvents.ok() || !r.rimEvents.error.empty())
+    j["mass_loss"] = section(r.rimEvents, [&](Json& o, const RimEventResult& m) {
+      o["method"] = "energy.csv's removed_grains: removals at most gap_s apart are one event; size = grains lost over "
+                    "the plate's rim; potential_drop = potential_pile just before the event minus its least value until "
+                    "gap_s after it; waiting_s = quiet time since the previous event of at least that size";
+      o["gap_s"] = number(m.options.gapS);
+      o["from_s"] = number(m.options.fromS);
+      o["removal_rate_grains_per_s"] = number(m.removalRatePerS);
+      o["fit_min_grains"] = r.rimFitMinGrains;
+      Json counts = Json::array();
+      for (const auto& [n, c] : r.rimCountsByThreshold) counts.push_back({{"min_grains", n}, {"events", c}});
+      o["events_by_threshold"] = counts;
+      Json ev = Json::array();
+      for (const RimEvent& e : m.events)
+        ev.push_back({{"t_start", number(e.tStart)},
+                      {"t_end", number(e.tEnd)},
+                      {"duration", number(e.duration)},
+                      {"waiting_s", number(e.waitingS)},
+                      {"grains_lost", e.grainsLost},
+                      {"potential_drop", number(e.potentialDropJ)}});
+      o["events"] = ev;
+      o["size_power_law"] = section(r.rimSizeFit, powerLawJson);
+      o["size_truncated_pareto"] = section(r.rimSizeTruncated, truncatedJson);
+      o["potential_drop_power_law"] = section(r.rimEnergyFit, powerLawJson);
+    });
   j["angle_of_repose"] = section(r.angle, [](Json& o, const AngleOfRepose& a) {
     o["method"] = "line fit of the surface profile (per radial bin, the mean over azimuthal cells of the highest grain centre) over 0.15..0.85 of the radius of the fitted cone's foot";
     o["angle_deg"] = number(a.angleDeg);
@@ -414,6 +439,30 @@ std::string reportMarkdown(const Report& r) {
     }
     fig("avalanche_sizes.png");
     fig("avalanche_durations.png");
+    if (r.rimEvents.ok()) {
+      const RimEventResult& rim = *r.rimEvents.value;
+      m << "\n### Mass lost over the plate's rim\n\n";
+      m << "Held's signal: energy.csv's `removed_grains` from " << num(rim.options.fromS, 3)
+        << " s on; removals at most " << num(rim.options.gapS, 3) << " s apart are one event. "
+        << rim.events.size() << " events, " << num(rim.removalRatePerS, 3) << " grains lost per second. Events by size: ";
+      for (std::size_t i = 0; i < r.rimCountsByThreshold.size(); ++i)
+        m << (i ? ", " : "") << "≥ " << r.rimCountsByThreshold[i].first << " grains: " << r.rimCountsByThreshold[i].second;
+      m << ".";
+      if (r.rimSizeFit.ok())
+        m << " Sizes (grains lost, events of ≥ " << r.rimFitMinGrains << "): power-law tail β = " << num(r.rimSizeFit.value->beta)
+          << " " << ci(r.rimSizeFit.value->betaCI) << " above " << num(r.rimSizeFit.value->xmin) << " grains ("
+          << r.rimSizeFit.value->nTail << " events).";
+      else m << " Size power law: " << r.rimSizeFit.error << ".";
+      if (r.rimSizeTruncated.ok())
+        m << " Upper-truncated Pareto b = " << num(r.rimSizeTruncated.value->b) << " " << ci(r.rimSizeTruncated.value->bCI)
+          << " on [" << num(r.rimSizeTruncated.value->emin) << ", " << num(r.rimSizeTruncated.value->emax) << "] grains.";
+      if (r.rimEnergyFit.ok())
+        m << " Pile E_p drop per event: β = " << num(r.rimEnergyFit.value->beta) << " " << ci(r.rimEnergyFit.value->betaCI)
+          << " above " << num(r.rimEnergyFit.value->xmin) << " J.";
+      m << "\n";
+      fig("plate_mass.png");
+      fig("mass_loss_sizes.png");
+    }
     if (r.flank.ok() || !r.flank.error.empty()) {
       m << "\n### The avalanches against the frames (flank check)\n\n";
       if (r.flank.ok()) {

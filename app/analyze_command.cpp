@@ -78,6 +78,17 @@ int runAnalyzeCommand(const AnalyzeOptions& options) {
     ro.avalanche.grainLandingEnergyJ = landingJ;
     // A grain pushed over a bounded plate's rim counts as the event's loss
     // until it has fallen out of the domain (with a 10 ms margin).
+    // Mass-loss events count from the end of a build layer fed faster than
+    // the rest (fill.layers[0] with its own rate) plus a second to settle.
+    if (runScene && runScene->fill.mode == FillMode::Continuous && runScene->fill.layers.size() > 1 &&
+        runScene->fill.layers[0].insertionRateGrainsPerS > 0) {
+      const Layer& build = runScene->fill.layers[0];
+      ro.rimEvents.fromS = double(build.grainCount) / build.insertionRateGrainsPerS + 1.0;
+    }
+    if (runScene && runScene->fill.mode == FillMode::Continuous && runScene->fill.source.kind == FillSourceKind::Apex) {
+      const FillResult fill = buildInitialGrains(*runScene);
+      ro.feedUntilS = fill.grains.empty() ? 0.0 : std::max(fill.grains.back().dueTimeS, 1e-9);
+    }
     if (runScene && runScene->plate.bounded()) {
       const double g = length(runScene->gravityMps2);
       if (g > 0) ro.rimFallS = std::sqrt(2 * std::max(0.0, -runScene->domain.minM.z) / g) + 0.01;

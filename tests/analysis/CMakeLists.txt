@@ -3,6 +3,7 @@
 sandpile_add_test(test_analysis_algorithms
   SOURCES test_energy_series.cpp test_spectrum.cpp test_power_law.cpp test_collapse.cpp
           test_angle_of_repose.cpp test_avalanches.cpp test_avalanche_definition.cpp test_flank_check.cpp
+          test_rim_events.cpp
   DEPS sandpile_analysis
   LABELS analysis TIMEOUT 120)
 

@@ -169,6 +169,9 @@ TEST(AnalyzeCommand, EndToEndOnASyntheticRun) {
   std::vector<std::string> all = expected;
   all.push_back("flank_moved.png");
   all.push_back("flank_slope.png");
+  // and the plate's, made only where grains fall over a bounded plate's rim (test_cli.cpp)
+  all.push_back("plate_mass.png");
+  all.push_back("mass_loss_sizes.png");
   EXPECT_EQ(all, sp::analysis::allFigureFiles());
   EXPECT_FALSE(fs::exists(out / "flank_moved.png"));
   for (const auto& f : expected) {

@@ -219,6 +219,43 @@ nlohmann::json narrowOutletScene(double frameIntervalS) {
   return scene;
 }
 
+// A pile fed from above its apex on a 1.5 mm plate: grains fall over the
+// rim, energy.csv counts them, run.json says how many, and analyze finds the
+// mass-loss events with the grains they lost.
+TEST(Cli, APileOnAPlateLosesGrainsOverTheRimAndAnalyzeCountsThem) {
+  const fs::path dir = tempDir("plate");
+  fs::create_directories(dir);
+  const nlohmann::json scene = nlohmann::json::parse(R"({
+    "name": "small-plate",
+    "funnel": {"enabled": false},
+    "plate": {"radius_m": 1.5e-3},
+    "domain": {"min_m": [-0.004, -0.004, -0.002], "max_m": [0.004, 0.004, 0.008]},
+    "fill": {"mode": "continuous", "insertion_rate_grains_per_s": 150,
+             "source": {"kind": "apex", "drop_height_m": 0.5e-3, "radius_m": 0.3e-3},
+             "layers": [{"name": "a", "color": "#ff0000", "grain_count": 120}]},
+    "integration": {"duration_s": 1.2, "frame_interval_s": 0.1, "time_step_policy": "warn"}})");
+  writeText(dir / "plate.json", scene.dump());
+  const Result r = run("run " + (dir / "plate.json").string() + " --quiet --threads 2 -o " + (dir / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream runJson(dir / "out" / "run.json");
+  const nlohmann::json info = nlohmann::json::parse(runJson);
+  const int removed = info["removed_grains"].get<int>();
+  EXPECT_GT(removed, 5) << "a 1.5 mm plate holds a few dozen grains";
+  EXPECT_EQ(info["final_grains"].get<int>() + removed, 120);
+  const Result a = run("analyze " + (dir / "out").string() + " --quiet");
+  ASSERT_EQ(a.code, 0) << a.output;
+  std::ifstream reportJson(dir / "out" / "analysis" / "report.json");
+  const nlohmann::json rep = nlohmann::json::parse(reportJson);
+  ASSERT_TRUE(rep.contains("mass_loss")) << rep.dump(1).substr(0, 2000);
+  const nlohmann::json& m = rep["mass_loss"];
+  ASSERT_GT(m["events"].size(), 0u) << m.dump(1);
+  int lost = 0;
+  for (const auto& e : m["events"]) lost += e["grains_lost"].get<int>();
+  EXPECT_EQ(lost, removed) << "every removal is in one event (no build layer: counted from t = 0)";
+  EXPECT_TRUE(fs::exists(dir / "out" / "analysis" / "plate_mass.png"));
+  fs::remove_all(dir);
+}
+
 // The narrow outlet jams; the run reports it once and goes on.
 TEST(Cli, JammedOutletIsReportedOnceOnStderrAndInRunJsonAndTheRunGoesOn) {
   const fs::path dir = tempDir("jam");

@@ -1,0 +1,77 @@
+// Mass-loss events over a plate's rim: removals closer than the gap are one
+// event with the grains of all of them, the potential drop is the pile's
+// E_p fall over the event, waiting times are taken between the events kept
+// at a size threshold, and the build-up before fromS is left out.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "analysis/rim_events.h"
+#include "analysis/stats.h"
+
+namespace sp::analysis {
+namespace {
+
+struct Series {
+  std::vector<double> t, removed, potential;
+};
+
+// 10 s at 1 ms; removals (time, grains) given; the pile's potential drops
+// by 1e-9 J per grain lost and rises by 1e-12 J per ms between.
+Series seriesWith(const std::vector<std::pair<double, int>>& removals) {
+  Series s;
+  double removed = 0, ep = 1e-6;
+  for (int i = 0; i <= 10000; ++i) {
+    const double t = 1e-3 * i;
+    for (const auto& [at, n] : removals)
+      if (std::abs(at - t) < 0.5e-3) {
+        removed += n;
+        ep -= 1e-9 * n;
+      }
+    ep += 1e-12;
+    s.t.push_back(t);
+    s.removed.push_back(removed);
+    s.potential.push_back(ep);
+  }
+  return s;
+}
+
+TEST(RimEvents, RemovalsCloserThanTheGapAreOneEventWithTheirGrains) {
+  const Series s = seriesWith({{0.5, 1}, {2.0, 3}, {2.05, 2}, {2.12, 1}, {4.0, 1}, {7.0, 10}, {7.3, 4}});
+  RimEventOptions o;
+  o.gapS = 0.1;
+  o.fromS = 1.0;  // the removal at 0.5 s is build-up
+  const RimEventResult r = detectRimEvents(s.t, s.removed, s.potential, o);
+  ASSERT_EQ(r.events.size(), 4u);
+  EXPECT_EQ(r.events[0].grainsLost, 6);  // 2.0, 2.05, 2.12: each within 0.1 s of the last
+  EXPECT_NEAR(r.events[0].tStart, 2.0, 1e-9);
+  EXPECT_NEAR(r.events[0].tEnd, 2.12, 1e-9);
+  EXPECT_NEAR(r.events[0].duration, 0.12, 1e-9);
+  EXPECT_NEAR(r.events[0].waitingS, 1.0, 1e-9) << "from fromS";
+  EXPECT_EQ(r.events[1].grainsLost, 1);
+  EXPECT_NEAR(r.events[1].waitingS, 4.0 - 2.12, 1e-9);
+  EXPECT_EQ(r.events[2].grainsLost, 10);
+  EXPECT_EQ(r.events[3].grainsLost, 4) << "0.3 s later: its own event";
+  // The potential drop: 6 grains' 6e-9 J less the rise from the sample before
+  // the first removal to the last (121 ms at 1e-12 J).
+  EXPECT_NEAR(r.events[0].potentialDropJ, 6e-9 - 121 * 1e-12, 1e-13);
+  EXPECT_NEAR(r.removalRatePerS, 21.0 / 9.0, 1e-9);
+  // At a threshold of 2 grains the single grain at 4 s is gone and the wait
+  // of the 10-grain event runs from the 6-grain one.
+  const std::vector<RimEvent> big = eventsOfAtLeast(r.events, 2, 1.0);
+  ASSERT_EQ(big.size(), 3u);
+  EXPECT_NEAR(big[1].waitingS, 7.0 - 2.12, 1e-9);
+  o.minGrains = 5;
+  EXPECT_EQ(detectRimEvents(s.t, s.removed, s.potential, o).events.size(), 2u);
+}
+
+TEST(RimEvents, MismatchedOrUnorderedSeriesAreRefused) {
+  Series s = seriesWith({{1.0, 1}});
+  std::vector<double> shorter(s.removed.begin(), s.removed.end() - 1);
+  EXPECT_THROW(detectRimEvents(s.t, shorter, {}), AnalysisError);
+  s.t[5] = s.t[4];
+  EXPECT_THROW(detectRimEvents(s.t, s.removed, {}), AnalysisError);
+}
+
+}  // namespace
+}  // namespace sp::analysis
