@@ -460,6 +460,15 @@ int runRunCommand(const RunOptions& o) {
     info["final_spheres"] = backend->sphereCount();
     info["peak_grains"] = peakGrains;
     info["neighbour_list_builds"] = st.neighbourListBuilds;  // CPU Verlet-list rebuilds over the whole run (0: grid every step)
+    if (l.scene.savings.sleep)  // over the whole run, resumes included
+      info["sleep"] = {{"awake_sphere_step_fraction", st.sphereSteps > 0 ? double(st.awakeSphereSteps) / double(st.sphereSteps) : 1.0},
+                       {"sleeping_grains", st.sleepingGrains},
+                       {"wake_ups", st.wakeUps}};
+    if (!st.stageWallS.empty()) {  // SANDPILE_STAGE_TIMES=1: wall seconds per stage, this process
+      nlohmann::json stages = nlohmann::json::object();
+      for (const auto& [name, seconds] : st.stageWallS) stages[name] = seconds;
+      info["stage_wall_s"] = stages;
+    }
     if (continuousFill(l.scene)) {
       // The pour: how much of it went in, and when the last grain did.
       info["insertion"] = {{"rate_grains_per_s", l.scene.fill.insertionRateGrainsPerS},

@@ -73,6 +73,7 @@ void readContact(ObjectReader&& r, ContactModel& c) {
 void readSavings(ObjectReader&& r, Savings& s) {
   r.boolean("sleep", s.sleep);
   r.number("sleep_speed_mps", s.sleepSpeedMps);
+  r.number("wake_speed_mps", s.wakeSpeedMps);
   r.number("sleep_time_s", s.sleepTimeS);
   r.number("wake_margin_ratio", s.wakeMarginRatio);
   r.boolean("wall_culling", s.wallCulling);
@@ -402,6 +403,7 @@ json sceneToJson(const Scene& s) {
   const Savings& sv = s.savings;
   j["savings"] = {{"sleep", sv.sleep},
                   {"sleep_speed_mps", sv.sleepSpeedMps},
+                  {"wake_speed_mps", sv.wakeSpeedMps},
                   {"sleep_time_s", sv.sleepTimeS},
                   {"wake_margin_ratio", sv.wakeMarginRatio},
                   {"wall_culling", sv.wallCulling},

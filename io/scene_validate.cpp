@@ -205,6 +205,8 @@ void checkGrains(Checker& c, const Scene& s) {
 void checkSavings(Checker& c, const Savings& s) {
   c.require(s.sleepSpeedMps > 0 && s.sleepSpeedMps <= 1, "savings.sleep_speed_mps", "> 0 and <= 1 m/s", s.sleepSpeedMps);
   c.require(s.sleepTimeS > 0 && s.sleepTimeS <= 10, "savings.sleep_time_s", "> 0 and <= 10 s", s.sleepTimeS);
+  c.require(s.wakeSpeedMps == 0 || (s.wakeSpeedMps >= s.sleepSpeedMps && s.wakeSpeedMps <= 1), "savings.wake_speed_mps",
+            "0 (the sleep speed) or >= savings.sleep_speed_mps and <= 1 m/s", s.wakeSpeedMps);
   c.require(s.wakeMarginRatio >= 0 && s.wakeMarginRatio <= 2, "savings.wake_margin_ratio", ">= 0 and <= 2",
             s.wakeMarginRatio);
   c.require(s.neighbourSkinRatio >= 0 && s.neighbourSkinRatio <= 2, "savings.neighbour_skin_ratio",

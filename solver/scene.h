@@ -168,6 +168,12 @@ struct Savings {
   double sleepSpeedMps = 1e-3;   // [m/s]
   double sleepTimeS = 2e-3;      // [s]
   double wakeMarginRatio = 0.5;  // [-] gap, in sphere radii, within which a moving neighbour wakes a sleeper
+  /// A sleeper wakes when a neighbour moves faster than this relative to it
+  /// [m/s]; 0: sleepSpeedMps. Above the sleep speed it is a hysteresis: the
+  /// creep of the grains around a landing zone (a few mm/s) no longer keeps
+  /// waking the pile under it, while a flow (cm/s and more) still does.
+  double wakeSpeedMps = 0;
+  double wakeSpeed() const { return wakeSpeedMps > 0 ? wakeSpeedMps : sleepSpeedMps; }
   /// Wall tests only for spheres that could have reached a wall: a sphere
   /// that has moved less than its last measured gap to the funnel skips the
   /// funnel's test; with Verlet lists (and without sleep), only the spheres

@@ -379,7 +379,23 @@ class CpuSolver final : public Backend {
   std::vector<std::uint8_t> asleep_, wake_;
   std::vector<int> awakeSpheres_, awakeGrains_;
   int awakeGrainCount_ = 0;
-  Real sleepSpeed_ = 0, wakeMargin_ = 0;
+  Real sleepSpeed_ = 0, wakeSpeed_ = 0, wakeMargin_ = 0;
+  // savings.sleep: the sleepers' sphere records stand still, so updateSpheres
+  // walks the awake spheres only while sleepersCurrent_ (false after any
+  // change of the sphere arrays: then one full pass), and the spheres of
+  // the grains that fell asleep since the last pass (fellAsleep_) once more.
+  bool sleepersCurrent_ = false;
+  std::vector<int> fellAsleep_;
+  // Per sphere, 1 while its grain sleeps (with lists): what the pair stage
+  // tests before it reads a partner's record, so a pair of sleepers costs a
+  // byte, not a cache line.
+  std::vector<std::uint8_t> sphereAsleep_;
+  // The list owners the pair stage visits while some grains sleep: those
+  // awake or with an awake partner, in sphere order (a pair of sleepers
+  // does nothing). Taken again when the lists or the awake set change.
+  std::vector<int> activeOwners_;
+  bool activeOwnersDirty_ = true;
+  void findActiveOwners();
   // Verlet neighbour lists (savings.neighbour_skin_ratio > 0)
   bool useLists_ = false;
   Real skin_ = 0;

@@ -86,6 +86,7 @@ auto CpuSolver<Real>::updateSphere(const SphereUpdate& u, int s) -> bool {
   st.position = real4(spherePos_[s], radius_[s]);
   st.velocity = real4(vel_[g], mass_[g]);
   st.spin = real4(omega_[g], u.sleeping && asleep_[g] ? Real(1) : Real(0));
+  if (u.sleeping) sphereAsleep_[size_t(s)] = asleep_[g];
   st.centre = real4(pos_[g], region_[g] == kRegionPile ? Real(1) : Real(0));
   return stale;
 }

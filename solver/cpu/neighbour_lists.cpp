@@ -21,6 +21,7 @@ auto CpuSolver<Real>::listsStale() const -> bool {
 // the buffers are laid end to end in sphere order.
 template <class Real>
 auto CpuSolver<Real>::buildNeighbourLists() -> void {
+  activeOwnersDirty_ = true;
   harvestHistory();
   const int n = int(spherePos_.size());
   const int chunks = (n + kListChunk - 1) / kListChunk;

@@ -39,6 +39,7 @@ auto CpuSolver<Real>::pairChunkDone(int c) -> void {
 // sleepers are skipped; a sleeper next to a moving sphere is woken.
 template <class Real>
 auto CpuSolver<Real>::pairForces() -> void {
+  if (scene_.savings.sleep && activeOwnersDirty_) findActiveOwners();
   const int chunks = int(pairChunks_.size());
   for (int c = 0; c < chunks; ++c) {
     simd::PairChunk<Real>& chunk = pairChunks_[size_t(c)];
@@ -68,13 +69,26 @@ auto CpuSolver<Real>::pairForces() -> void {
   pairContacts_ = contacts;
 }
 
+template <class Real>
+auto CpuSolver<Real>::findActiveOwners() -> void {
+  activeOwners_.clear();
+  const int n = int(listStart_.size()) - 1;
+  for (int s = 0; s < n; ++s) {
+    bool active = !sphereAsleep_[size_t(s)];
+    for (unsigned k = listStart_[size_t(s)], e = listStart_[size_t(s) + 1]; !active && k < e; ++k)
+      active = !sphereAsleep_[size_t(listPartner_[k])];
+    if (active) activeOwners_.push_back(s);
+  }
+  activeOwnersDirty_ = false;
+}
+
 // The scalar loop over one chunk of owners (what the batched stage does,
 // plus sleepers and a damping coefficient per pair).
 template <class Real>
 auto CpuSolver<Real>::pairChunkScalar(simd::PairChunk<Real>& chunk) -> void {
   const int ownerBegin = chunk.ownerBegin, ownerEnd = chunk.ownerEnd;
   const bool rolling = rolling_, pairPath = pairPath_;
-  const Real wake2 = sleepSpeed_ * sleepSpeed_;
+  const Real wake2 = wakeSpeed_ * wakeSpeed_;
   const Real wakeMargin = wakeMargin_;
   const Real dt = dt_;
   const PairLaw lawGG = laws_[kGrainGrain];
@@ -87,11 +101,22 @@ auto CpuSolver<Real>::pairChunkScalar(simd::PairChunk<Real>& chunk) -> void {
   HistoryVector* pairSpring = pairSpring_.data();
   HistoryVector* pairRolling = pairRolling_.data();
   ContactSums* sums = sphereSums_.data();
+  const std::uint8_t* sphereAsleep = scene_.savings.sleep ? sphereAsleep_.data() : nullptr;
   unsigned spills = 0;
   long contacts = 0;
-  for (int s = ownerBegin; s < ownerEnd; ++s)
+  // While some grains sleep, only the active owners (findActiveOwners):
+  // the others' pairs are all pairs of sleepers.
+  const int* active = sphereAsleep ? activeOwners_.data() : nullptr;
+  const int first = active ? int(std::lower_bound(activeOwners_.begin(), activeOwners_.end(), ownerBegin) - activeOwners_.begin())
+                           : ownerBegin;
+  const int last = active ? int(std::lower_bound(activeOwners_.begin(), activeOwners_.end(), ownerEnd) - activeOwners_.begin())
+                          : ownerEnd;
+  for (int a = first; a < last; ++a) {
+    const int s = active ? active[a] : a;
     if (state[s].spin.w == Real(0)) sums[s] = ContactSums{};
-  for (int s = ownerBegin; s < ownerEnd; ++s) {
+  }
+  for (int a = first; a < last; ++a) {
+    const int s = active ? active[a] : a;
     const SphereState& si = state[s];
     const real3 xi(si.position.x, si.position.y, si.position.z);
     const Real ri = si.position.w;
@@ -102,18 +127,20 @@ auto CpuSolver<Real>::pairChunkScalar(simd::PairChunk<Real>& chunk) -> void {
     const bool iAsleep = si.spin.w != Real(0);
     const Real iPile = si.centre.w != Real(0) ? Real(1) : Real(0);
     for (unsigned k = listStart[s], e = listStart[s + 1]; k < e; ++k) {
+      const int sj = listPartner[k];
+      // A pair of sleepers is skipped on their bytes (sphereAsleep_), before
+      // the partner's record is asked for: in a resting pile, most pairs.
+      if (iAsleep && sphereAsleep[sj]) continue;  // a resting pair keeps its history
       // The partners' records are scattered: ask for the ones a few pairs
       // ahead now, so they are in cache when their turn comes (the loop
       // waited a quarter of its time on these loads).
-      if (k + kPrefetchPairs < pairCount) {
+      if (!iAsleep && k + kPrefetchPairs < pairCount) {
         const char* ahead = reinterpret_cast<const char*>(state + listPartner[k + kPrefetchPairs]);
         __builtin_prefetch(ahead);
         if constexpr (sizeof(SphereState) > 64) __builtin_prefetch(ahead + 64);
       }
-      const int sj = listPartner[k];
       const SphereState& sjs = state[sj];
       const bool jAsleep = sjs.spin.w != Real(0);
-      if (iAsleep && jAsleep) continue;  // a resting pair keeps its history
       const real3 d(sjs.position.x - xi.x, sjs.position.y - xi.y, sjs.position.z - xi.z);
       const Real rj = sjs.position.w;
       const Real reach = ri + rj;
@@ -232,15 +259,30 @@ template <class Real>
 auto CpuSolver<Real>::updateSpheres() -> void {
   const int n = int(spherePos_.size());
   const SphereUpdate update = sphereUpdate();
+  if (update.sleeping) sphereAsleep_.resize(size_t(n));
   int stale = 0;
+  if (update.sleeping && sleepersCurrent_) {
+    // The sleepers' records are as they were: only the awake spheres move,
+    // and those of the grains that have just fallen asleep, a last time.
+    for (int g : fellAsleep_)
+      for (int k = firstSphere_[g], e = firstSphere_[g] + sphereCountOf_[g]; k < e; ++k) stale |= updateSphere(update, k) ? 1 : 0;
+    const int m = int(awakeSpheres_.size());
+    const int* awake = awakeSpheres_.data();
 #pragma omp parallel for num_threads(threads_) schedule(static) reduction(| : stale)
-  for (int s = 0; s < n; ++s) stale |= updateSphere(update, s) ? 1 : 0;
+    for (int a = 0; a < m; ++a) stale |= updateSphere(update, awake[a]) ? 1 : 0;
+  } else {
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(| : stale)
+    for (int s = 0; s < n; ++s) stale |= updateSphere(update, s) ? 1 : 0;
+    sleepersCurrent_ = update.sleeping;
+  }
+  fellAsleep_.clear();
   movedHalfSkin_ = stale != 0;
 }
 
 #define SANDPILE_CPU_INSTANTIATE(Real) \
   template auto CpuSolver<Real>::pairChunkDone(int c) -> void; \
   template auto CpuSolver<Real>::pairForces() -> void; \
+  template auto CpuSolver<Real>::findActiveOwners() -> void; \
   template auto CpuSolver<Real>::pairChunkScalar(simd::PairChunk<Real>& chunk) -> void; \
   template auto CpuSolver<Real>::batchedPairApplies() const -> bool; \
   template auto CpuSolver<Real>::pairForcesBatched() -> void; \

@@ -51,6 +51,9 @@ auto CpuSolver<Real>::updateSleep() -> void {
       // Its spheres keep their last contact forces for the frames, but not
       // their overlaps: the watchdog looks only at what was computed now.
       for (int k = firstSphere_[g], e = firstSphere_[g] + sphereCountOf_[g]; k < e; ++k) sphereSums_[k].overlapRatio = Real(0);
+      // updateSpheres will no longer visit its spheres after the next pass,
+      // which brings their records up to date once more (at rest, asleep).
+      fellAsleep_.push_back(g);
       changed = true;
     }
   }

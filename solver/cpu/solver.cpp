@@ -60,6 +60,7 @@ CpuSolver<Real>::CpuSolver(const Scene& scene, const std::vector<GrainInit>& gra
   cellSize_ = Real(2.0 * std::max(maxR, 1e-9)) + skin_;
   origin_ = real3(scene.domain.minM);
   sleepSpeed_ = Real(scene.savings.sleepSpeedMps);
+  wakeSpeed_ = Real(scene.savings.wakeSpeed());
   wakeMargin_ = Real(scene.savings.wakeMarginRatio * maxR);
   if (resume) {
     restoreLists(*resume);

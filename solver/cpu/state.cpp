@@ -54,6 +54,8 @@ auto CpuSolver<Real>::appendGrain(const GrainInit& g) -> void {
 template <class Real>
 auto CpuSolver<Real>::resizeSphereArrays() -> void {
   const size_t n = bodyOffset_.size();
+  sleepersCurrent_ = false;
+  activeOwnersDirty_ = true;
   spherePos_.assign(n, real3(Real(0)));
   lever_.assign(n, real3(Real(0)));
   sphereSums_.assign(n, ContactSums{});
@@ -84,6 +86,7 @@ auto CpuSolver<Real>::resizeSphereArrays() -> void {
 // them unless some sleep.
 template <class Real>
 auto CpuSolver<Real>::rebuildAwakeList() -> void {
+  activeOwnersDirty_ = true;
   awakeSpheres_.clear();
   awakeGrains_.clear();
   for (int g = 0; g < int(pos_.size()); ++g) {
@@ -98,6 +101,8 @@ auto CpuSolver<Real>::rebuildAwakeList() -> void {
 template <class Real>
 auto CpuSolver<Real>::permuteGrains(const std::vector<int>& order) -> void {
   const bool parkedAlready = carriedPending_;
+  sleepersCurrent_ = false;  // the sphere records move with their grains
+  activeOwnersDirty_ = true;
   harvestHistory();  // while the lists still match the old numbering
   // Where each new sphere's parked record is (restoreFromParked):
   // through the mapping of an earlier renumbering since the parking, or

@@ -18,7 +18,7 @@ auto CpuSolver<Real>::sphereContacts() -> void {
   const bool pairPath = pairPath_, rollingHistory = rollingHistory_;
   if (pairPath && wallHeld_.size() != spherePos_.size()) wallHeld_.assign(spherePos_.size(), std::uint8_t((1u << kWallParts) - 1));
   const Real dt = dt_;
-  const Real wake2 = sleepSpeed_ * sleepSpeed_;
+  const Real wake2 = wakeSpeed_ * wakeSpeed_;
   long contacts = 0, skipped = candidatesOnly && funnel_.enabled ? long(awakeSpheres_.size() - visit.size()) : 0;
   const PairLaw lawGG = laws_[kGrainGrain], lawGW = laws_[kGrainFunnel], lawGF = laws_[kGrainFloor];
   const bool gateClosed = !gateOpen_;

@@ -74,6 +74,8 @@ const std::vector<BadScene>& table() {
        "\"funnel-top\""},
       {"negative drop height", Base::Funnel, [](json& j) { j["fill"]["source"]["drop_height_m"] = -1e-3; },
        "fill.source.drop_height_m", ">= 0 and <= 1 m"},
+      {"wake speed under the sleep speed", Base::Funnel, [](json& j) { j["savings"]["wake_speed_mps"] = 1e-4; },
+       "savings.wake_speed_mps", ">= savings.sleep_speed_mps"},
       {"negative layer rate", Base::Funnel, [](json& j) { j["fill"]["layers"][0]["insertion_rate_grains_per_s"] = -5; },
        "fill.layers[0].insertion_rate_grains_per_s", ">= 0 and <= 1e7"},
       {"e_n = 0", Base::Funnel, [](json& j) { j["pairs"]["grain_grain"]["restitution"] = 0; },

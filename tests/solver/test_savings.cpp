@@ -221,6 +221,26 @@ TEST(Savings, RestingGrainsSleepAndALandingGrainWakesThem) {
   EXPECT_GE(after.sleepingGrains, 45);
 }
 
+// savings.wake_speed_mps above the sleep speed: the settling pile wakes
+// itself less often, and the landing grain (1.1 m/s) still wakes the grains
+// it hits.
+TEST(Savings, AWakeSpeedAboveTheSleepSpeedWakesLessButAnImpactStillWakes) {
+  Scene hysteresis = sleepyPile(true);
+  hysteresis.savings.wakeSpeedMps = 5e-3;
+  auto a = test::build(sleepyPile(true)), b = test::build(hysteresis);
+  a.backend->step(10500);
+  b.backend->step(10500);
+  EXPECT_LT(b.backend->stats().wakeUps, a.backend->stats().wakeUps) << "the creep of a settling pile wakes fewer sleepers";
+  const int settled = b.backend->stats().sleepingGrains;
+  int fewest = settled;
+  for (int k = 0; k < 12; ++k) {
+    b.backend->step(100);
+    fewest = std::min(fewest, b.backend->stats().sleepingGrains);
+  }
+  EXPECT_LE(fewest, settled - 4) << "the impact woke too few grains";
+  EXPECT_FALSE(b.backend->diagnostic().failed);
+}
+
 TEST(Savings, SleepingPileMatchesTheAwakePileWithinAFewPercentOfItsPotentialEnergy) {
   auto on = test::build(sleepyPile(true)), off = test::build(sleepyPile(false));
   on.backend->step(25000);
