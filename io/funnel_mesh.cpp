@@ -108,6 +108,20 @@ std::array<std::array<double, 3>, 4> floorQuad(const DomainBox& d) {
 TriangleMesh sceneGeometryMesh(const Scene& scene, int segments) {
   TriangleMesh mesh = funnelMesh(scene.funnel, segments);
   const int base = int(mesh.points.size());
+  if (scene.plate.bounded()) {
+    // A bounded plate: a disc of `segments` triangles around its centre.
+    const Plate& p = scene.plate;
+    mesh.points.push_back({p.centreXM, p.centreYM, 0.0});
+    for (int k = 0; k < segments; ++k) {
+      const double a = 2 * M_PI * k / segments;
+      mesh.points.push_back({p.centreXM + p.radiusM * std::cos(a), p.centreYM + p.radiusM * std::sin(a), 0.0});
+    }
+    for (int k = 0; k < segments; ++k) {
+      mesh.triangles.push_back({base, base + 1 + k, base + 1 + (k + 1) % segments});
+      mesh.part.push_back(1);
+    }
+    return mesh;
+  }
   for (const auto& p : floorQuad(scene.domain)) mesh.points.push_back(p);
   mesh.triangles.push_back({base, base + 1, base + 2});
   mesh.triangles.push_back({base, base + 2, base + 3});

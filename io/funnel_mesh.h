@@ -28,7 +28,8 @@ TriangleMesh funnelMesh(const Funnel& funnel, int segments = 64, int rimSegments
 /// at z = 0 spanning the domain's x/y.
 std::array<std::array<double, 3>, 4> floorQuad(const DomainBox& domain);
 
-/// funnelMesh plus the floor as two triangles (part 1).
+/// funnelMesh plus the floor as two triangles (part 1), or a bounded plate
+/// (scene.plate) as a disc of `segments` triangles.
 TriangleMesh sceneGeometryMesh(const Scene& scene, int segments = 64);
 
 }  // namespace sp::io

@@ -8,6 +8,7 @@
 #include <QLogValueAxis>
 #include <QPushButton>
 #include <QSpinBox>
+#include <QTimer>
 #include <QVBoxLayout>
 #include <algorithm>
 #include <cmath>
@@ -16,6 +17,7 @@
 #include "ui/simulation.h"
 #ifdef SANDPILE_HAVE_ANALYSIS
 #include "analysis/avalanches.h"
+#include "analysis/rim_events.h"
 #include "analysis/number_format.h"
 #include "analysis/periods.h"
 #include "analysis/power_law_fit.h"
@@ -178,8 +180,61 @@ AvalancheDock::AvalancheDock(Simulation* sim, QWidget* parent) : QDockWidget("Av
   result_->setWordWrap(true);
   result_->setTextInteractionFlags(Qt::TextSelectableByMouse);
   layout->addWidget(result_);
+  live_ = new QLabel;
+  live_->setObjectName("avalancheLive");
+  live_->setWordWrap(true);
+  live_->setToolTip("Grains lost over a bounded plate's rim, in events (removals within 0.1 s: the mass-loss events "
+                    "of `sandpile analyze`), as the run goes");
+  layout->insertWidget(0, live_);
+  live_->hide();
   setWidget(body);
   connect(go, &QPushButton::clicked, this, [this] { compute(); });
+  auto* timer = new QTimer(this);
+  timer->setInterval(300);
+  connect(timer, &QTimer::timeout, this, [this] {
+    if (liveDirty_) updateLive();
+  });
+  timer->start();
+  connect(sim_, &Simulation::samplesAdded, this, [this] { liveDirty_ = true; });
+}
+
+LiveMassLoss liveMassLoss(const std::vector<EnergySample>& samples, int minGrains) {
+  LiveMassLoss m;
+  m.minGrains = minGrains;
+  if (samples.size() < 2 || samples.back().removedGrains <= samples.front().removedGrains) return m;
+  m.plate = true;
+  std::vector<double> t, removed;
+  t.reserve(samples.size());
+  removed.reserve(samples.size());
+  for (const EnergySample& e : samples) {
+    if (!t.empty() && !(e.timeS > t.back())) continue;  // (a resumed series may repeat a time)
+    t.push_back(e.timeS);
+    removed.push_back(double(e.removedGrains));
+  }
+  analysis::RimEventOptions o;
+  o.minGrains = std::size_t(minGrains);
+  try {
+    for (const analysis::RimEvent& e : analysis::detectRimEvents(t, removed, {}, o).events) {
+      m.eventStarts.push_back(e.tStart);
+      m.eventGrains.push_back(e.grainsLost);
+    }
+  } catch (const std::exception&) {  // a series it cannot read: no marks, never a crash
+  }
+  return m;
+}
+
+void AvalancheDock::updateLive() {
+  liveDirty_ = false;
+  const LiveMassLoss m = liveMassLoss(replay_.empty() ? sim_->samples() : replay_);
+  if (!m.plate) {
+    live_->hide();
+    return;
+  }
+  QString text = QString("Mass lost over the plate's rim: %1 events of ≥ %2 grains so far").arg(m.eventStarts.size()).arg(m.minGrains);
+  if (!m.eventStarts.empty())
+    text += QString("; the last at t = %1 s (%2 grains)").arg(m.eventStarts.back(), 0, 'f', 2).arg(m.eventGrains.back());
+  live_->setText(text + ".");
+  live_->show();
 }
 
 bool AvalancheDock::compute() {

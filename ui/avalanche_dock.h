@@ -51,6 +51,17 @@ struct AvalancheDistribution {
   int fitted() const;
 };
 
+/// Held's signal as the run goes (a bounded plate): the mass-loss events over
+/// the rim so far (analysis/rim_events.h, the definition `sandpile analyze`
+/// uses, counted from t = 0), those of at least minGrains.
+struct LiveMassLoss {
+  bool plate = false;                // some grain has left the domain
+  std::vector<double> eventStarts;   // of the events of >= minGrains (s)
+  std::vector<int> eventGrains;
+  int minGrains = 2;
+};
+LiveMassLoss liveMassLoss(const std::vector<EnergySample>& samples, int minGrains = 2);
+
 /// The analysis behind the panel, on plain samples (tests call it directly).
 // landingEnergyJ: one grain's landing energy m g h of the scene (solver/fill.h);
 // events must release AvalancheDefinition::minGrainLandings of them, as in `sandpile analyze`.
@@ -67,6 +78,9 @@ class AvalancheDock : public QDockWidget {
   QComboBox* magnitude() const { return magnitude_; }
   QSpinBox* periods() const { return periods_; }
   QChart* chart() const { return chart_; }
+  /// The live line: mass-loss events so far, updated as samples arrive.
+  QLabel* live() const { return live_; }
+  void updateLive();
   const AvalancheDistribution& last() const { return last_; }
   /// A replayed run folder's samples and its scene's grain landing energy
   /// (J; 0 when the folder has no scene.json): the size floor of its events.
@@ -84,6 +98,8 @@ class AvalancheDock : public QDockWidget {
   QChart* chart_;
   QChartView* view_;
   QLabel* result_;
+  QLabel* live_;
+  bool liveDirty_ = true;
   std::vector<EnergySample> replay_;
   double replayLandingJ_ = 0;
   AvalancheDistribution last_;

@@ -6,12 +6,14 @@
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QLineSeries>
+#include <QScatterSeries>
 #include <QTimer>
 #include <QValueAxis>
 #include <QVBoxLayout>
 #include <algorithm>
 #include <cmath>
 
+#include "ui/avalanche_dock.h"
 #include "ui/simulation.h"
 
 namespace sp::ui {
@@ -38,8 +40,13 @@ EnergyDock::EnergyDock(Simulation* sim, QWidget* parent) : QDockWidget("Energy",
   kinetic_ = new QLineSeries;
   kinetic_->setName("pile E_k (J)");
   kinetic_->setColor(QColor("#d55e00"));
+  massLoss_ = new QScatterSeries;
+  massLoss_->setName("mass-loss events over the rim");
+  massLoss_->setColor(QColor("#009e73"));
+  massLoss_->setMarkerSize(8);
   chart_->addSeries(potential_);
   chart_->addSeries(kinetic_);
+  chart_->addSeries(massLoss_);
   x_ = new QValueAxis;
   x_->setTitleText("time (s)");
   x_->setLabelFormat("%.3g");
@@ -58,6 +65,8 @@ EnergyDock::EnergyDock(Simulation* sim, QWidget* parent) : QDockWidget("Energy",
   potential_->attachAxis(yPot_);
   kinetic_->attachAxis(x_);
   kinetic_->attachAxis(yKin_);
+  massLoss_->attachAxis(x_);
+  massLoss_->attachAxis(yPot_);
   auto* view = new QChartView(chart_);
   view->setObjectName("energyChart");
   view->setRenderHint(QPainter::Antialiasing);
@@ -82,6 +91,8 @@ EnergyDock::EnergyDock(Simulation* sim, QWidget* parent) : QDockWidget("Energy",
 }
 
 int EnergyDock::pointCount() const { return potential_->count(); }
+
+int EnergyDock::massLossMarks() const { return massLoss_->count(); }
 
 QVector<QPointF> EnergyDock::potentialPoints() const { return potential_->points(); }
 
@@ -119,6 +130,15 @@ void EnergyDock::redraw() {
   }
   potential_->replace(pot);
   kinetic_->replace(kin);
+  // A bounded plate: its mass-loss events as they happen, on the E_p line.
+  QVector<QPointF> marks;
+  const LiveMassLoss loss = liveMassLoss(s);
+  for (double t : loss.eventStarts) {
+    const auto at = std::lower_bound(s.begin(), s.end(), t, [](const EnergySample& e, double v) { return e.timeS < v; });
+    if (at != s.end()) marks.append(QPointF(at->timeS, p0 != 0 ? at->potentialJ / p0 : 0));
+  }
+  massLoss_->replace(marks);
+  massLoss_->setVisible(loss.plate);
   const double t1 = n > 0 ? std::max(s.back().timeS, 1e-6) : 1e-3;
   x_->setRange(n > 0 ? s.front().timeS : 0, t1);
   const double pad = std::max(0.02, 0.05 * (pMax - pMin));

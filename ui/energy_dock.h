@@ -12,6 +12,7 @@
 class QChart;
 class QComboBox;
 class QLineSeries;
+class QScatterSeries;
 class QTimer;
 class QValueAxis;
 
@@ -25,6 +26,8 @@ class EnergyDock : public QDockWidget {
   EnergyDock(Simulation* sim, QWidget* parent = nullptr);
   /// Points now in the two series (tests).
   int pointCount() const;
+  /// Mass-loss events marked (tests).
+  int massLossMarks() const;
   /// The normalised potential-energy series as drawn (tests).
   QVector<QPointF> potentialPoints() const;
   void redraw();
@@ -36,6 +39,7 @@ class EnergyDock : public QDockWidget {
   QComboBox* component_;
   QChart* chart_;
   QLineSeries *potential_, *kinetic_;
+  QScatterSeries* massLoss_;  // mass-loss events over a plate's rim, on the E_p line
   QValueAxis *x_, *yPot_, *yKin_;
   QTimer* timer_;
   bool dirty_ = true;

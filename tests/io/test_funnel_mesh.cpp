@@ -112,3 +112,17 @@ TEST(FunnelMesh, SceneGeometryHasFloor) {
   EXPECT_TRUE(funnelMesh(s.funnel).points.empty());
   EXPECT_EQ(sceneGeometryMesh(s).triangles.size(), 2u);
 }
+
+TEST(FunnelMesh, ABoundedPlateIsADiscOfItsRadius) {
+  Scene s;
+  s.funnel.enabled = false;
+  s.plate.radiusM = 4e-3;
+  s.plate.centreXM = 1e-3;
+  const TriangleMesh m = sceneGeometryMesh(s, 48);
+  EXPECT_EQ(m.triangles.size(), 48u);
+  EXPECT_EQ(std::count(m.part.begin(), m.part.end(), 1), 48);
+  for (size_t k = 1; k < m.points.size(); ++k) {
+    EXPECT_NEAR(std::hypot(m.points[k][0] - 1e-3, m.points[k][1]), 4e-3, 1e-15);
+    EXPECT_EQ(m.points[k][2], 0.0);
+  }
+}

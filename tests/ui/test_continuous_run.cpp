@@ -13,6 +13,7 @@
 #include <optional>
 
 #include "gui_test_util.h"
+#include "ui/avalanche_dock.h"
 #include "ui/energy_dock.h"
 #include "ui/run_dock.h"
 #include "ui/scene_document.h"
@@ -153,6 +154,31 @@ TEST(GuiContinuous, TheGpuBackendPoursAContinuousSceneAndTheRunDockCountsIt) {
   expectPouredMatches(insertion, st);
   EXPECT_TRUE(regions->text().startsWith("40 total")) << regions->text().toStdString();
 #endif
+}
+
+// A pile fed from above its apex on a 1.5 mm plate: as grains fall over the
+// rim, the Avalanches panel says how many mass-loss events there have been
+// so far and the Energy panel marks each one on its E_p line.
+TEST(GuiContinuous, APlatePileMarksItsMassLossEventsAsTheyHappen) {
+  auto w = makeWindow(sourcePath("tests/ui/scenes/small_plate.json"));
+  ASSERT_TRUE(w);
+  ASSERT_TRUE(w->document()->scene().plate.bounded());
+  ASSERT_TRUE(w->runDock()->ensureReady());
+  Simulation* sim = w->simulation();
+  QLabel* live = w->avalancheDock()->live();
+  w->avalancheDock()->updateLive();
+  EXPECT_TRUE(live->isHidden()) << "nothing has fallen yet";
+  sim->stepBlocking(70000);  // 0.7 s: the plate is covered and grains go over its rim
+  QTest::qWait(50);
+  const LiveMassLoss loss = liveMassLoss(sim->samples());
+  ASSERT_TRUE(loss.plate) << "no grain fell over the rim in 0.7 s";
+  ASSERT_GE(loss.eventStarts.size(), 1u);
+  w->avalancheDock()->updateLive();
+  EXPECT_FALSE(live->isHidden());
+  EXPECT_TRUE(live->text().startsWith(QString("Mass lost over the plate's rim: %1 events").arg(loss.eventStarts.size())))
+      << live->text().toStdString();
+  w->energyDock()->redraw();
+  EXPECT_EQ(w->energyDock()->massLossMarks(), int(loss.eventStarts.size()));
 }
 
 }  // namespace
