@@ -16,6 +16,7 @@ sandpile_add_library(sandpile_analysis
     spectrum.cpp
     avalanches.cpp
     rim_events.cpp
+    pooled_events.cpp
     flank_check.cpp
     angle_of_repose.cpp
     pile_compare.cpp

@@ -1,17 +1,20 @@
 #include "app/analyze_command.h"
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
+#include "analysis/pooled_events.h"
 #include "analysis/report.h"
 #include "analysis/report_figures.h"
 #include "analysis/run_folder.h"
 #include "analysis/run_frames.h"
 #include "analysis/tilt_report.h"
+#include "io/atomic_file.h"
 #include "io/scene_json.h"
 #include "solver/fill.h"
 #include "plot/render_png.h"
@@ -156,6 +159,60 @@ int runAnalyzeCommand(const AnalyzeOptions& options) {
     std::cerr << "sandpile analyze: " << e.what() << "\n";
     return 1;
   }
+}
+
+int runPooledAnalyzeCommand(const AnalyzeOptions& options, const std::vector<std::string>& dirs, const std::string& pooledDir) {
+  int worst = 0;
+  std::vector<analysis::PooledRun> runs;
+  for (const std::string& d : dirs) {
+    AnalyzeOptions one = options;
+    one.runDir = d;
+    const int code = runAnalyzeCommand(one);
+    if (code == 2) return 2;
+    worst = std::max(worst, code);
+    const fs::path reportPath = fs::path(d) / "analysis" / "report.json";
+    nlohmann::json rep;
+    try {
+      std::ifstream in(reportPath);
+      rep = nlohmann::json::parse(in);
+    } catch (const std::exception& e) {
+      std::cerr << "sandpile analyze: " << reportPath.string() << ": cannot read it back (" << e.what() << ")\n";
+      return 1;
+    }
+    if (!rep.contains("mass_loss") || !rep["mass_loss"].contains("events")) {
+      std::cerr << "sandpile analyze: " << d << " has no mass-loss events (no grain fell over a bounded plate's rim): "
+                   "pooling needs runs on a plate\n";
+      return 2;
+    }
+    analysis::PooledRun r;
+    r.dir = d;
+    const nlohmann::json& m = rep["mass_loss"];
+    r.removalRatePerS = m.value("removal_rate_grains_per_s", 0.0);
+    double previousEnd = m.value("from_s", 0.0);
+    for (const auto& e : m["events"]) {
+      r.grainsLost.push_back(e.value("grains_lost", 0));
+      r.potentialDropJ.push_back(e.value("potential_drop", 0.0));
+      if (r.grainsLost.back() >= 2) {
+        r.waitingS.push_back(e.value("t_start", 0.0) - previousEnd);
+        previousEnd = e.value("t_end", 0.0);
+      }
+    }
+    if (rep.contains("avalanches") && rep["avalanches"].contains("count")) r.kineticAvalanches = rep["avalanches"]["count"].get<std::size_t>();
+    runs.push_back(std::move(r));
+  }
+  const analysis::PooledEvents pooled = analysis::poolEvents(std::move(runs));
+  std::error_code ec;
+  fs::create_directories(pooledDir, ec);
+  std::string error;
+  if (!io::writeFileAtomically((fs::path(pooledDir) / "pooled.json").string(), analysis::pooledJson(pooled), error) ||
+      !io::writeFileAtomically((fs::path(pooledDir) / "pooled.md").string(), analysis::pooledMarkdown(pooled), error)) {
+    std::cerr << "sandpile analyze: " << error << "\n";
+    return 1;
+  }
+  if (!options.quiet)
+    std::cout << "wrote " << pooledDir << " (pooled.json, pooled.md): " << pooled.events << " mass-loss events of >= "
+              << pooled.fitMinGrains << " grains from " << dirs.size() << " runs" << std::endl;
+  return worst;
 }
 
 }  // namespace sp

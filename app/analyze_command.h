@@ -27,4 +27,11 @@ struct AnalyzeOptions {
 // could be done), 1 anything else (e.g. the output cannot be written).
 int runAnalyzeCommand(const AnalyzeOptions& options);
 
+// `sandpile analyze DIR DIR ... [--pooled OUT]`: analyses each folder as
+// above, then pools their mass-loss events (analysis/pooled_events.h) into
+// OUT/pooled.json and OUT/pooled.md. Exit 2 when a folder is missing or its
+// analysis has no mass-loss section (not a plate run); the worst exit code
+// of the single analyses otherwise.
+int runPooledAnalyzeCommand(const AnalyzeOptions& options, const std::vector<std::string>& dirs, const std::string& pooledDir);
+
 }  // namespace sp

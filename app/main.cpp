@@ -61,7 +61,10 @@ int main(int argc, char** argv) {
   sp::AnalyzeOptions analyze;
   std::vector<double> periodTimes;
   CLI::App* analyzeCmd = app.add_subcommand("analyze", "energy, avalanche, power-law and spectrum analysis of a run folder");
-  analyzeCmd->add_option("dir", analyze.runDir, "run folder")->required();
+  std::vector<std::string> analyzeDirs;
+  std::string pooledDir = "pooled-analysis";
+  analyzeCmd->add_option("dir", analyzeDirs, "run folder(s); several: each is analysed and their mass-loss events pooled")->required();
+  analyzeCmd->add_option("--pooled", pooledDir, "with several folders: where the pooled report goes (default: pooled-analysis)");
   auto* periodsOpt = analyzeCmd->add_option("--periods", analyze.periods, "number of equal periods of the pour")->check(CLI::Range(1, 100));
   analyzeCmd->add_option("--period-times", periodTimes, "period boundary times [s], comma separated")->delimiter(',')->excludes(periodsOpt);
   analyzeCmd->add_flag("-q,--quiet", analyze.quiet, "no progress output");
@@ -126,7 +129,11 @@ int main(int argc, char** argv) {
 #ifdef SANDPILE_HAVE_ANALYSIS
     if (*analyzeCmd) {
       analyze.periodTimes = periodTimes;
-      return sp::runAnalyzeCommand(analyze);
+      if (analyzeDirs.size() == 1) {
+        analyze.runDir = analyzeDirs.front();
+        return sp::runAnalyzeCommand(analyze);
+      }
+      return sp::runPooledAnalyzeCommand(analyze, analyzeDirs, pooledDir);
     }
 #endif
 #ifdef SANDPILE_HAVE_BENCH

@@ -6,6 +6,7 @@
 
 #include <vector>
 
+#include "analysis/pooled_events.h"
 #include "analysis/rim_events.h"
 #include "analysis/stats.h"
 
@@ -71,6 +72,32 @@ TEST(RimEvents, MismatchedOrUnorderedSeriesAreRefused) {
   EXPECT_THROW(detectRimEvents(s.t, shorter, {}), AnalysisError);
   s.t[5] = s.t[4];
   EXPECT_THROW(detectRimEvents(s.t, s.removed, {}), AnalysisError);
+}
+
+// Pooling adds the runs' events: counts at each threshold are the sums, the
+// fits see the events of every run, and too few events are said, not fitted.
+TEST(PooledEvents, CountsAreTheSumsAndTheFitsSeeEveryRun) {
+  PooledRun a{.dir = "a"}, b{.dir = "b"};
+  for (int k = 0; k < 40; ++k) {
+    a.grainsLost.push_back(1 + k % 7);
+    a.potentialDropJ.push_back(1e-9 * (1 + k % 7));
+    b.grainsLost.push_back(1 + (3 * k) % 11);
+    b.potentialDropJ.push_back(1e-9 * (1 + (3 * k) % 11));
+  }
+  const PooledEvents p = poolEvents({a, b}, 2, 50);
+  std::size_t twoOrMore = 0;
+  for (int g : a.grainsLost) twoOrMore += g >= 2;
+  for (int g : b.grainsLost) twoOrMore += g >= 2;
+  EXPECT_EQ(p.events, twoOrMore);
+  ASSERT_EQ(p.countsByThreshold.front().first, 1);
+  EXPECT_EQ(p.countsByThreshold.front().second, 80u);
+  EXPECT_TRUE(p.sizeFitError.empty()) << p.sizeFitError;
+  EXPECT_LE(p.truncated.emax, 11.0);
+  EXPECT_GE(p.truncated.emin, 2.0);
+  EXPECT_NE(pooledMarkdown(p).find("| `b` | 40 |"), std::string::npos) << pooledMarkdown(p);
+  PooledRun few;
+  few.grainsLost = {2, 3};
+  EXPECT_FALSE(poolEvents({few}).sizeFitError.empty());
 }
 
 }  // namespace

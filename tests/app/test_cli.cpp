@@ -253,6 +253,24 @@ TEST(Cli, APileOnAPlateLosesGrainsOverTheRimAndAnalyzeCountsThem) {
   for (const auto& e : m["events"]) lost += e["grains_lost"].get<int>();
   EXPECT_EQ(lost, removed) << "every removal is in one event (no build layer: counted from t = 0)";
   EXPECT_TRUE(fs::exists(dir / "out" / "analysis" / "plate_mass.png"));
+  // A second seed, and the two pooled.
+  nlohmann::json second = scene;
+  second["seed"] = 2;
+  writeText(dir / "plate2.json", second.dump());
+  ASSERT_EQ(run("run " + (dir / "plate2.json").string() + " --quiet --threads 2 -o " + (dir / "out2").string()).code, 0);
+  const Result pooled = run("analyze " + (dir / "out").string() + " " + (dir / "out2").string() + " --quiet --pooled " +
+                            (dir / "pooled").string());
+  ASSERT_EQ(pooled.code, 0) << pooled.output;
+  std::ifstream pooledJson(dir / "pooled" / "pooled.json");
+  const nlohmann::json pj = nlohmann::json::parse(pooledJson);
+  ASSERT_EQ(pj["runs"].size(), 2u);
+  EXPECT_EQ(pj["runs"][0]["events"].get<std::size_t>(), m["events"].size());
+  EXPECT_EQ(pj["events_by_threshold"][0]["events"].get<std::size_t>(),
+            pj["runs"][0]["events"].get<std::size_t>() + pj["runs"][1]["events"].get<std::size_t>());
+  EXPECT_TRUE(fs::exists(dir / "pooled" / "pooled.md"));
+  // A folder without a plate cannot be pooled: exit 2, naming it.
+  const Result bad = run("analyze " + (dir / "out").string() + " " + (dir / "nowhere").string() + " --quiet");
+  EXPECT_EQ(bad.code, 2) << bad.output;
   fs::remove_all(dir);
 }
 

@@ -1,0 +1,43 @@
+#pragma once
+// Mass-loss events of several runs pooled (`sandpile analyze DIR DIR ...`):
+// the same scene with different seeds is one statistical sample, and a
+// size-distribution fit needs more events than one run gives. Each run's
+// events come from its own analysis (report.json's mass_loss section); the
+// pooled sizes get the fits of analysis/rim_events.h's single run, with
+// bootstrap intervals over the pooled events.
+#include <string>
+#include <vector>
+
+#include "analysis/power_law_fit.h"
+#include "analysis/truncated_pareto_fit.h"
+
+namespace sp::analysis {
+
+struct PooledRun {
+  std::string dir;
+  std::vector<int> grainsLost;          // per event, every size
+  std::vector<double> potentialDropJ;   // per event
+  std::vector<double> waitingS;         // per event of >= fitMinGrains, since the previous one of that size
+  double removalRatePerS = 0;
+  std::size_t kineticAvalanches = 0;    // the kinetic-energy definition's events
+};
+
+struct PooledEvents {
+  std::vector<PooledRun> runs;
+  int fitMinGrains = 2;
+  std::vector<std::pair<int, std::size_t>> countsByThreshold;  // pooled (min grains, events)
+  std::size_t events = 0;               // pooled events of >= fitMinGrains
+  double meanWaitingS = 0, medianWaitingS = 0;
+  std::string sizeFitError, truncatedError, energyFitError;
+  PowerLawFit sizeFit;
+  TruncatedParetoFit truncated;
+  PowerLawFit energyFit;
+};
+
+PooledEvents poolEvents(std::vector<PooledRun> runs, int fitMinGrains = 2, std::size_t bootstrap = 200,
+                        std::uint64_t seed = 20240601);
+
+std::string pooledJson(const PooledEvents& p);
+std::string pooledMarkdown(const PooledEvents& p);
+
+}  // namespace sp::analysis
