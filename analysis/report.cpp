@@ -488,6 +488,7 @@ Report buildReport(const EnergySeries* series, const std::string& energyError, c
     r.avalancheSizeFit.error = r.avalancheDurationFit.error = "skipped: no avalanches";
   }
 
+  r.frameIntervalS = opt.frameIntervalS;
   rimEventsOf(s, r, opt);
   addComparison(r);
   return r;

@@ -48,6 +48,9 @@ struct ReportOptions {
   /// Mass-loss events (analysis/rim_events.h) are counted from this time on
   /// (the pile's build-up before it); `sandpile analyze` sets it from the scene.
   RimEventOptions rimEvents;
+  /// The run's frame interval [s] (frame k at k times it), for the frames
+  /// that bracket each mass-loss event; 0: unknown, none named.
+  double frameIntervalS = 0;
   /// A feed that drops its grains one at a time (fill.source "apex"): its
   /// stream is empty between drops, so the pour is taken to run from the
   /// first grain on the pile to the end of the series (or this time, if
@@ -160,6 +163,7 @@ struct Report {
   std::vector<EventEffects> avalancheEffects;  // one per event, in order
   bool avalancheRimColumns = false;            // energy.csv has removed_grains and pile_mass
   double rimFallS = 0;                         // ReportOptions::rimFallS as used
+  double frameIntervalS = 0;                   // ReportOptions::frameIntervalS
 
   Outcome<AngleOfRepose> angle;
 

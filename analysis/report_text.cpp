@@ -212,13 +212,27 @@ std::string reportJson(const Report& r) {
       for (const auto& [n, c] : r.rimCountsByThreshold) counts.push_back({{"min_grains", n}, {"events", c}});
       o["events_by_threshold"] = counts;
       Json ev = Json::array();
-      for (const RimEvent& e : m.events)
-        ev.push_back({{"t_start", number(e.tStart)},
-                      {"t_end", number(e.tEnd)},
-                      {"duration", number(e.duration)},
-                      {"waiting_s", number(e.waitingS)},
-                      {"grains_lost", e.grainsLost},
-                      {"potential_drop", number(e.potentialDropJ)}});
+      for (const RimEvent& e : m.events) {
+        Json one = {{"t_start", number(e.tStart)},
+                    {"t_end", number(e.tEnd)},
+                    {"duration", number(e.duration)},
+                    {"waiting_s", number(e.waitingS)},
+                    {"grains_lost", e.grainsLost},
+                    {"potential_drop", number(e.potentialDropJ)}};
+        if (r.frameIntervalS > 0) {
+          // The frames around it: from one gap before its first removal (the
+          // slide that pushed the grains over the rim has begun by then) to
+          // the first frame after its last.
+          const auto frame = [](long k) {
+            char name[40];
+            std::snprintf(name, sizeof name, "frames/frame_%06ld.vtu", std::max(0L, k));
+            return std::string(name);
+          };
+          one["frame_before"] = frame(long(std::floor((e.tStart - m.options.gapS) / r.frameIntervalS)));
+          one["frame_after"] = frame(long(std::ceil(e.tEnd / r.frameIntervalS)));
+        }
+        ev.push_back(one);
+      }
       o["events"] = ev;
       o["size_power_law"] = section(r.rimSizeFit, powerLawJson);
       o["size_truncated_pareto"] = section(r.rimSizeTruncated, truncatedJson);

@@ -92,6 +92,7 @@ int runAnalyzeCommand(const AnalyzeOptions& options) {
       const FillResult fill = buildInitialGrains(*runScene);
       ro.feedUntilS = fill.grains.empty() ? 0.0 : std::max(fill.grains.back().dueTimeS, 1e-9);
     }
+    if (runScene) ro.frameIntervalS = runScene->integration.frameIntervalS;
     if (runScene && runScene->plate.bounded()) {
       const double g = length(runScene->gravityMps2);
       if (g > 0) ro.rimFallS = std::sqrt(2 * std::max(0.0, -runScene->domain.minM.z) / g) + 0.01;
