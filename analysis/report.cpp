@@ -494,4 +494,53 @@ Report buildReport(const EnergySeries* series, const std::string& energyError, c
   return r;
 }
 
+void addRimSlopeChanges(Report& r) {
+  if (!r.rimEvents.ok() || !r.flank.ok() || r.frameIntervalS <= 0) return;
+  const std::vector<FlankFrame>& frames = r.flank.value->frames;
+  const double dtFrame = r.frameIntervalS;
+  const auto slopeAt = [&](long k) {
+    if (k < 0 || std::size_t(k) >= frames.size() || !frames[std::size_t(k)].angleOk) return std::nan("");
+    return frames[std::size_t(k)].angleDeg;
+  };
+  const double gap = r.rimEvents.value->options.gapS;
+  std::vector<double> drops;
+  std::vector<long> spans;
+  for (const RimEvent& e : r.rimEvents.value->events) {
+    // the frames report.json names: one gap before the first removal, the first after the last
+    const long before = std::max(0L, long(std::floor((e.tStart - gap) / dtFrame)));
+    const long after = long(std::ceil(e.tEnd / dtFrame));
+    r.rimSlopeBeforeDeg.push_back(slopeAt(before));
+    r.rimSlopeAfterDeg.push_back(slopeAt(after));
+    if (e.grainsLost >= r.rimSlopeMinGrains && std::isfinite(r.rimSlopeBeforeDeg.back()) && std::isfinite(r.rimSlopeAfterDeg.back())) {
+      drops.push_back(r.rimSlopeBeforeDeg.back() - r.rimSlopeAfterDeg.back());
+      spans.push_back(after - before);
+    }
+  }
+  const auto meanAndHalfWidth = [](const std::vector<double>& v, double& mean, double& half) {
+    mean = half = 0;
+    if (v.empty()) return;
+    for (double x : v) mean += x;
+    mean /= double(v.size());
+    if (v.size() < 2) return;
+    double ss = 0;
+    for (double x : v) ss += (x - mean) * (x - mean);
+    half = 1.96 * std::sqrt(ss / double(v.size() - 1) / double(v.size()));
+  };
+  r.rimSlopeEvents = drops.size();
+  meanAndHalfWidth(drops, r.rimSlopeDropDeg, r.rimSlopeDropHalfWidthDeg);
+  if (spans.empty()) return;
+  // The control: every pair of fitted frames the events' median span apart,
+  // from the start of the counted events on.
+  std::sort(spans.begin(), spans.end());
+  const long span = spans[spans.size() / 2];
+  std::vector<double> control;
+  const long first = long(std::ceil(r.rimEvents.value->options.fromS / dtFrame));
+  for (long k = first; k + span < long(frames.size()); ++k) {
+    const double a = slopeAt(k), b = slopeAt(k + span);
+    if (std::isfinite(a) && std::isfinite(b)) control.push_back(a - b);
+  }
+  r.rimSlopeControlPairs = control.size();
+  meanAndHalfWidth(control, r.rimSlopeControlDeg, r.rimSlopeControlHalfWidthDeg);
+}
+
 }  // namespace sp::analysis

@@ -100,6 +100,11 @@ struct FigureEntry {
   std::string file, title;
 };
 
+struct Report;
+/// Fills the rimSlope fields from report.flank and report.rimEvents (after
+/// the flank check; a no-op without either).
+void addRimSlopeChanges(Report& r);
+
 struct Report {
   std::string runDir;
   std::vector<std::string> messages;  // warnings and errors, in order
@@ -160,6 +165,18 @@ struct Report {
   Outcome<TruncatedParetoFit> rimSizeTruncated;  // the same, upper-truncated Pareto
   Outcome<PowerLawFit> rimEnergyFit;             // E_p drop of those events (J)
   std::vector<std::pair<int, std::size_t>> rimCountsByThreshold;  // (min grains, events)
+  // With the flank check's per-frame slope: the pile's slope in the frames
+  // before and after each mass-loss event (NaN where a frame has no fit),
+  // and over the events of at least rimSlopeMinGrains the mean drop with a
+  // 95 % interval (mean +- 1.96 standard errors) against the same over all
+  // pairs of frames as far apart (the noise of the slope fit): the angle an
+  // event releases, delta = theta_before - theta_after.
+  std::vector<double> rimSlopeBeforeDeg, rimSlopeAfterDeg;  // per event, as rimEvents
+  int rimSlopeMinGrains = 10;
+  std::size_t rimSlopeEvents = 0;
+  double rimSlopeDropDeg = 0, rimSlopeDropHalfWidthDeg = 0;
+  double rimSlopeControlDeg = 0, rimSlopeControlHalfWidthDeg = 0;
+  std::size_t rimSlopeControlPairs = 0;
   std::vector<EventEffects> avalancheEffects;  // one per event, in order
   bool avalancheRimColumns = false;            // energy.csv has removed_grains and pile_mass
   double rimFallS = 0;                         // ReportOptions::rimFallS as used

@@ -231,12 +231,28 @@ std::string reportJson(const Report& r) {
           one["frame_before"] = frame(long(std::floor((e.tStart - m.options.gapS) / r.frameIntervalS)));
           one["frame_after"] = frame(long(std::ceil(e.tEnd / r.frameIntervalS)));
         }
+        const std::size_t i = ev.size();
+        if (i < r.rimSlopeBeforeDeg.size()) {
+          one["slope_before_deg"] = number(r.rimSlopeBeforeDeg[i]);
+          one["slope_after_deg"] = number(r.rimSlopeAfterDeg[i]);
+        }
         ev.push_back(one);
       }
       o["events"] = ev;
       o["size_power_law"] = section(r.rimSizeFit, powerLawJson);
       o["size_truncated_pareto"] = section(r.rimSizeTruncated, truncatedJson);
       o["potential_drop_power_law"] = section(r.rimEnergyFit, powerLawJson);
+      if (!r.rimSlopeBeforeDeg.empty())
+        o["slope_drop"] = {{"method", "the flank check's pile slope in frame_before minus frame_after, over the events of at least "
+                                      "min_grains; control: every pair of fitted frames the events' median span apart; "
+                                      "mean +- 1.96 standard errors"},
+                           {"min_grains", r.rimSlopeMinGrains},
+                           {"events", r.rimSlopeEvents},
+                           {"mean_deg", number(r.rimSlopeDropDeg)},
+                           {"ci95_half_width_deg", number(r.rimSlopeDropHalfWidthDeg)},
+                           {"control_mean_deg", number(r.rimSlopeControlDeg)},
+                           {"control_ci95_half_width_deg", number(r.rimSlopeControlHalfWidthDeg)},
+                           {"control_pairs", r.rimSlopeControlPairs}};
     });
   j["angle_of_repose"] = section(r.angle, [](Json& o, const AngleOfRepose& a) {
     o["method"] = "line fit of the surface profile (per radial bin, the mean over azimuthal cells of the highest grain centre) over 0.15..0.85 of the radius of the fitted cone's foot";
@@ -473,6 +489,11 @@ std::string reportMarkdown(const Report& r) {
       if (r.rimEnergyFit.ok())
         m << " Pile E_p drop per event: β = " << num(r.rimEnergyFit.value->beta) << " " << ci(r.rimEnergyFit.value->betaCI)
           << " above " << num(r.rimEnergyFit.value->xmin) << " J.";
+      if (r.rimSlopeEvents > 0)
+        m << " The pile's slope (flank check) falls by " << num(r.rimSlopeDropDeg, 3) << "° ± " << num(r.rimSlopeDropHalfWidthDeg, 2)
+          << "° over the " << r.rimSlopeEvents << " events of ≥ " << r.rimSlopeMinGrains << " grains (frame before to frame after; "
+          << "between any two frames as far apart: " << num(r.rimSlopeControlDeg, 3) << "° ± " << num(r.rimSlopeControlHalfWidthDeg, 2)
+          << "°, " << r.rimSlopeControlPairs << " pairs).";
       m << "\n";
       fig("plate_mass.png");
       fig("mass_loss_sizes.png");

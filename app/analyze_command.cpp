@@ -120,6 +120,7 @@ int runAnalyzeCommand(const AnalyzeOptions& options) {
     }
     if (!report.flank.ok() && report.flank.error.rfind("skipped", 0) != 0)
       report.messages.push_back("flank check: " + report.flank.error);
+    addRimSlopeChanges(report);
 
     const fs::path out = ensureAnalysisDir(dir);
     for (const auto& f : reportFigures(report)) {

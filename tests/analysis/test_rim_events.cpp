@@ -4,9 +4,12 @@
 // at a size threshold, and the build-up before fromS is left out.
 #include <gtest/gtest.h>
 
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "analysis/pooled_events.h"
+#include "analysis/report.h"
 #include "analysis/rim_events.h"
 #include "analysis/stats.h"
 
@@ -74,10 +77,62 @@ TEST(RimEvents, MismatchedOrUnorderedSeriesAreRefused) {
   EXPECT_THROW(detectRimEvents(s.t, s.removed, {}), AnalysisError);
 }
 
+// The slope an event releases: frames every 50 ms whose slope steps down by
+// 1.5 deg across each event of 10 grains and more (and rises slowly between,
+// with the feed); the drop is measured over those events only, and the
+// control (any two frames as far apart) is near zero.
+TEST(RimEvents, TheSlopeDropOfTheLargeEventsStandsOutOfTheFramesNoise) {
+  Report r;
+  r.frameIntervalS = 0.05;
+  RimEventResult rim;
+  rim.options.gapS = 0.1;
+  rim.options.fromS = 1.0;
+  FlankCheck flank;
+  double slope = 45;
+  std::vector<RimEvent> events;
+  for (int k = 0; k < 400; ++k) {  // 20 s
+    const double t = 0.05 * k;
+    if (k > 20 && k % 40 == 0) {  // every 2 s: an event of 12 grains from t to t + 0.05
+      RimEvent e;
+      e.tStart = t + 0.01;
+      e.tEnd = t + 0.06;
+      e.grainsLost = 12;
+      events.push_back(e);
+      RimEvent small = e;  // and a single grain 0.5 s later, which does not count
+      small.tStart = small.tEnd = t + 0.5;
+      small.grainsLost = 1;
+      events.push_back(small);
+    }
+    FlankFrame f;
+    f.time = t;
+    f.angleOk = true;
+    // the drop shows from the frame after the event's end (k + 2 at the earliest)
+    const bool stepHere = k > 22 && (k - 2) % 40 == 0;
+    slope += stepHere ? -1.5 : 1.5 / 39.0;
+    f.angleDeg = slope;
+    flank.frames.push_back(f);
+  }
+  rim.events = events;
+  r.rimEvents.value = rim;
+  r.flank.value = flank;
+  addRimSlopeChanges(r);
+  ASSERT_EQ(r.rimSlopeBeforeDeg.size(), events.size());
+  EXPECT_EQ(r.rimSlopeEvents, 9u);
+  EXPECT_NEAR(r.rimSlopeDropDeg, 1.5 - 3 * 1.5 / 39.0, 0.05);  // the step, less the feed's rise over the 3 frames
+  EXPECT_LT(std::abs(r.rimSlopeControlDeg), 0.2);
+  EXPECT_GT(r.rimSlopeControlPairs, 300u);
+}
+
+PooledRun runNamed(std::string dir) {
+  PooledRun r;
+  r.dir = std::move(dir);
+  return r;
+}
+
 // Pooling adds the runs' events: counts at each threshold are the sums, the
 // fits see the events of every run, and too few events are said, not fitted.
 TEST(PooledEvents, CountsAreTheSumsAndTheFitsSeeEveryRun) {
-  PooledRun a{.dir = "a"}, b{.dir = "b"};
+  PooledRun a = runNamed("a"), b = runNamed("b");
   for (int k = 0; k < 40; ++k) {
     a.grainsLost.push_back(1 + k % 7);
     a.potentialDropJ.push_back(1e-9 * (1 + k % 7));
