@@ -211,6 +211,16 @@ void rimEventsOf(const EnergySeries& s, Report& r, const ReportOptions& opt) {
   const std::vector<RimEvent>& all = r.rimEvents.value->events;
   const double from = std::max(opt.rimEvents.fromS, r.time.front());
   for (int n : {1, 2, 3, 5, 10, 20}) r.rimCountsByThreshold.emplace_back(n, eventsOfAtLeast(all, n, from).size());
+  for (double gap : {0.5 * opt.rimEvents.gapS, opt.rimEvents.gapS, 2 * opt.rimEvents.gapS}) {
+    RimEventOptions g = opt.rimEvents;
+    g.gapS = gap;
+    g.minGrains = 1;
+    try {
+      const std::vector<RimEvent> e = detectRimEvents(r.time, removed, {}, g).events;
+      r.rimCountsByGap.push_back({gap, e.size(), eventsOfAtLeast(e, 5, from).size(), eventsOfAtLeast(e, 10, from).size()});
+    } catch (const std::exception&) {  // (the same series as above: cannot fail here)
+    }
+  }
   std::vector<double> sizes, energies;
   for (const RimEvent& e : eventsOfAtLeast(all, r.rimFitMinGrains, from)) {
     sizes.push_back(e.grainsLost);

@@ -165,6 +165,13 @@ struct Report {
   Outcome<TruncatedParetoFit> rimSizeTruncated;  // the same, upper-truncated Pareto
   Outcome<PowerLawFit> rimEnergyFit;             // E_p drop of those events (J)
   std::vector<std::pair<int, std::size_t>> rimCountsByThreshold;  // (min grains, events)
+  // How the counts move with the gap that joins removals into one event:
+  // (gap s, events of >= 1, >= 5 and >= 10 grains).
+  struct RimGapCount {
+    double gapS = 0;
+    std::size_t all = 0, five = 0, ten = 0;
+  };
+  std::vector<RimGapCount> rimCountsByGap;
   // With the flank check's per-frame slope: the pile's slope in the frames
   // before and after each mass-loss event (NaN where a frame has no fit),
   // and over the events of at least rimSlopeMinGrains the mean drop with a

@@ -211,6 +211,10 @@ std::string reportJson(const Report& r) {
       Json counts = Json::array();
       for (const auto& [n, c] : r.rimCountsByThreshold) counts.push_back({{"min_grains", n}, {"events", c}});
       o["events_by_threshold"] = counts;
+      Json gaps = Json::array();
+      for (const auto& g : r.rimCountsByGap)
+        gaps.push_back({{"gap_s", number(g.gapS)}, {"events", g.all}, {"events_5_grains", g.five}, {"events_10_grains", g.ten}});
+      o["events_by_gap"] = gaps;
       Json ev = Json::array();
       for (const RimEvent& e : m.events) {
         Json one = {{"t_start", number(e.tStart)},
@@ -478,6 +482,13 @@ std::string reportMarkdown(const Report& r) {
       for (std::size_t i = 0; i < r.rimCountsByThreshold.size(); ++i)
         m << (i ? ", " : "") << "≥ " << r.rimCountsByThreshold[i].first << " grains: " << r.rimCountsByThreshold[i].second;
       m << ".";
+      if (!r.rimCountsByGap.empty()) {
+        m << " With another gap (events, of ≥ 5 grains, of ≥ 10): ";
+        for (std::size_t i = 0; i < r.rimCountsByGap.size(); ++i)
+          m << (i ? "; " : "") << num(r.rimCountsByGap[i].gapS, 3) << " s: " << r.rimCountsByGap[i].all << ", "
+            << r.rimCountsByGap[i].five << ", " << r.rimCountsByGap[i].ten;
+        m << ".";
+      }
       if (r.rimSizeFit.ok())
         m << " Sizes (grains lost, events of ≥ " << r.rimFitMinGrains << "): power-law tail β = " << num(r.rimSizeFit.value->beta)
           << " " << ci(r.rimSizeFit.value->betaCI) << " above " << num(r.rimSizeFit.value->xmin) << " grains ("

@@ -252,6 +252,11 @@ TEST(Cli, APileOnAPlateLosesGrainsOverTheRimAndAnalyzeCountsThem) {
   int lost = 0;
   for (const auto& e : m["events"]) lost += e["grains_lost"].get<int>();
   EXPECT_EQ(lost, removed) << "every removal is in one event (no build layer: counted from t = 0)";
+  // A longer gap joins more removals into one event: never more events.
+  ASSERT_EQ(m["events_by_gap"].size(), 3u);
+  EXPECT_GE(m["events_by_gap"][0]["events"].get<int>(), m["events_by_gap"][1]["events"].get<int>());
+  EXPECT_GE(m["events_by_gap"][1]["events"].get<int>(), m["events_by_gap"][2]["events"].get<int>());
+  EXPECT_EQ(m["events_by_gap"][1]["events"].get<std::size_t>(), m["events"].size());
   EXPECT_TRUE(fs::exists(dir / "out" / "analysis" / "plate_mass.png"));
   // A second seed, and the two pooled.
   nlohmann::json second = scene;
