@@ -19,6 +19,9 @@ struct SyntheticRun {
   bool constantPile = false;
   // E_p = 0 at t = 0 and rising linearly over the pour (a continuous fill)
   bool risingPotential = false;
+  // energy.csv's potential_pile (the pile grains' own E_p, growing with the
+  // pile: p0 * frac * 0.8); false: no such column (an older folder)
+  bool pilePotential = false;
   // energy.csv's kinetic_flank (the avalanche signal): flankScale * the
   // pile's bursts, plus landing spikes of flankLandingJ every 10 ms in the
   // pile column only (the impact zone); 0: no such column (an older folder)
@@ -35,7 +38,7 @@ inline void writeEnergyCsv(const std::filesystem::path& file, const SyntheticRun
   out << "time,potential,kinetic,kinetic_pile_x,kinetic_pile_y,kinetic_pile_z,kinetic_stream_x,kinetic_stream_y,"
          "kinetic_stream_z,rotational_x,rotational_y,rotational_z,grains_funnel,grains_stream,grains_pile,"
          "max_overlap_ratio"
-      << (c.flankScale > 0 ? ",kinetic_flank\n" : "\n");
+      << (c.flankScale > 0 ? ",kinetic_flank" : "") << (c.pilePotential ? ",potential_pile\n" : "\n");
   const auto n = static_cast<std::size_t>(std::llround(c.duration / c.dt)) + 1;
   std::mt19937_64 rng(c.seed);
   std::normal_distribution<double> g(0, 1);
@@ -78,6 +81,7 @@ inline void writeEnergyCsv(const std::filesystem::path& file, const SyntheticRun
         << sy << ',' << sz << ',' << rot << ',' << 0.9 * rot << ',' << 1.1 * rot << ',' << funnel << ',' << stream << ','
         << pile << ',' << 0.01;
     if (c.flankScale > 0) out << ',' << flank;
+    if (c.pilePotential) out << ',' << 0.8 * p0 * std::max(frac, 1e-3);
     out << '\n';
   }
 }

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -314,6 +316,22 @@ TEST(AnalyzeCommand, AContinuousFillsPotentialIsNormalisedByItsLargest) {
   EXPECT_GT(r.at("potential").at("pour_slope_j_per_s").get<double>(), 0.0);
   EXPECT_TRUE(fs::exists(a.dir / "analysis" / "potential_energy.png"));
   for (const auto& m : r.at("messages")) EXPECT_EQ(m.get<std::string>().find("normalised potential"), std::string::npos) << m;
+}
+
+// A continuous fill's E_p rises as grains go in, so "E_p released since
+// t = 0" is negative and the finite-size scaling had no size variable; with
+// energy.csv's potential_pile (the pile's own E_p, growing with it) it has.
+TEST(AnalyzeCommand, AContinuousFillsFiniteSizeScalingReadsThePilesOwnPotential) {
+  SyntheticRun cfg;
+  cfg.risingPotential = true;
+  const Analysed without = analyzeSynthetic("continuous-fss-without", cfg);
+  EXPECT_NE(without.report.at("finite_size_scaling").at("status"), "ok");
+  cfg.pilePotential = true;
+  const Analysed with = analyzeSynthetic("continuous-fss-with", cfg);
+  const json& f = with.report.at("finite_size_scaling");
+  ASSERT_EQ(f.at("status"), "ok") << f.dump();
+  EXPECT_EQ(f.at("ep_definition"), "mean of potential_pile over the period (J)");
+  EXPECT_TRUE(std::isfinite(f.at("D").get<double>()));
 }
 
 TEST(AnalyzeCommand, GivenPeriodTimes) {
