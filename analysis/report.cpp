@@ -189,10 +189,6 @@ std::vector<EventEffects> eventEffects(const EnergySeries& s, Report& r, const A
   return out;
 }
 
-}  // namespace
-
-namespace {
-
 // Held's signal on a bounded plate: the grains lost over the rim, in events.
 void rimEventsOf(const EnergySeries& s, Report& r, const ReportOptions& opt) {
   const auto note = [&](const std::string& what, const std::string& err) {

@@ -79,8 +79,6 @@ int runAnalyzeCommand(const AnalyzeOptions& options) {
       landingNote = "no scene.json: no avalanche size floor (grains' landing energy unknown)";
     }
     ro.avalanche.grainLandingEnergyJ = landingJ;
-    // A grain pushed over a bounded plate's rim counts as the event's loss
-    // until it has fallen out of the domain (with a 10 ms margin).
     // Mass-loss events count from the end of a build layer fed faster than
     // the rest (fill.layers[0] with its own rate) plus a second to settle.
     if (runScene && runScene->fill.mode == FillMode::Continuous && runScene->fill.layers.size() > 1 &&
@@ -93,6 +91,8 @@ int runAnalyzeCommand(const AnalyzeOptions& options) {
       ro.feedUntilS = fill.grains.empty() ? 0.0 : std::max(fill.grains.back().dueTimeS, 1e-9);
     }
     if (runScene) ro.frameIntervalS = runScene->integration.frameIntervalS;
+    // A grain pushed over a bounded plate's rim counts as the event's loss
+    // until it has fallen out of the domain (with a 10 ms margin).
     if (runScene && runScene->plate.bounded()) {
       const double g = length(runScene->gravityMps2);
       if (g > 0) ro.rimFallS = std::sqrt(2 * std::max(0.0, -runScene->domain.minM.z) / g) + 0.01;

@@ -48,8 +48,8 @@ enum Binding : unsigned {
   kBindingCount = 30
 };
 
-constexpr int kEnergyTerms = 17;
-constexpr unsigned kEnergyLanes = 32;  // the energy kernels' local size: one invocation a term, the rest idle  // energy_partial.comp's SP_TERMS
+constexpr int kEnergyTerms = 17;      // energy_partial.comp's SP_TERMS
+constexpr unsigned kEnergyLanes = 32;  // the energy kernels' local size: one invocation a term, the rest idle
 
 // Persistent contacts (common.glsl's SP_PAIR_SLOTS, SP_WALL_SLOTS): per sphere,
 // grain-grain slots and one slot per wall part (floor, funnel, gate).

@@ -98,7 +98,6 @@ static FillResult fromExplicit(const Scene& scene) {
   return r;
 }
 
-
 InsertionRegion insertionRegion(const Scene& scene) {
   InsertionRegion r;
   const Funnel& f = scene.funnel;

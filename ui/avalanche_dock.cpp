@@ -201,6 +201,10 @@ AvalancheDock::AvalancheDock(Simulation* sim, QWidget* parent) : QDockWidget("Av
 LiveMassLoss liveMassLoss(const std::vector<EnergySample>& samples, int minGrains) {
   LiveMassLoss m;
   m.minGrains = minGrains;
+#ifndef SANDPILE_HAVE_ANALYSIS
+  (void)samples;  // the events are the analysis module's: without it, no live line
+  return m;
+#else
   if (samples.size() < 2 || samples.back().removedGrains <= samples.front().removedGrains) return m;
   m.plate = true;
   std::vector<double> t, removed;
@@ -221,6 +225,7 @@ LiveMassLoss liveMassLoss(const std::vector<EnergySample>& samples, int minGrain
   } catch (const std::exception&) {  // a series it cannot read: no marks, never a crash
   }
   return m;
+#endif
 }
 
 void AvalancheDock::updateLive() {
