@@ -86,7 +86,7 @@ int runAnalyzeCommand(const AnalyzeOptions& options) {
       const Layer& build = runScene->fill.layers[0];
       ro.rimEvents.fromS = double(build.grainCount) / build.insertionRateGrainsPerS + 1.0;
     }
-    if (runScene && runScene->fill.mode == FillMode::Continuous && runScene->fill.source.kind == FillSourceKind::Apex) {
+    if (runScene && runScene->fill.apexFeed()) {
       const FillResult fill = buildInitialGrains(*runScene);
       ro.feedUntilS = fill.grains.empty() ? 0.0 : std::max(fill.grains.back().dueTimeS, 1e-9);
     }

@@ -926,7 +926,7 @@ std::unique_ptr<Backend> makeGpuBackend(std::shared_ptr<GlContext> context, cons
     error = "GPU backend: a bounded plate (plate.radius_m > 0) is CPU-only (run it with --backend cpu)";
     return nullptr;
   }
-  if (scene.fill.mode == FillMode::Continuous && scene.fill.source.kind == FillSourceKind::Apex) {
+  if (scene.fill.apexFeed()) {
     error = "GPU backend: fill.source.kind \"apex\" is CPU-only (run it with --backend cpu)";
     return nullptr;
   }

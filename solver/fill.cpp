@@ -40,7 +40,7 @@ int regionFromPosition(const Scene& scene, const Vec3d& p) {
 
 ImpactZone impactZone(const Scene& scene) {
   ImpactZone z;
-  if (scene.fill.mode == FillMode::Continuous && scene.fill.source.kind == FillSourceKind::Apex && !scene.hasExplicitGrains) {
+  if (scene.fill.apexFeed() && !scene.hasExplicitGrains) {
     // A released grain lands on the apex and comes to rest within a grain
     // size or two of it.
     z.centreXM = scene.fill.source.centreXM;
@@ -58,7 +58,7 @@ ImpactZone impactZone(const Scene& scene) {
 
 double grainLandingEnergyJ(const Scene& scene) {
   const Funnel& f = scene.funnel;
-  const bool apex = scene.fill.mode == FillMode::Continuous && scene.fill.source.kind == FillSourceKind::Apex;
+  const bool apex = scene.fill.apexFeed();
   if ((!f.enabled && !apex) || scene.hasExplicitGrains) return 0;
   std::mt19937_64 rng(scene.seed);
   const ClumpGeometry c = makeClump(scene.shape, scene.shape.kind, scene.grainMaterial.densityKgPerM3, rng);

@@ -114,6 +114,8 @@ struct Fill {
   std::vector<Layer> layers;
   /// Whether any layer has its own insertion rate.
   bool layerRates() const;
+  /// A continuous fill released from above the pile (source "apex").
+  bool apexFeed() const { return mode == FillMode::Continuous && source.kind == FillSourceKind::Apex; }
 };
 
 /// The floor, bounded or not: radius_m 0 is the infinite floor z = 0; a
