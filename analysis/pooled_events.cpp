@@ -13,53 +13,25 @@ PooledEvents poolEvents(std::vector<PooledRun> runs, int fitMinGrains, std::size
   PooledEvents p;
   p.runs = std::move(runs);
   p.fitMinGrains = fitMinGrains;
-  std::vector<double> sizes, energies, waits;
-  for (int n : {1, 2, 3, 5, 10, 20}) {
-    std::size_t c = 0;
-    for (const PooledRun& r : p.runs) c += std::size_t(std::count_if(r.grainsLost.begin(), r.grainsLost.end(), [n](int g) { return g >= n; }));
-    p.countsByThreshold.emplace_back(n, c);
-  }
+  std::vector<RimEvent> kept;
+  std::vector<double> waits;
   for (const PooledRun& r : p.runs) {
-    for (std::size_t i = 0; i < r.grainsLost.size(); ++i) {
-      if (r.grainsLost[i] < fitMinGrains) continue;
-      sizes.push_back(r.grainsLost[i]);
-      if (i < r.potentialDropJ.size() && r.potentialDropJ[i] > 0) energies.push_back(r.potentialDropJ[i]);
+    const std::vector<std::pair<int, std::size_t>> counts = countsByThreshold(r.events);
+    if (p.countsByThreshold.empty()) p.countsByThreshold = counts;
+    else
+      for (std::size_t k = 0; k < counts.size(); ++k) p.countsByThreshold[k].second += counts[k].second;
+    for (const RimEvent& e : eventsOfAtLeast(r.events, fitMinGrains, r.fromS)) {
+      kept.push_back(e);
+      waits.push_back(e.waitingS);
     }
-    waits.insert(waits.end(), r.waitingS.begin(), r.waitingS.end());
   }
-  p.events = sizes.size();
+  if (p.countsByThreshold.empty()) p.countsByThreshold = countsByThreshold({});
+  p.events = kept.size();
   if (!waits.empty()) {
-    double sum = 0;
-    for (double w : waits) sum += w;
-    p.meanWaitingS = sum / double(waits.size());
-    std::vector<double> sorted = waits;
-    std::sort(sorted.begin(), sorted.end());
-    p.medianWaitingS = sorted[sorted.size() / 2];
+    p.meanWaitingS = mean(waits);
+    p.medianWaitingS = median(waits);
   }
-  PowerLawOptions o;
-  o.minTail = 10;
-  o.bootstrap = bootstrap;
-  o.seed = seed + 5000;
-  try {
-    p.sizeFit = fitPowerLaw(sizes, o);
-  } catch (const std::exception& e) {
-    p.sizeFitError = e.what();
-  }
-  o.seed = seed + 5100;
-  try {
-    p.energyFit = fitPowerLaw(energies, o);
-  } catch (const std::exception& e) {
-    p.energyFitError = e.what();
-  }
-  TruncatedParetoOptions t;
-  t.minTail = 10;
-  t.bootstrap = bootstrap;
-  t.seed = seed + 5200;
-  try {
-    p.truncated = fitTruncatedPareto(sizes, t);
-  } catch (const std::exception& e) {
-    p.truncatedError = e.what();
-  }
+  p.fits = fitMassLoss(kept, bootstrap, seed + 5000);
   return p;
 }
 
@@ -76,10 +48,9 @@ std::string pooledJson(const PooledEvents& p) {
   j["fit_min_grains"] = p.fitMinGrains;
   Json runs = Json::array();
   for (const PooledRun& r : p.runs) {
-    std::size_t kept = std::size_t(std::count_if(r.grainsLost.begin(), r.grainsLost.end(), [&](int g) { return g >= p.fitMinGrains; }));
     runs.push_back({{"dir", r.dir},
-                    {"events", r.grainsLost.size()},
-                    {"events_fitted", kept},
+                    {"events", r.events.size()},
+                    {"events_fitted", eventsOfAtLeast(r.events, p.fitMinGrains, r.fromS).size()},
                     {"removal_rate_grains_per_s", r.removalRatePerS},
                     {"kinetic_avalanches", r.kineticAvalanches}});
   }
@@ -89,21 +60,19 @@ std::string pooledJson(const PooledEvents& p) {
   j["events_by_threshold"] = counts;
   j["events_fitted"] = p.events;
   j["waiting_s"] = {{"mean", p.meanWaitingS}, {"median", p.medianWaitingS}};
-  if (p.sizeFitError.empty())
-    j["size_power_law"] = {{"beta", p.sizeFit.beta}, {"beta_ci", interval(p.sizeFit.betaCI)}, {"xmin", p.sizeFit.xmin},
-                           {"n_tail", p.sizeFit.nTail}, {"ks", p.sizeFit.ks}};
+  const MassLossFits& f = p.fits;
+  if (const PowerLawFit* s = f.size.ok() ? &*f.size.value : nullptr)
+    j["size_power_law"] = {{"beta", s->beta}, {"beta_ci", interval(s->betaCI)}, {"xmin", s->xmin}, {"n_tail", s->nTail}, {"ks", s->ks}};
   else
-    j["size_power_law"] = {{"error", p.sizeFitError}};
-  if (p.truncatedError.empty())
-    j["size_truncated_pareto"] = {{"b", p.truncated.b}, {"b_ci", interval(p.truncated.bCI)}, {"emin", p.truncated.emin},
-                                  {"emax", p.truncated.emax}, {"n", p.truncated.n}, {"ks", p.truncated.ks}};
+    j["size_power_law"] = {{"error", f.size.error}};
+  if (const TruncatedParetoFit* t = f.truncated.ok() ? &*f.truncated.value : nullptr)
+    j["size_truncated_pareto"] = {{"b", t->b}, {"b_ci", interval(t->bCI)}, {"emin", t->emin}, {"emax", t->emax}, {"n", t->n}, {"ks", t->ks}};
   else
-    j["size_truncated_pareto"] = {{"error", p.truncatedError}};
-  if (p.energyFitError.empty())
-    j["potential_drop_power_law"] = {{"beta", p.energyFit.beta}, {"beta_ci", interval(p.energyFit.betaCI)},
-                                     {"xmin", p.energyFit.xmin}, {"n_tail", p.energyFit.nTail}};
+    j["size_truncated_pareto"] = {{"error", f.truncated.error}};
+  if (const PowerLawFit* d = f.potentialDrop.ok() ? &*f.potentialDrop.value : nullptr)
+    j["potential_drop_power_law"] = {{"beta", d->beta}, {"beta_ci", interval(d->betaCI)}, {"xmin", d->xmin}, {"n_tail", d->nTail}};
   else
-    j["potential_drop_power_law"] = {{"error", p.energyFitError}};
+    j["potential_drop_power_law"] = {{"error", f.potentialDrop.error}};
   return j.dump(2) + "\n";
 }
 
@@ -115,8 +84,7 @@ std::string pooledMarkdown(const PooledEvents& p) {
     << p.fitMinGrains << " grains.\n\n";
   m << "| run | events | of ≥ " << p.fitMinGrains << " grains | grains lost per s | kinetic-energy avalanches |\n|---|---|---|---|---|\n";
   for (const PooledRun& r : p.runs) {
-    const auto kept = std::count_if(r.grainsLost.begin(), r.grainsLost.end(), [&](int g) { return g >= p.fitMinGrains; });
-    m << "| `" << r.dir << "` | " << r.grainsLost.size() << " | " << kept << " | " << formatNumber(r.removalRatePerS, 3)
+    m << "| `" << r.dir << "` | " << r.events.size() << " | " << eventsOfAtLeast(r.events, p.fitMinGrains, r.fromS).size() << " | " << formatNumber(r.removalRatePerS, 3)
       << " | " << r.kineticAvalanches << " |\n";
   }
   m << "\nPooled events by size: ";
@@ -124,22 +92,22 @@ std::string pooledMarkdown(const PooledEvents& p) {
     m << (i ? ", " : "") << "≥ " << p.countsByThreshold[i].first << " grains: " << p.countsByThreshold[i].second;
   m << ". Waiting time between events of ≥ " << p.fitMinGrains << " grains: mean " << formatNumber(p.meanWaitingS, 3)
     << " s, median " << formatNumber(p.medianWaitingS, 3) << " s.\n\n";
-  if (p.sizeFitError.empty())
-    m << "- Sizes (grains lost): power-law tail β = " << formatNumber(p.sizeFit.beta, 3) << " " << formatInterval(p.sizeFit.betaCI, 3)
-      << " above " << formatNumber(p.sizeFit.xmin, 3) << " grains (" << p.sizeFit.nTail << " events, KS "
-      << formatNumber(p.sizeFit.ks, 3) << ").\n";
+  const MassLossFits& f = p.fits;
+  if (const PowerLawFit* s = f.size.ok() ? &*f.size.value : nullptr)
+    m << "- Sizes (grains lost): power-law tail β = " << formatNumber(s->beta, 3) << " " << formatInterval(s->betaCI, 3) << " above "
+      << formatNumber(s->xmin, 3) << " grains (" << s->nTail << " events, KS " << formatNumber(s->ks, 3) << ").\n";
   else
-    m << "- Size power law: " << p.sizeFitError << ".\n";
-  if (p.truncatedError.empty())
-    m << "- Upper-truncated Pareto: b = " << formatNumber(p.truncated.b, 3) << " " << formatInterval(p.truncated.bCI, 3) << " on ["
-      << formatNumber(p.truncated.emin, 3) << ", " << formatNumber(p.truncated.emax, 3) << "] grains (" << p.truncated.n << " events).\n";
+    m << "- Size power law: " << f.size.error << ".\n";
+  if (const TruncatedParetoFit* t = f.truncated.ok() ? &*f.truncated.value : nullptr)
+    m << "- Upper-truncated Pareto: b = " << formatNumber(t->b, 3) << " " << formatInterval(t->bCI, 3) << " on ["
+      << formatNumber(t->emin, 3) << ", " << formatNumber(t->emax, 3) << "] grains (" << t->n << " events).\n";
   else
-    m << "- Truncated Pareto: " << p.truncatedError << ".\n";
-  if (p.energyFitError.empty())
-    m << "- Pile E_p drop per event: β = " << formatNumber(p.energyFit.beta, 3) << " " << formatInterval(p.energyFit.betaCI, 3)
-      << " above " << formatNumber(p.energyFit.xmin, 3) << " J (" << p.energyFit.nTail << " events).\n";
+    m << "- Truncated Pareto: " << f.truncated.error << ".\n";
+  if (const PowerLawFit* d = f.potentialDrop.ok() ? &*f.potentialDrop.value : nullptr)
+    m << "- Pile E_p drop per event: β = " << formatNumber(d->beta, 3) << " " << formatInterval(d->betaCI, 3) << " above "
+      << formatNumber(d->xmin, 3) << " J (" << d->nTail << " events).\n";
   else
-    m << "- E_p drop power law: " << p.energyFitError << ".\n";
+    m << "- E_p drop power law: " << f.potentialDrop.error << ".\n";
   return m.str();
 }
 

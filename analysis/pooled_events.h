@@ -8,18 +8,16 @@
 #include <string>
 #include <vector>
 
-#include "analysis/power_law_fit.h"
-#include "analysis/truncated_pareto_fit.h"
+#include "analysis/rim_events.h"
 
 namespace sp::analysis {
 
 struct PooledRun {
   std::string dir;
-  std::vector<int> grainsLost;          // per event, every size
-  std::vector<double> potentialDropJ;   // per event
-  std::vector<double> waitingS;         // per event of >= fitMinGrains, since the previous one of that size
+  std::vector<RimEvent> events;       // every size, as its report.json lists them
+  double fromS = 0;                   // where its events were counted from
   double removalRatePerS = 0;
-  std::size_t kineticAvalanches = 0;    // the kinetic-energy definition's events
+  std::size_t kineticAvalanches = 0;  // the kinetic-energy definition's events
 };
 
 struct PooledEvents {
@@ -27,11 +25,9 @@ struct PooledEvents {
   int fitMinGrains = 2;
   std::vector<std::pair<int, std::size_t>> countsByThreshold;  // pooled (min grains, events)
   std::size_t events = 0;               // pooled events of >= fitMinGrains
+  // between a run's events of >= fitMinGrains (eventsOfAtLeast), pooled
   double meanWaitingS = 0, medianWaitingS = 0;
-  std::string sizeFitError, truncatedError, energyFitError;
-  PowerLawFit sizeFit;
-  TruncatedParetoFit truncated;
-  PowerLawFit energyFit;
+  MassLossFits fits;                    // of the pooled events of >= fitMinGrains
 };
 
 PooledEvents poolEvents(std::vector<PooledRun> runs, int fitMinGrains = 2, std::size_t bootstrap = 200,

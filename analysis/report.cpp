@@ -206,7 +206,7 @@ void rimEventsOf(const EnergySeries& s, Report& r, const ReportOptions& opt) {
   if (!r.rimEvents.ok()) return;
   const std::vector<RimEvent>& all = r.rimEvents.value->events;
   const double from = std::max(opt.rimEvents.fromS, r.time.front());
-  for (int n : {1, 2, 3, 5, 10, 20}) r.rimCountsByThreshold.emplace_back(n, eventsOfAtLeast(all, n, from).size());
+  r.rimCountsByThreshold = countsByThreshold(all);
   for (double gap : {0.5 * opt.rimEvents.gapS, opt.rimEvents.gapS, 2 * opt.rimEvents.gapS}) {
     RimEventOptions g = opt.rimEvents;
     g.gapS = gap;
@@ -217,24 +217,8 @@ void rimEventsOf(const EnergySeries& s, Report& r, const ReportOptions& opt) {
     } catch (const std::exception&) {  // (the same series as above: cannot fail here)
     }
   }
-  std::vector<double> sizes, energies;
-  for (const RimEvent& e : eventsOfAtLeast(all, r.rimFitMinGrains, from)) {
-    sizes.push_back(e.grainsLost);
-    if (e.potentialDropJ > 0) energies.push_back(e.potentialDropJ);
-  }
-  PowerLawOptions o;
-  o.minTail = 10;
-  o.bootstrap = opt.bootstrap;
-  o.seed = opt.seed + 4000;
-  r.rimSizeFit = attempt<PowerLawFit>([&] { return fitPowerLaw(sizes, o); });
-  note("mass-loss sizes, power law", r.rimSizeFit.error);
-  o.seed = opt.seed + 4100;
-  r.rimEnergyFit = attempt<PowerLawFit>([&] { return fitPowerLaw(energies, o); });
-  TruncatedParetoOptions t;
-  t.minTail = 10;
-  t.bootstrap = opt.bootstrap;
-  t.seed = opt.seed + 4200;
-  r.rimSizeTruncated = attempt<TruncatedParetoFit>([&] { return fitTruncatedPareto(sizes, t); });
+  r.rimFits = fitMassLoss(eventsOfAtLeast(all, r.rimFitMinGrains, from), opt.bootstrap, opt.seed + 4000);
+  note("mass-loss sizes, power law", r.rimFits.size.error);
 }
 
 }  // namespace
@@ -512,9 +496,7 @@ void addRimSlopeChanges(Report& r) {
   std::vector<double> drops;
   std::vector<long> spans;
   for (const RimEvent& e : r.rimEvents.value->events) {
-    // the frames report.json names: one gap before the first removal, the first after the last
-    const long before = std::max(0L, long(std::floor((e.tStart - gap) / dtFrame)));
-    const long after = long(std::ceil(e.tEnd / dtFrame));
+    const auto [before, after] = eventFrames(e, gap, dtFrame);  // the frames report.json names
     r.rimSlopeBeforeDeg.push_back(slopeAt(before));
     r.rimSlopeAfterDeg.push_back(slopeAt(after));
     if (e.grainsLost >= r.rimSlopeMinGrains && std::isfinite(r.rimSlopeBeforeDeg.back()) && std::isfinite(r.rimSlopeAfterDeg.back())) {
@@ -522,15 +504,10 @@ void addRimSlopeChanges(Report& r) {
       spans.push_back(after - before);
     }
   }
-  const auto meanAndHalfWidth = [](const std::vector<double>& v, double& mean, double& half) {
-    mean = half = 0;
-    if (v.empty()) return;
-    for (double x : v) mean += x;
-    mean /= double(v.size());
-    if (v.size() < 2) return;
-    double ss = 0;
-    for (double x : v) ss += (x - mean) * (x - mean);
-    half = 1.96 * std::sqrt(ss / double(v.size() - 1) / double(v.size()));
+  // mean and the half width of its 95 % interval, 1.96 standard errors
+  const auto meanAndHalfWidth = [](const std::vector<double>& v, double& m, double& half) {
+    m = v.empty() ? 0.0 : mean(v);
+    half = v.size() < 2 ? 0.0 : 1.96 * std::sqrt(variance(v) / double(v.size()));
   };
   r.rimSlopeEvents = drops.size();
   meanAndHalfWidth(drops, r.rimSlopeDropDeg, r.rimSlopeDropHalfWidthDeg);

@@ -26,14 +26,6 @@ namespace sp::analysis {
 
 inline constexpr int kReportSchemaVersion = 1;
 
-// The outcome of one analysis: a value, or why there is none.
-template <class T>
-struct Outcome {
-  std::optional<T> value;
-  std::string error;  // empty when value is set
-  bool ok() const { return value.has_value(); }
-};
-
 struct ReportOptions {
   int periods = 4;
   std::vector<double> periodTimes;  // boundaries; overrides periods when >= 2
@@ -161,9 +153,7 @@ struct Report {
   Outcome<RimEventResult> rimEvents;
   std::vector<double> pileMass;  // energy.csv's pile_mass (kg), when present
   int rimFitMinGrains = 2;
-  Outcome<PowerLawFit> rimSizeFit;               // grains lost, events >= rimFitMinGrains
-  Outcome<TruncatedParetoFit> rimSizeTruncated;  // the same, upper-truncated Pareto
-  Outcome<PowerLawFit> rimEnergyFit;             // E_p drop of those events (J)
+  MassLossFits rimFits;  // of the events of >= rimFitMinGrains (sizes: grains lost; drops: E_p, J)
   std::vector<std::pair<int, std::size_t>> rimCountsByThreshold;  // (min grains, events)
   // How the counts move with the gap that joins removals into one event:
   // (gap s, events of >= 1, >= 5 and >= 10 grains).

@@ -397,10 +397,10 @@ std::vector<Figure> reportFigures(const Report& r) {
       c.x.log = c.y.log = true;
       const Ccdf cc = empiricalCcdf(sizes, 400);
       c.series.push_back(ccdfSeries(cc, "events", 0));
-      if (r.rimSizeFit.ok())
-        c.series.push_back(powerLawLine(*r.rimSizeFit.value, cc,
-                                        "power law β=" + num(r.rimSizeFit.value->beta, 2) + " above " +
-                                            num(r.rimSizeFit.value->xmin, 2) + " grains",
+      if (r.rimFits.size.ok())
+        c.series.push_back(powerLawLine(*r.rimFits.size.value, cc,
+                                        "power law β=" + num(r.rimFits.size.value->beta, 2) + " above " +
+                                            num(r.rimFits.size.value->xmin, 2) + " grains",
                                         1));
       c.legend = LegendPosition::Bottom;
       figs.push_back({"mass_loss_sizes.png", c});

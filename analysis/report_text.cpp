@@ -223,17 +223,15 @@ std::string reportJson(const Report& r) {
                     {"waiting_s", number(e.waitingS)},
                     {"grains_lost", e.grainsLost},
                     {"potential_drop", number(e.potentialDropJ)}};
-        if (r.frameIntervalS > 0) {
-          // The frames around it: from one gap before its first removal (the
-          // slide that pushed the grains over the rim has begun by then) to
-          // the first frame after its last.
+        if (r.frameIntervalS > 0) {  // the frames around it (eventFrames)
           const auto frame = [](long k) {
             char name[40];
-            std::snprintf(name, sizeof name, "frames/frame_%06ld.vtu", std::max(0L, k));
+            std::snprintf(name, sizeof name, "frames/frame_%06ld.vtu", k);
             return std::string(name);
           };
-          one["frame_before"] = frame(long(std::floor((e.tStart - m.options.gapS) / r.frameIntervalS)));
-          one["frame_after"] = frame(long(std::ceil(e.tEnd / r.frameIntervalS)));
+          const auto [before, after] = eventFrames(e, m.options.gapS, r.frameIntervalS);
+          one["frame_before"] = frame(before);
+          one["frame_after"] = frame(after);
         }
         const std::size_t i = ev.size();
         if (i < r.rimSlopeBeforeDeg.size()) {
@@ -243,9 +241,9 @@ std::string reportJson(const Report& r) {
         ev.push_back(one);
       }
       o["events"] = ev;
-      o["size_power_law"] = section(r.rimSizeFit, powerLawJson);
-      o["size_truncated_pareto"] = section(r.rimSizeTruncated, truncatedJson);
-      o["potential_drop_power_law"] = section(r.rimEnergyFit, powerLawJson);
+      o["size_power_law"] = section(r.rimFits.size, powerLawJson);
+      o["size_truncated_pareto"] = section(r.rimFits.truncated, truncatedJson);
+      o["potential_drop_power_law"] = section(r.rimFits.potentialDrop, powerLawJson);
       if (!r.rimSlopeBeforeDeg.empty())
         o["slope_drop"] = {{"method", "the flank check's pile slope in frame_before minus frame_after, over the events of at least "
                                       "min_grains; control: every pair of fitted frames the events' median span apart; "
@@ -489,17 +487,17 @@ std::string reportMarkdown(const Report& r) {
             << r.rimCountsByGap[i].five << ", " << r.rimCountsByGap[i].ten;
         m << ".";
       }
-      if (r.rimSizeFit.ok())
-        m << " Sizes (grains lost, events of ≥ " << r.rimFitMinGrains << "): power-law tail β = " << num(r.rimSizeFit.value->beta)
-          << " " << ci(r.rimSizeFit.value->betaCI) << " above " << num(r.rimSizeFit.value->xmin) << " grains ("
-          << r.rimSizeFit.value->nTail << " events).";
-      else m << " Size power law: " << r.rimSizeFit.error << ".";
-      if (r.rimSizeTruncated.ok())
-        m << " Upper-truncated Pareto b = " << num(r.rimSizeTruncated.value->b) << " " << ci(r.rimSizeTruncated.value->bCI)
-          << " on [" << num(r.rimSizeTruncated.value->emin) << ", " << num(r.rimSizeTruncated.value->emax) << "] grains.";
-      if (r.rimEnergyFit.ok())
-        m << " Pile E_p drop per event: β = " << num(r.rimEnergyFit.value->beta) << " " << ci(r.rimEnergyFit.value->betaCI)
-          << " above " << num(r.rimEnergyFit.value->xmin) << " J.";
+      if (r.rimFits.size.ok())
+        m << " Sizes (grains lost, events of ≥ " << r.rimFitMinGrains << "): power-law tail β = " << num(r.rimFits.size.value->beta)
+          << " " << ci(r.rimFits.size.value->betaCI) << " above " << num(r.rimFits.size.value->xmin) << " grains ("
+          << r.rimFits.size.value->nTail << " events).";
+      else m << " Size power law: " << r.rimFits.size.error << ".";
+      if (r.rimFits.truncated.ok())
+        m << " Upper-truncated Pareto b = " << num(r.rimFits.truncated.value->b) << " " << ci(r.rimFits.truncated.value->bCI)
+          << " on [" << num(r.rimFits.truncated.value->emin) << ", " << num(r.rimFits.truncated.value->emax) << "] grains.";
+      if (r.rimFits.potentialDrop.ok())
+        m << " Pile E_p drop per event: β = " << num(r.rimFits.potentialDrop.value->beta) << " " << ci(r.rimFits.potentialDrop.value->betaCI)
+          << " above " << num(r.rimFits.potentialDrop.value->xmin) << " J.";
       if (r.rimSlopeEvents > 0)
         m << " The pile's slope (flank check) falls by " << num(r.rimSlopeDropDeg, 3) << "° ± " << num(r.rimSlopeDropHalfWidthDeg, 2)
           << "° over the " << r.rimSlopeEvents << " events of ≥ " << r.rimSlopeMinGrains << " grains (frame before to frame after; "

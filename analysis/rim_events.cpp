@@ -72,4 +72,53 @@ std::vector<RimEvent> eventsOfAtLeast(const std::vector<RimEvent>& all, int minG
   return out;
 }
 
+std::vector<std::pair<int, std::size_t>> countsByThreshold(const std::vector<RimEvent>& all) {
+  std::vector<std::pair<int, std::size_t>> counts;
+  for (int n : kMassLossThresholds) {
+    std::size_t c = 0;
+    for (const RimEvent& e : all) c += e.grainsLost >= n ? 1 : 0;
+    counts.emplace_back(n, c);
+  }
+  return counts;
+}
+
+namespace {
+template <class T, class F>
+Outcome<T> fitted(F&& fit) {
+  Outcome<T> o;
+  try {
+    o.value = fit();
+  } catch (const std::exception& e) {
+    o.error = e.what();
+  }
+  return o;
+}
+}  // namespace
+
+MassLossFits fitMassLoss(const std::vector<RimEvent>& events, std::size_t bootstrap, std::uint64_t seed) {
+  std::vector<double> sizes, drops;
+  for (const RimEvent& e : events) {
+    sizes.push_back(e.grainsLost);
+    if (e.potentialDropJ > 0) drops.push_back(e.potentialDropJ);
+  }
+  MassLossFits f;
+  PowerLawOptions o;
+  o.minTail = 10;
+  o.bootstrap = bootstrap;
+  o.seed = seed;
+  f.size = fitted<PowerLawFit>([&] { return fitPowerLaw(sizes, o); });
+  o.seed = seed + 100;
+  f.potentialDrop = fitted<PowerLawFit>([&] { return fitPowerLaw(drops, o); });
+  TruncatedParetoOptions t;
+  t.minTail = 10;
+  t.bootstrap = bootstrap;
+  t.seed = seed + 200;
+  f.truncated = fitted<TruncatedParetoFit>([&] { return fitTruncatedPareto(sizes, t); });
+  return f;
+}
+
+std::pair<long, long> eventFrames(const RimEvent& e, double gapS, double frameIntervalS) {
+  return {std::max(0L, long(std::floor((e.tStart - gapS) / frameIntervalS))), long(std::ceil(e.tEnd / frameIntervalS))};
+}
+
 }  // namespace sp::analysis

@@ -8,8 +8,14 @@
 // potential energy drop over it. The waiting time is the quiet time since
 // the previous event's last removal.
 #include <cstddef>
+#include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
+
+#include "analysis/power_law_fit.h"
+#include "analysis/stats.h"
+#include "analysis/truncated_pareto_fit.h"
 
 namespace sp::analysis {
 
@@ -41,5 +47,27 @@ RimEventResult detectRimEvents(std::span<const double> time, std::span<const dou
 /// taken again between the events kept (the first from fromS): how the
 /// count, the sizes and the waits move with the detection threshold.
 std::vector<RimEvent> eventsOfAtLeast(const std::vector<RimEvent>& all, int minGrains, double fromS);
+
+/// The size thresholds (grains) at which reports count the events.
+inline constexpr int kMassLossThresholds[] = {1, 2, 3, 5, 10, 20};
+/// (threshold, events of at least that many grains) at each of kMassLossThresholds.
+std::vector<std::pair<int, std::size_t>> countsByThreshold(const std::vector<RimEvent>& all);
+
+/// The fits of the sizes of `events` (the ones to fit, e.g. eventsOfAtLeast
+/// 2 grains): the continuous power law and the upper-truncated Pareto law of
+/// the grains lost, and the power law of the positive potential drops; at
+/// least 10 events in a tail, bootstrap intervals; seeds seed, seed + 100
+/// and seed + 200 (sizes, drops, truncated).
+struct MassLossFits {
+  Outcome<PowerLawFit> size;
+  Outcome<TruncatedParetoFit> truncated;
+  Outcome<PowerLawFit> potentialDrop;
+};
+MassLossFits fitMassLoss(const std::vector<RimEvent>& events, std::size_t bootstrap, std::uint64_t seed);
+
+/// The frames (frame k at k * frameIntervalS) that bracket an event: one
+/// gap before its first removal (the slide that pushed the grains over the
+/// rim has begun by then) and the first frame after its last.
+std::pair<long, long> eventFrames(const RimEvent& e, double gapS, double frameIntervalS);
 
 }  // namespace sp::analysis

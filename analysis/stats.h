@@ -1,6 +1,7 @@
 #pragma once
 // Small statistics helpers shared by the analysis algorithms (plain arrays).
 #include <cstddef>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -13,6 +14,14 @@ namespace sp::analysis {
 class AnalysisError : public std::runtime_error {
 public:
   using std::runtime_error::runtime_error;
+};
+
+// The outcome of one analysis: a value, or why there is none.
+template <class T>
+struct Outcome {
+  std::optional<T> value;
+  std::string error;  // empty when value is set
+  bool ok() const { return value.has_value(); }
 };
 
 double mean(std::span<const double> x);

@@ -190,14 +190,15 @@ int runPooledAnalyzeCommand(const AnalyzeOptions& options, const std::vector<std
     r.dir = d;
     const nlohmann::json& m = rep["mass_loss"];
     r.removalRatePerS = m.value("removal_rate_grains_per_s", 0.0);
-    double previousEnd = m.value("from_s", 0.0);
+    r.fromS = m.value("from_s", 0.0);
     for (const auto& e : m["events"]) {
-      r.grainsLost.push_back(e.value("grains_lost", 0));
-      r.potentialDropJ.push_back(e.value("potential_drop", 0.0));
-      if (r.grainsLost.back() >= 2) {
-        r.waitingS.push_back(e.value("t_start", 0.0) - previousEnd);
-        previousEnd = e.value("t_end", 0.0);
-      }
+      analysis::RimEvent x;
+      x.tStart = e.value("t_start", 0.0);
+      x.tEnd = e.value("t_end", 0.0);
+      x.duration = e.value("duration", 0.0);
+      x.grainsLost = e.value("grains_lost", 0);
+      x.potentialDropJ = e.value("potential_drop", 0.0);
+      r.events.push_back(x);
     }
     if (rep.contains("avalanches") && rep["avalanches"].contains("count")) r.kineticAvalanches = rep["avalanches"]["count"].get<std::size_t>();
     runs.push_back(std::move(r));

@@ -129,30 +129,38 @@ PooledRun runNamed(std::string dir) {
   return r;
 }
 
+// An event of `grains` grains at time t (1 s apart), its potential drop 1e-9 J a grain.
+RimEvent lost(int grains, double t) {
+  RimEvent e;
+  e.tStart = e.tEnd = t;
+  e.grainsLost = grains;
+  e.potentialDropJ = 1e-9 * grains;
+  return e;
+}
+
 // Pooling adds the runs' events: counts at each threshold are the sums, the
 // fits see the events of every run, and too few events are said, not fitted.
 TEST(PooledEvents, CountsAreTheSumsAndTheFitsSeeEveryRun) {
   PooledRun a = runNamed("a"), b = runNamed("b");
   for (int k = 0; k < 40; ++k) {
-    a.grainsLost.push_back(1 + k % 7);
-    a.potentialDropJ.push_back(1e-9 * (1 + k % 7));
-    b.grainsLost.push_back(1 + (3 * k) % 11);
-    b.potentialDropJ.push_back(1e-9 * (1 + (3 * k) % 11));
+    a.events.push_back(lost(1 + k % 7, k));
+    b.events.push_back(lost(1 + (3 * k) % 11, k));
   }
   const PooledEvents p = poolEvents({a, b}, 2, 50);
   std::size_t twoOrMore = 0;
-  for (int g : a.grainsLost) twoOrMore += g >= 2;
-  for (int g : b.grainsLost) twoOrMore += g >= 2;
+  for (const RimEvent& e : a.events) twoOrMore += e.grainsLost >= 2;
+  for (const RimEvent& e : b.events) twoOrMore += e.grainsLost >= 2;
   EXPECT_EQ(p.events, twoOrMore);
   ASSERT_EQ(p.countsByThreshold.front().first, 1);
   EXPECT_EQ(p.countsByThreshold.front().second, 80u);
-  EXPECT_TRUE(p.sizeFitError.empty()) << p.sizeFitError;
-  EXPECT_LE(p.truncated.emax, 11.0);
-  EXPECT_GE(p.truncated.emin, 2.0);
+  ASSERT_TRUE(p.fits.size.ok()) << p.fits.size.error;
+  ASSERT_TRUE(p.fits.truncated.ok()) << p.fits.truncated.error;
+  EXPECT_LE(p.fits.truncated.value->emax, 11.0);
+  EXPECT_GE(p.fits.truncated.value->emin, 2.0);
   EXPECT_NE(pooledMarkdown(p).find("| `b` | 40 |"), std::string::npos) << pooledMarkdown(p);
   PooledRun few;
-  few.grainsLost = {2, 3};
-  EXPECT_FALSE(poolEvents({few}).sizeFitError.empty());
+  few.events = {lost(2, 1), lost(3, 2)};
+  EXPECT_FALSE(poolEvents({few}).fits.size.error.empty());
 }
 
 }  // namespace
