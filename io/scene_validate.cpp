@@ -28,6 +28,11 @@ class Checker {
 
 bool finite(const Vec3d& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
+// Whether the disc of radius r around (x, y) lies in the domain's x and y range.
+bool discInDomain(const DomainBox& d, double x, double y, double r) {
+  return x - r >= d.minM.x && x + r <= d.maxM.x && y - r >= d.minM.y && y + r <= d.maxM.y;
+}
+
 // Bounds far beyond any sand pile that keep every derived quantity (masses,
 // energies, impact speeds, stable steps) finite in double: a grain faster than
 // kMaxSpeed or a gravity beyond kMaxGravity overflowed the energies.
@@ -115,9 +120,7 @@ void checkFill(Checker& c, const Scene& s) {
     c.fail("fill.source.kind", "\"apex\" drops grains onto the pile from above: it needs funnel.enabled false");
   c.require(src.dropHeightM >= 0 && src.dropHeightM <= 1, "fill.source.drop_height_m", ">= 0 and <= 1 m", src.dropHeightM);
   c.require(src.radiusM >= 0 && src.radiusM <= 1, "fill.source.radius_m", ">= 0 and <= 1 m", src.radiusM);
-  const DomainBox& d = s.domain;
-  if (src.kind == FillSourceKind::Apex && !(src.centreXM - src.radiusM >= d.minM.x && src.centreXM + src.radiusM <= d.maxM.x &&
-                                            src.centreYM - src.radiusM >= d.minM.y && src.centreYM + src.radiusM <= d.maxM.y))
+  if (src.kind == FillSourceKind::Apex && !discInDomain(s.domain, src.centreXM, src.centreYM, src.radiusM))
     c.fail("fill.source", "the source disc (centre_x_m, centre_y_m, radius_m) must lie inside the domain's x and y range");
   if (!s.hasExplicitGrains && f.layers.empty())
     c.fail("fill.layers", "must list at least one layer (with grain_count >= 1 or height_m > 0) unless the scene lists "
@@ -150,8 +153,7 @@ void checkPlate(Checker& c, const Scene& s) {
   c.require(std::isfinite(p.centreXM), "plate.centre_x_m", "a finite number of m", p.centreXM);
   c.require(std::isfinite(p.centreYM), "plate.centre_y_m", "a finite number of m", p.centreYM);
   const DomainBox& d = s.domain;
-  if (p.bounded() && !(p.centreXM - p.radiusM >= d.minM.x && p.centreXM + p.radiusM <= d.maxM.x &&
-                       p.centreYM - p.radiusM >= d.minM.y && p.centreYM + p.radiusM <= d.maxM.y))
+  if (p.bounded() && !discInDomain(d, p.centreXM, p.centreYM, p.radiusM))
     c.fail("plate", "the plate (centre_x_m, centre_y_m, radius_m) must lie inside the domain's x and y range");
   if (p.bounded() && !(d.minM.z < 0))
     c.fail("domain.min_m", "with a bounded plate the domain must reach below z = 0 (min z < 0), so that grains falling "
