@@ -21,6 +21,7 @@ sandpile_add_library(sandpile_analysis
     angle_of_repose.cpp
     pile_compare.cpp
     report.cpp
+    rim_slope.cpp
     report_text.cpp
   DEPS Eigen3::Eigen PkgConfig::FFTW3 nlohmann_json::nlohmann_json)
 

@@ -160,4 +160,37 @@ AngleOfRepose fitAngleOfRepose(const GrainPositions& g, const AngleOptions& opt)
   return a;
 }
 
+std::vector<double> wedgeAnglesDeg(const GrainPositions& g, const AngleOfRepose& geometry, std::size_t n, double widthRad,
+                                   const AngleOptions& opt) {
+  const std::size_t count = g.x.size();
+  if (g.y.size() != count || g.z.size() != count || (!g.region.empty() && g.region.size() != count))
+    throw AnalysisError("wedge angles: position arrays differ in length");
+  std::vector<double> r, phi, z;
+  for (std::size_t i = 0; i < count; ++i) {
+    if (opt.region >= 0 && !g.region.empty() && g.region[i] != opt.region) continue;
+    if (!std::isfinite(g.x[i]) || !std::isfinite(g.y[i]) || !std::isfinite(g.z[i])) continue;
+    r.push_back(std::hypot(g.x[i] - geometry.apexX, g.y[i] - geometry.apexY));
+    phi.push_back(std::atan2(g.y[i] - geometry.apexY, g.x[i] - geometry.apexX));
+    z.push_back(g.z[i]);
+  }
+  std::vector<double> angles(n, std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t w = 0; w < n; ++w) {
+    const double centre = -std::numbers::pi + 2 * std::numbers::pi * static_cast<double>(w) / static_cast<double>(n);
+    std::vector<double> wr, wp, wz;
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      const double off = std::remainder(phi[i] - centre, 2 * std::numbers::pi);  // -pi .. pi
+      if (std::abs(off) >= 0.5 * widthRad) continue;
+      wr.push_back(r[i]);
+      wp.push_back(phi[i]);
+      wz.push_back(z[i]);
+    }
+    try {
+      const LineFit f = fitFlank(surfaceProfile(wr, wp, wz, geometry.radius, geometry.grainSpacing, opt), geometry.radius, opt);
+      angles[w] = toDeg(std::atan(-f.slope));
+    } catch (const AnalysisError&) {
+    }
+  }
+  return angles;
+}
+
 }  // namespace sp::analysis

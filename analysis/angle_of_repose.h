@@ -47,4 +47,13 @@ struct AngleOfRepose {
 // profile too short to fit.
 AngleOfRepose fitAngleOfRepose(const GrainPositions& g, const AngleOptions& opt = {});
 
+// The flank's angle in n azimuthal wedges about the axis of a given fit,
+// with its foot radius and grain spacing: two frames measured with one
+// geometry share their surface cells, so their difference is where the
+// surface itself changed, not the wander of the axis or the foot. Wedge w is
+// centred at azimuth -pi + 2 pi w / n and widthRad wide; NaN where a wedge
+// has fewer than 3 surface points on the flank.
+std::vector<double> wedgeAnglesDeg(const GrainPositions& g, const AngleOfRepose& geometry, std::size_t n, double widthRad,
+                                   const AngleOptions& opt = {});
+
 }  // namespace sp::analysis

@@ -15,6 +15,32 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 
 bool inPile(const FrameGrains& g, std::size_t i) { return g.region.empty() || g.region[i] == 2; }
 
+GrainPositions pileGrains(const FrameGrains& g) {
+  GrainPositions p;
+  for (std::size_t i = 0; i < g.x.size(); ++i)
+    if (inPile(g, i)) {
+      p.x.push_back(g.x[i]);
+      p.y.push_back(g.y[i]);
+      p.z.push_back(g.z[i]);
+    }
+  return p;
+}
+
+AngleOfRepose geometryOf(const FlankFrame& f) {
+  AngleOfRepose a;
+  a.apexX = f.apexX;
+  a.apexY = f.apexY;
+  a.radius = f.radius;
+  a.grainSpacing = f.grainSpacing;
+  return a;
+}
+
+std::vector<double> wedgeAngles(const GrainPositions& p, const FlankFrame& geometry, const FlankOptions& opt) {
+  AngleOptions ao = opt.angle;
+  ao.region = -1;  // already the pile grains
+  return wedgeAnglesDeg(p, geometryOf(geometry), opt.wedges, opt.wedgeWidthDeg * kDeg, ao);
+}
+
 void checkFrame(const FrameGrains& g) {
   const std::size_t n = g.x.size();
   if (g.y.size() != n || g.z.size() != n || g.id.size() != n || (!g.region.empty() && g.region.size() != n))
@@ -26,13 +52,7 @@ FlankFrame measureFlankFrame(const FrameGrains& g, const FlankOptions& opt) {
   checkFrame(g);
   FlankFrame f;
   f.time = g.time;
-  GrainPositions p;
-  for (std::size_t i = 0; i < g.x.size(); ++i)
-    if (inPile(g, i)) {
-      p.x.push_back(g.x[i]);
-      p.y.push_back(g.y[i]);
-      p.z.push_back(g.z[i]);
-    }
+  const GrainPositions p = pileGrains(g);
   f.pileGrains = p.x.size();
   try {
     AngleOptions ao = opt.angle;
@@ -49,6 +69,7 @@ FlankFrame measureFlankFrame(const FrameGrains& g, const FlankOptions& opt) {
     f.grainSpacing = a.grainSpacing;
     f.radius = a.radius;
     f.height = a.height;
+    f.wedgeAnglesDeg = wedgeAngles(p, f, opt);
   } catch (const std::exception& e) {
     f.angleError = e.what();
   }
@@ -73,17 +94,29 @@ FlankInterval compareFlankFrames(const FrameGrains& a, const FlankFrame& fa, con
   const double theta = ref.angleDeg * kDeg;
   const double c = std::cos(theta), s = std::sin(theta);
   iv.moveThreshold = opt.moveThresholdSpacings * ref.grainSpacing;
+  if (opt.wedges > 0) {
+    const std::vector<double> wa = &ref == &fa ? fa.wedgeAnglesDeg : wedgeAngles(pileGrains(a), ref, opt);
+    const std::vector<double> wb = &ref == &fb ? fb.wedgeAnglesDeg : wedgeAngles(pileGrains(b), ref, opt);
+    iv.wedgeChangeDeg.assign(opt.wedges, kFlankNaN);
+    for (std::size_t w = 0; w < opt.wedges && w < wa.size() && w < wb.size(); ++w) iv.wedgeChangeDeg[w] = wb[w] - wa[w];
+  }
   std::unordered_map<long long, std::size_t> where;
   where.reserve(b.id.size());
-  for (std::size_t j = 0; j < b.id.size(); ++j)
-    if (inPile(b, j)) where.emplace(b.id[j], j);
+  for (std::size_t j = 0; j < b.id.size(); ++j) where.emplace(b.id[j], j);
   for (std::size_t i = 0; i < a.id.size(); ++i) {
     if (!inPile(a, i)) continue;
     const auto it = where.find(a.id[i]);
-    if (it == where.end()) continue;
+    const double rx = a.x[i] - ref.apexX, ry = a.y[i] - ref.apexY, r = std::hypot(rx, ry);
+    if (a.z[i] >= 0 && (it == where.end() || b.z[it->second] < 0)) {
+      ++iv.lostGrains;
+      if (r > 1e-12) {
+        iv.lostCos += rx / r;
+        iv.lostSin += ry / r;
+      }
+    }
+    if (it == where.end() || !inPile(b, it->second)) continue;
     const std::size_t j = it->second;
     ++iv.compared;
-    const double rx = a.x[i] - ref.apexX, ry = a.y[i] - ref.apexY, r = std::hypot(rx, ry);
     const double dx = b.x[j] - a.x[i], dy = b.y[j] - a.y[i], dz = b.z[j] - a.z[i];
     // on the axis every horizontal direction is outward
     const double dr = r > 1e-12 ? (dx * rx + dy * ry) / r : std::hypot(dx, dy);

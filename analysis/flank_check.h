@@ -50,6 +50,8 @@ struct FlankOptions {
   double moveThresholdSpacings = 1.0;  // downslope displacement that counts as moved, in grain spacings
   double k = 3.0;                      // moved-count threshold: running median + k * sigma
   std::size_t baselineIntervals = 7;   // the running median's window, in frame intervals
+  std::size_t wedges = 16;       // azimuthal wedges for the local slope (FlankFrame::wedgeAnglesDeg)
+  double wedgeWidthDeg = 90;     // each wedge's width
   double minSlopeDropDeg = 0.5;
   double slopeDropSigmas = 2.0;
   // the per-frame angle fit (pile grains: region 2); a pile of fewer grains
@@ -70,6 +72,10 @@ struct FlankFrame {
   bool angleOk = false;
   double angleDeg = kFlankNaN, angleStdErrDeg = kFlankNaN;
   double apexX = kFlankNaN, apexY = kFlankNaN, grainSpacing = kFlankNaN, radius = kFlankNaN, height = kFlankNaN;
+  // the flank's angle in FlankOptions::wedges azimuthal wedges with this
+  // fit's geometry (wedgeAnglesDeg), NaN where too few points: the local
+  // slope a slide changes
+  std::vector<double> wedgeAnglesDeg;
   std::string angleError;  // why there is no angle
 };
 
@@ -80,6 +86,15 @@ struct FlankInterval {
   std::size_t movedDown = 0;      // of them, moved down the flank by more than moveThreshold
   double moveThreshold = kFlankNaN;  // m
   double movedBaseline = kFlankNaN, movedThreshold = kFlankNaN;  // the running median and the event threshold
+  // Pile grains above the floor (z >= 0) at t0 that at t1 have left it (fallen
+  // below z = 0 or removed): on a plate, the grains lost over its rim; with
+  // the sum of their azimuths' unit vectors about t0's axis (the reference
+  // frame's), whose direction says from which side of the pile they went.
+  std::size_t lostGrains = 0;
+  double lostCos = 0, lostSin = 0;
+  // per wedge, its angle at t1 minus at t0, both measured with the reference
+  // frame's geometry (one set of surface cells; NaN where either has no fit)
+  std::vector<double> wedgeChangeDeg;
   double slopeChangeDeg = kFlankNaN;     // angle(t1) - angle(t0), when both were fitted
   double slopeDropLimitDeg = kFlankNaN;  // a drop larger than this is a slope event
   bool massEvent = false, slopeDrop = false;

@@ -1,6 +1,7 @@
 #include "analysis/pooled_events.h"
 
 #include <algorithm>
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -32,6 +33,20 @@ PooledEvents poolEvents(std::vector<PooledRun> runs, int fitMinGrains, std::size
     p.medianWaitingS = median(waits);
   }
   p.fits = fitMassLoss(kept, bootstrap, seed + 5000);
+  std::vector<double> before, after, drop;
+  std::vector<MeanInterval> controls;
+  for (const PooledRun& r : p.runs) {
+    for (std::size_t i = 0; i < r.wedgeBeforeDeg.size() && i < r.wedgeDropDeg.size(); ++i) {
+      before.push_back(r.wedgeBeforeDeg[i]);
+      drop.push_back(r.wedgeDropDeg[i]);
+      after.push_back(r.wedgeBeforeDeg[i] - r.wedgeDropDeg[i]);
+    }
+    controls.push_back(r.wedgeControl);
+  }
+  p.wedgeBefore = meanInterval(before);
+  p.wedgeAfter = meanInterval(after);
+  p.wedgeDrop = meanInterval(drop);
+  p.wedgeControl = combineMeanIntervals(controls);
   return p;
 }
 
@@ -73,6 +88,18 @@ std::string pooledJson(const PooledEvents& p) {
     j["potential_drop_power_law"] = {{"beta", d->beta}, {"beta_ci", interval(d->betaCI)}, {"xmin", d->xmin}, {"n_tail", d->nTail}};
   else
     j["potential_drop_power_law"] = {{"error", f.potentialDrop.error}};
+  if (p.wedgeDrop.n > 0) {
+    const auto mi = [](const MeanInterval& m) { return Json{{"n", m.n}, {"mean_deg", m.mean}, {"ci95_half_width_deg", m.halfWidth()}}; };
+    j["slope_drop_wedge"] = {{"method", "each run's events of at least min_grains with a measured wedge (report.json mass_loss events: "
+                                        "wedge_slope_before_deg, wedge_slope_after_deg), pooled: theta_m the wedge's angle before, "
+                                        "theta_r after, delta their difference; mean and 95 % Student-t interval; the runs' controls "
+                                        "recombined from their pairs' means and spreads"},
+                             {"min_grains", p.runs.empty() ? 0 : p.runs.front().slopeMinGrains},
+                             {"theta_m", mi(p.wedgeBefore)},
+                             {"theta_r", mi(p.wedgeAfter)},
+                             {"delta", mi(p.wedgeDrop)},
+                             {"control", mi(p.wedgeControl)}};
+  }
   return j.dump(2) + "\n";
 }
 
@@ -108,6 +135,13 @@ std::string pooledMarkdown(const PooledEvents& p) {
       << formatNumber(d->xmin, 3) << " J (" << d->nTail << " events).\n";
   else
     m << "- E_p drop power law: " << f.potentialDrop.error << ".\n";
+  if (p.wedgeDrop.n > 0) {
+    const auto mi = [](const MeanInterval& v) { return formatNumber(v.mean, 3) + "° ± " + formatNumber(v.halfWidth(), 2) + "°"; };
+    m << "- The local slope of the events of ≥ " << (p.runs.empty() ? 0 : p.runs.front().slopeMinGrains)
+      << " grains, in the 90° wedge their lost grains left from (" << p.wedgeDrop.n << " events): θ_m " << mi(p.wedgeBefore)
+      << " before, θ_r " << mi(p.wedgeAfter) << " after, δ = " << mi(p.wedgeDrop) << " (the same rule on quiet pairs of frames: "
+      << mi(p.wedgeControl) << ", " << p.wedgeControl.n << " pairs; 95 % intervals).\n";
+  }
   return m.str();
 }
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "analysis/rim_events.h"
+#include "analysis/stats.h"
 
 namespace sp::analysis {
 
@@ -18,7 +19,15 @@ struct PooledRun {
   double fromS = 0;                   // where its events were counted from
   double removalRatePerS = 0;
   std::size_t kineticAvalanches = 0;  // the kinetic-energy definition's events
+  // The local slope of its events of >= slopeMinGrains (report.json
+  // mass_loss.slope_drop.wedge, Report::rimWedge*): per event with a
+  // measured wedge, the angle before (theta_m) and the drop (delta); and the
+  // run's control (mean, 95 % half width, pairs).
+  int slopeMinGrains = 0;
+  std::vector<double> wedgeBeforeDeg, wedgeDropDeg;
+  MeanInterval wedgeControl;
 };
+
 
 struct PooledEvents {
   std::vector<PooledRun> runs;
@@ -28,6 +37,9 @@ struct PooledEvents {
   // between a run's events of >= fitMinGrains (eventsOfAtLeast), pooled
   double meanWaitingS = 0, medianWaitingS = 0;
   MassLossFits fits;                    // of the pooled events of >= fitMinGrains
+  // the runs' local slopes pooled: theta_m, theta_r = theta_m - delta, delta,
+  // and the controls pooled (their pairs' mean and spread recombined)
+  MeanInterval wedgeBefore, wedgeAfter, wedgeDrop, wedgeControl;
 };
 
 PooledEvents poolEvents(std::vector<PooledRun> runs, int fitMinGrains = 2, std::size_t bootstrap = 200,

@@ -484,46 +484,4 @@ Report buildReport(const EnergySeries* series, const std::string& energyError, c
   return r;
 }
 
-void addRimSlopeChanges(Report& r) {
-  if (!r.rimEvents.ok() || !r.flank.ok() || r.frameIntervalS <= 0) return;
-  const std::vector<FlankFrame>& frames = r.flank.value->frames;
-  const double dtFrame = r.frameIntervalS;
-  const auto slopeAt = [&](long k) {
-    if (k < 0 || std::size_t(k) >= frames.size() || !frames[std::size_t(k)].angleOk) return std::nan("");
-    return frames[std::size_t(k)].angleDeg;
-  };
-  const double gap = r.rimEvents.value->options.gapS;
-  std::vector<double> drops;
-  std::vector<long> spans;
-  for (const RimEvent& e : r.rimEvents.value->events) {
-    const auto [before, after] = eventFrames(e, gap, dtFrame);  // the frames report.json names
-    r.rimSlopeBeforeDeg.push_back(slopeAt(before));
-    r.rimSlopeAfterDeg.push_back(slopeAt(after));
-    if (e.grainsLost >= r.rimSlopeMinGrains && std::isfinite(r.rimSlopeBeforeDeg.back()) && std::isfinite(r.rimSlopeAfterDeg.back())) {
-      drops.push_back(r.rimSlopeBeforeDeg.back() - r.rimSlopeAfterDeg.back());
-      spans.push_back(after - before);
-    }
-  }
-  // mean and the half width of its 95 % interval, 1.96 standard errors
-  const auto meanAndHalfWidth = [](const std::vector<double>& v, double& m, double& half) {
-    m = v.empty() ? 0.0 : mean(v);
-    half = v.size() < 2 ? 0.0 : 1.96 * std::sqrt(variance(v) / double(v.size()));
-  };
-  r.rimSlopeEvents = drops.size();
-  meanAndHalfWidth(drops, r.rimSlopeDropDeg, r.rimSlopeDropHalfWidthDeg);
-  if (spans.empty()) return;
-  // The control: every pair of fitted frames the events' median span apart,
-  // from the start of the counted events on.
-  std::sort(spans.begin(), spans.end());
-  const long span = spans[spans.size() / 2];
-  std::vector<double> control;
-  const long first = long(std::ceil(r.rimEvents.value->options.fromS / dtFrame));
-  for (long k = first; k + span < long(frames.size()); ++k) {
-    const double a = slopeAt(k), b = slopeAt(k + span);
-    if (std::isfinite(a) && std::isfinite(b)) control.push_back(a - b);
-  }
-  r.rimSlopeControlPairs = control.size();
-  meanAndHalfWidth(control, r.rimSlopeControlDeg, r.rimSlopeControlHalfWidthDeg);
-}
-
 }  // namespace sp::analysis

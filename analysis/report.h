@@ -165,15 +165,27 @@ struct Report {
   // With the flank check's per-frame slope: the pile's slope in the frames
   // before and after each mass-loss event (NaN where a frame has no fit),
   // and over the events of at least rimSlopeMinGrains the mean drop with a
-  // 95 % interval (mean +- 1.96 standard errors) against the same over all
+  // 95 % Student-t interval against the same over all
   // pairs of frames as far apart (the noise of the slope fit): the angle an
   // event releases, delta = theta_before - theta_after.
   std::vector<double> rimSlopeBeforeDeg, rimSlopeAfterDeg;  // per event, as rimEvents
   int rimSlopeMinGrains = 10;
-  std::size_t rimSlopeEvents = 0;
-  double rimSlopeDropDeg = 0, rimSlopeDropHalfWidthDeg = 0;
-  double rimSlopeControlDeg = 0, rimSlopeControlHalfWidthDeg = 0;
-  std::size_t rimSlopeControlPairs = 0;
+  MeanInterval rimSlopeDrop, rimSlopeControl;  // deg; n: events, pairs
+  // The same in the azimuthal wedge (FlankOptions::wedges, wedgeAnglesDeg)
+  // nearest the direction in which the event's grains left the plate (the
+  // sum of their azimuths' unit vectors, FlankInterval::lostCos/lostSin, from
+  // the frame before to the frame after): a slide is a tongue of one flank,
+  // which the pile's mean slope averages away over the sides it did not
+  // touch. Before: the wedge's angle in the frame before (theta_m); the drop
+  // (delta): the sum of its changes over the intervals between, each
+  // measured with one geometry (FlankInterval::wedgeChangeDeg: only the
+  // surface that changed counts); after: before less the drop (theta_r).
+  // Over the events of at least rimSlopeMinGrains, against the same rule on
+  // every pair of frames as far apart that overlaps no such event and saw a
+  // grain leave (what a grain or two falling over the rim takes away).
+  std::vector<int> rimWedgeOfEvent;                         // per event, as rimEvents; -1: no grain seen leaving
+  std::vector<double> rimWedgeBeforeDeg, rimWedgeAfterDeg;  // per event, NaN where not fitted
+  MeanInterval rimWedgeBefore, rimWedgeAfter, rimWedgeDrop, rimWedgeControl;  // deg; n: events, pairs
   std::vector<EventEffects> avalancheEffects;  // one per event, in order
   bool avalancheRimColumns = false;            // energy.csv has removed_grains and pile_mass
   double rimFallS = 0;                         // ReportOptions::rimFallS as used

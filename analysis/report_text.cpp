@@ -238,6 +238,11 @@ std::string reportJson(const Report& r) {
           one["slope_before_deg"] = number(r.rimSlopeBeforeDeg[i]);
           one["slope_after_deg"] = number(r.rimSlopeAfterDeg[i]);
         }
+        if (i < r.rimWedgeOfEvent.size() && r.rimWedgeOfEvent[i] >= 0) {
+          one["loss_wedge"] = r.rimWedgeOfEvent[i];
+          one["wedge_slope_before_deg"] = number(r.rimWedgeBeforeDeg[i]);
+          one["wedge_slope_after_deg"] = number(r.rimWedgeAfterDeg[i]);
+        }
         ev.push_back(one);
       }
       o["events"] = ev;
@@ -247,14 +252,32 @@ std::string reportJson(const Report& r) {
       if (!r.rimSlopeBeforeDeg.empty())
         o["slope_drop"] = {{"method", "the flank check's pile slope in frame_before minus frame_after, over the events of at least "
                                       "min_grains; control: every pair of fitted frames the events' median span apart; "
-                                      "mean +- 1.96 standard errors"},
+                                      "mean and 95 % Student-t interval"},
                            {"min_grains", r.rimSlopeMinGrains},
-                           {"events", r.rimSlopeEvents},
-                           {"mean_deg", number(r.rimSlopeDropDeg)},
-                           {"ci95_half_width_deg", number(r.rimSlopeDropHalfWidthDeg)},
-                           {"control_mean_deg", number(r.rimSlopeControlDeg)},
-                           {"control_ci95_half_width_deg", number(r.rimSlopeControlHalfWidthDeg)},
-                           {"control_pairs", r.rimSlopeControlPairs}};
+                           {"events", r.rimSlopeDrop.n},
+                           {"mean_deg", number(r.rimSlopeDrop.mean)},
+                           {"ci95_half_width_deg", number(r.rimSlopeDrop.halfWidth())},
+                           {"control_mean_deg", number(r.rimSlopeControl.mean)},
+                           {"control_ci95_half_width_deg", number(r.rimSlopeControl.halfWidth())},
+                           {"control_pairs", r.rimSlopeControl.n},
+                           {"wedge",
+                            {{"method", "the same in the 90-degree azimuthal wedge (16, wedge w centred at azimuth -180 + 22.5 w deg "
+                                        "about the apex axis) nearest the direction the event's lost grains left in (the sum of "
+                                        "their azimuths' unit vectors): before (theta_m) is its angle in frame_before, the drop "
+                                        "(delta) the sum of its changes over the frame intervals between, each measured with one "
+                                        "geometry (axis, foot, surface cells), after (theta_r) before less the drop; control: the "
+                                        "same rule on every pair of frames as far apart that overlaps no counted event and saw a "
+                                        "grain leave"},
+                             {"events", r.rimWedgeDrop.n},
+                             {"before_mean_deg", number(r.rimWedgeBefore.mean)},
+                             {"before_ci95_half_width_deg", number(r.rimWedgeBefore.halfWidth())},
+                             {"after_mean_deg", number(r.rimWedgeAfter.mean)},
+                             {"after_ci95_half_width_deg", number(r.rimWedgeAfter.halfWidth())},
+                             {"drop_mean_deg", number(r.rimWedgeDrop.mean)},
+                             {"drop_ci95_half_width_deg", number(r.rimWedgeDrop.halfWidth())},
+                             {"control_mean_deg", number(r.rimWedgeControl.mean)},
+                             {"control_ci95_half_width_deg", number(r.rimWedgeControl.halfWidth())},
+                             {"control_pairs", r.rimWedgeControl.n}}}};
     });
   j["angle_of_repose"] = section(r.angle, [](Json& o, const AngleOfRepose& a) {
     o["method"] = "line fit of the surface profile (per radial bin, the mean over azimuthal cells of the highest grain centre) over 0.15..0.85 of the radius of the fitted cone's foot";
@@ -498,11 +521,15 @@ std::string reportMarkdown(const Report& r) {
       if (r.rimFits.potentialDrop.ok())
         m << " Pile E_p drop per event: β = " << num(r.rimFits.potentialDrop.value->beta) << " " << ci(r.rimFits.potentialDrop.value->betaCI)
           << " above " << num(r.rimFits.potentialDrop.value->xmin) << " J.";
-      if (r.rimSlopeEvents > 0)
-        m << " The pile's slope (flank check) falls by " << num(r.rimSlopeDropDeg, 3) << "° ± " << num(r.rimSlopeDropHalfWidthDeg, 2)
-          << "° over the " << r.rimSlopeEvents << " events of ≥ " << r.rimSlopeMinGrains << " grains (frame before to frame after; "
-          << "between any two frames as far apart: " << num(r.rimSlopeControlDeg, 3) << "° ± " << num(r.rimSlopeControlHalfWidthDeg, 2)
-          << "°, " << r.rimSlopeControlPairs << " pairs).";
+      const auto pm = [](const MeanInterval& v) { return num(v.mean, 3) + "° ± " + num(v.halfWidth(), 2) + "°"; };
+      if (r.rimSlopeDrop.n > 0)
+        m << " The pile's slope (flank check) falls by " << pm(r.rimSlopeDrop) << " over the " << r.rimSlopeDrop.n << " events of ≥ "
+          << r.rimSlopeMinGrains << " grains (frame before to frame after; between any two frames as far apart: " << pm(r.rimSlopeControl)
+          << ", " << r.rimSlopeControl.n << " pairs).";
+      if (r.rimWedgeDrop.n > 0)
+        m << " In the 90° wedge the lost grains left from, the slope stands at " << pm(r.rimWedgeBefore) << " before the event (θ_m) and "
+          << pm(r.rimWedgeAfter) << " after it (θ_r): δ = " << pm(r.rimWedgeDrop) << " over " << r.rimWedgeDrop.n
+          << " events (the same rule on quiet pairs of frames: " << pm(r.rimWedgeControl) << ", " << r.rimWedgeControl.n << " pairs).";
       m << "\n";
       fig("plate_mass.png");
       fig("mass_loss_sizes.png");

@@ -50,6 +50,56 @@ double quantileSorted(std::span<const double> sorted, double q) {
   return sorted[i] * (1 - f) + sorted[j] * f;
 }
 
+namespace {
+// Two-sided 95 % quantiles of Student's t for 1..30 degrees of freedom.
+constexpr double kT95[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
+                           2.201,  2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
+                           2.080,  2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
+}  // namespace
+
+double t95(std::size_t dof) {
+  if (dof == 0) return std::numeric_limits<double>::infinity();
+  if (dof <= 30) return kT95[dof - 1];
+  // the normal quantile and the first two terms of the Cornish-Fisher
+  // expansion in 1 / dof (within 1e-4 of the exact quantile beyond 30)
+  const double z = 1.959964, z3 = z * z * z, z5 = z3 * z * z, v = double(dof);
+  return z + (z3 + z) / (4.0 * v) + (5 * z5 + 16 * z3 + 3 * z) / (96.0 * v * v);
+}
+
+MeanInterval meanInterval(std::span<const double> x) {
+  MeanInterval m;
+  m.n = x.size();
+  if (x.empty()) return m;
+  m.mean = mean(x);
+  const double half = x.size() >= 2 ? t95(x.size() - 1) * std::sqrt(variance(x) / double(x.size())) : std::numeric_limits<double>::infinity();
+  m.low = m.mean - half;
+  m.high = m.mean + half;
+  return m;
+}
+
+MeanInterval combineMeanIntervals(std::span<const MeanInterval> parts) {
+  MeanInterval c;
+  double sum = 0;
+  for (const MeanInterval& p : parts) {
+    c.n += p.n;
+    sum += double(p.n) * p.mean;
+  }
+  if (c.n == 0) return c;
+  c.mean = sum / double(c.n);
+  double ss = 0;
+  for (const MeanInterval& p : parts) {
+    if (p.n >= 2) {  // the sample's standard deviation, back from its half width
+      const double sd = p.halfWidth() / t95(p.n - 1) * std::sqrt(double(p.n));
+      ss += (double(p.n) - 1) * sd * sd;
+    }
+    ss += double(p.n) * (p.mean - c.mean) * (p.mean - c.mean);
+  }
+  const double half = c.n >= 2 ? t95(c.n - 1) * std::sqrt(ss / double(c.n - 1) / double(c.n)) : std::numeric_limits<double>::infinity();
+  c.low = c.mean - half;
+  c.high = c.mean + half;
+  return c;
+}
+
 LineFit fitLine(std::span<const double> x, std::span<const double> y) {
   if (x.size() != y.size()) throw AnalysisError("fitLine: x and y differ in length");
   const std::size_t n = x.size();

@@ -32,6 +32,22 @@ double mad(std::span<const double> x);
 // Linear-interpolated quantile of SORTED data, q in [0,1].
 double quantileSorted(std::span<const double> sorted, double q);
 
+// Two-sided 95 % quantile of Student's t with dof degrees of freedom
+// (a table to 30, then the Cornish-Fisher expansion; infinite for 0).
+double t95(std::size_t dof);
+
+// A mean with its 95 % Student-t interval (infinite for n < 2).
+struct MeanInterval {
+  std::size_t n = 0;
+  double mean = 0, low = 0, high = 0;
+  double halfWidth() const { return 0.5 * (high - low); }
+};
+MeanInterval meanInterval(std::span<const double> x);
+// Several samples' intervals as one over all their values: the pooled sum of
+// squares is each sample's own (from its interval) plus n times its mean's
+// offset from the pooled mean.
+MeanInterval combineMeanIntervals(std::span<const MeanInterval> parts);
+
 struct LineFit {
   double slope = 0, intercept = 0;
   double slopeStdErr = 0, interceptStdErr = 0;

@@ -7,27 +7,6 @@
 #include "analysis/stats.h"
 
 namespace sp::analysis {
-namespace {
-
-// Two-sided 95 % quantiles of Student's t for 1..30 degrees of freedom.
-constexpr double kT95[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
-                           2.201,  2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
-                           2.080,  2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
-
-double t95(std::size_t dof) { return dof == 0 ? std::numeric_limits<double>::infinity() : dof <= 30 ? kT95[dof - 1] : 1.96; }
-
-}  // namespace
-
-MeanInterval meanInterval(std::span<const double> x) {
-  MeanInterval m;
-  m.n = x.size();
-  if (x.empty()) return m;
-  m.mean = mean(x);
-  const double half = x.size() >= 2 ? t95(x.size() - 1) * std::sqrt(variance(x) / double(x.size())) : std::numeric_limits<double>::infinity();
-  m.low = m.mean - half;
-  m.high = m.mean + half;
-  return m;
-}
 
 TiltHysteresis detectTiltEvents(std::span<const double> t, std::span<const double> e, const GravityTilt& tilt,
                                 double grainWeightTimesSizeJ, const TiltOptions& o) {

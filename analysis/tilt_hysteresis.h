@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/stats.h"
 #include "solver/scene.h"
 
 namespace sp::analysis {
@@ -34,11 +35,6 @@ struct TiltOptions {
   double minDurationS = 0.005; // shorter excursions are noise
 };
 
-struct MeanInterval {
-  std::size_t n = 0;
-  double mean = 0, low = 0, high = 0;  // 95 % Student-t interval of the mean (n >= 2)
-};
-
 struct TiltHysteresis {
   GravityTilt tilt;  // the run's (scene.gravity_tilt)
   double thresholdJ = 0;
@@ -52,8 +48,6 @@ struct TiltHysteresis {
   std::vector<std::string> notes;
 };
 
-/// The mean and 95 % interval of x (Student's t).
-MeanInterval meanInterval(std::span<const double> x);
 
 /// Events of E_k (time, kinetic: the energy.csv columns) during the tilt.
 /// grainWeightTimesSizeJ sets the default threshold. Throws AnalysisError

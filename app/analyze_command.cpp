@@ -200,6 +200,22 @@ int runPooledAnalyzeCommand(const AnalyzeOptions& options, const std::vector<std
       x.potentialDropJ = e.value("potential_drop", 0.0);
       r.events.push_back(x);
     }
+    // the local slope of the counted events (mass_loss.slope_drop.wedge)
+    const auto finite = [](const nlohmann::json& e, const char* key) { return e.contains(key) && e[key].is_number(); };
+    if (m.contains("slope_drop") && m["slope_drop"].contains("wedge")) {
+      const nlohmann::json& w = m["slope_drop"]["wedge"];
+      r.slopeMinGrains = m["slope_drop"].value("min_grains", 0);
+      r.wedgeControl.n = w.value("control_pairs", std::size_t(0));
+      r.wedgeControl.mean = w.value("control_mean_deg", 0.0);
+      const double half = w.value("control_ci95_half_width_deg", 0.0);
+      r.wedgeControl.low = r.wedgeControl.mean - half;
+      r.wedgeControl.high = r.wedgeControl.mean + half;
+      for (const auto& e : m["events"])
+        if (e.value("grains_lost", 0) >= r.slopeMinGrains && finite(e, "wedge_slope_before_deg") && finite(e, "wedge_slope_after_deg")) {
+          r.wedgeBeforeDeg.push_back(e["wedge_slope_before_deg"].get<double>());
+          r.wedgeDropDeg.push_back(e["wedge_slope_before_deg"].get<double>() - e["wedge_slope_after_deg"].get<double>());
+        }
+    }
     if (rep.contains("avalanches") && rep["avalanches"].contains("count")) r.kineticAvalanches = rep["avalanches"]["count"].get<std::size_t>();
     runs.push_back(std::move(r));
   }

@@ -245,3 +245,59 @@ TEST(FlankCheck, TooFewFramesOrTooSmallAPileIsAClearError) {
   bad.z.pop_back();
   EXPECT_THROW(measureFlankFrame(bad), AnalysisError);
 }
+
+// A slide on one side of the cone: the grains above a flank 3 degrees
+// flatter (about the same foot) in the 120 degrees around +y leave over the
+// rim. The interval counts them with their direction, and the wedge
+// measured with one geometry in both frames drops by the 3 degrees there and
+// does not move at all on the far side (the same surface cells, the same
+// grains), where two independent fits would differ by the axis's wander.
+TEST(FlankCheck, AOneSidedSlideLowersItsWedgeAndNamesTheSideTheGrainsLeftFrom) {
+  Pile before = makeCone(11);
+  FrameGrains a;
+  a.time = 1.0;
+  a.id = before.id;
+  a.x = before.x;
+  a.y = before.y;
+  a.z = before.z;
+  FrameGrains b = a;
+  b.time = 1.02;
+  const double flatter = std::tan((before.angleDeg - 3) * kDeg), hFlat = kR * flatter;
+  std::size_t cut = 0;
+  for (std::size_t i = 0; i < b.x.size(); ++i) {
+    const double off = std::remainder(std::atan2(b.y[i], b.x[i]) - std::numbers::pi / 2, 2 * std::numbers::pi);
+    if (std::abs(off) > std::numbers::pi / 3 || b.z[i] <= hFlat - flatter * std::hypot(b.x[i], b.y[i]) - 0.5 * kD) continue;
+    ++cut;
+    if (cut % 2) {  // half fall below the plate beyond its rim, half are gone (removed)
+      b.x[i] *= 1.3;
+      b.y[i] *= 1.3;
+      b.z[i] = -1e-3;
+    } else {
+      b.z[i] = -1;  // marked: erased below
+    }
+  }
+  for (std::size_t i = b.x.size(); i-- > 0;)
+    if (b.z[i] == -1) {
+      b.id.erase(b.id.begin() + long(i));
+      b.x.erase(b.x.begin() + long(i));
+      b.y.erase(b.y.begin() + long(i));
+      b.z.erase(b.z.begin() + long(i));
+    }
+  ASSERT_GT(cut, 50u);
+  FlankOptions opt;
+  opt.angle.minGrains = 100;
+  const FlankFrame fa = measureFlankFrame(a, opt), fb = measureFlankFrame(b, opt);
+  ASSERT_TRUE(fa.angleOk) << fa.angleError;
+  ASSERT_TRUE(fb.angleOk) << fb.angleError;
+  ASSERT_EQ(fa.wedgeAnglesDeg.size(), 16u);
+  const FlankInterval iv = compareFlankFrames(a, fa, b, fb, opt);
+  EXPECT_EQ(iv.lostGrains, cut);
+  EXPECT_NEAR(std::atan2(iv.lostSin, iv.lostCos), std::numbers::pi / 2, 5 * kDeg);
+  ASSERT_EQ(iv.wedgeChangeDeg.size(), 16u);
+  const std::size_t towardsY = 12, awayFromY = 4;  // wedges centred at +90 and -90 deg
+  EXPECT_NEAR(fa.wedgeAnglesDeg[towardsY], before.angleDeg, 1.5);
+  EXPECT_NEAR(iv.wedgeChangeDeg[towardsY], -3, 1.0);
+  EXPECT_NEAR(iv.wedgeChangeDeg[awayFromY], 0, 1e-9);
+  EXPECT_NEAR(iv.wedgeChangeDeg[2], 0, 1e-9);  // -135 deg (-180..-90), and
+  EXPECT_NEAR(iv.wedgeChangeDeg[6], 0, 1e-9);  // -45 deg (-90..0): the cut (+30..+150) touches neither
+}

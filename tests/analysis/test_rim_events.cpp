@@ -4,6 +4,7 @@
 // at a size threshold, and the build-up before fromS is left out.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 #include <utility>
 #include <vector>
@@ -110,17 +111,73 @@ TEST(RimEvents, TheSlopeDropOfTheLargeEventsStandsOutOfTheFramesNoise) {
     const bool stepHere = k > 22 && (k - 2) % 40 == 0;
     slope += stepHere ? -1.5 : 1.5 / 39.0;
     f.angleDeg = slope;
+    // 16 wedges, each 0.5 deg above the pile's slope; the event's grains
+    // leave towards +y (wedge 12), whose slope drops by 3 deg in the step's
+    // interval while the feed raises every wedge by 0.04 deg in the others;
+    // between events one grain a frame leaves, each time from another side
+    f.wedgeAnglesDeg.assign(16, slope + 0.5);
     flank.frames.push_back(f);
+    if (k > 0) {
+      FlankInterval iv;
+      iv.wedgeChangeDeg.assign(16, stepHere ? 0.0 : 0.04);
+      if (stepHere) {
+        iv.wedgeChangeDeg[12] = -3;
+        iv.lostGrains = 12;
+        iv.lostSin = 12;  // all at azimuth +90 deg
+      } else {
+        iv.lostGrains = 1;
+        iv.lostCos = std::cos(2.4 * k);
+        iv.lostSin = std::sin(2.4 * k);
+      }
+      flank.intervals.push_back(iv);
+    }
   }
   rim.events = events;
   r.rimEvents.value = rim;
   r.flank.value = flank;
   addRimSlopeChanges(r);
   ASSERT_EQ(r.rimSlopeBeforeDeg.size(), events.size());
-  EXPECT_EQ(r.rimSlopeEvents, 9u);
-  EXPECT_NEAR(r.rimSlopeDropDeg, 1.5 - 3 * 1.5 / 39.0, 0.05);  // the step, less the feed's rise over the 3 frames
-  EXPECT_LT(std::abs(r.rimSlopeControlDeg), 0.2);
-  EXPECT_GT(r.rimSlopeControlPairs, 300u);
+  EXPECT_EQ(r.rimSlopeDrop.n, 9u);
+  EXPECT_NEAR(r.rimSlopeDrop.mean, 1.5 - 3 * 1.5 / 39.0, 0.05);  // the step, less the feed's rise over the 3 frames
+  EXPECT_LT(std::abs(r.rimSlopeControl.mean), 0.2);
+  EXPECT_GT(r.rimSlopeControl.n, 300u);
+  // in the wedge the grains left from: the 3 deg drop less 3 intervals of feed
+  ASSERT_EQ(r.rimWedgeOfEvent.size(), events.size());
+  double before = 0;
+  for (std::size_t i = 0; i < events.size(); ++i)
+    if (events[i].grainsLost >= 10) {
+      EXPECT_EQ(r.rimWedgeOfEvent[i], 12);
+      before += r.rimSlopeBeforeDeg[i] + 0.5;
+    }
+  EXPECT_EQ(r.rimWedgeDrop.n, 9u);
+  EXPECT_NEAR(r.rimWedgeDrop.mean, 3 - 3 * 0.04, 1e-9);
+  EXPECT_NEAR(r.rimWedgeBefore.mean, before / 9, 1e-9);
+  EXPECT_NEAR(r.rimWedgeAfter.mean, r.rimWedgeBefore.mean - r.rimWedgeDrop.mean, 1e-9);
+  EXPECT_LT(r.rimWedgeDrop.halfWidth(), 1e-9);
+  // quiet pairs: only the feed's rise over 4 intervals, from whichever side
+  EXPECT_NEAR(r.rimWedgeControl.mean, -4 * 0.04, 1e-9);
+  EXPECT_GT(r.rimWedgeControl.n, 200u);
+}
+
+// Intervals combined from (n, mean, interval) equal the interval over all
+// the values at once.
+TEST(Stats, CombinedMeanIntervalsEqualTheIntervalOfThePooledValues) {
+  const std::vector<double> a = {1.0, 2.5, 0.5, 3.0, 2.0}, b = {4.0, 3.5, 5.0}, c = {2.2};
+  std::vector<double> all = a;
+  all.insert(all.end(), b.begin(), b.end());
+  all.insert(all.end(), c.begin(), c.end());
+  const std::vector<MeanInterval> parts = {meanInterval(a), meanInterval(b), meanInterval(c)};
+  const MeanInterval pooled = combineMeanIntervals(parts), direct = meanInterval(all);
+  EXPECT_EQ(pooled.n, 9u);
+  EXPECT_NEAR(pooled.mean, direct.mean, 1e-12);
+  EXPECT_NEAR(pooled.low, direct.low, 1e-12);
+  EXPECT_NEAR(pooled.high, direct.high, 1e-12);
+  EXPECT_TRUE(std::isinf(meanInterval(c).halfWidth()));  // one value: no interval
+  // Student's t: the table's last entry, then the expansion, falling towards 1.96
+  EXPECT_DOUBLE_EQ(t95(30), 2.042);
+  EXPECT_NEAR(t95(31), 2.0395, 2e-4);
+  EXPECT_NEAR(t95(120), 1.9799, 2e-4);
+  EXPECT_GT(t95(1000), 1.96);
 }
 
 PooledRun runNamed(std::string dir) {
@@ -158,6 +215,25 @@ TEST(PooledEvents, CountsAreTheSumsAndTheFitsSeeEveryRun) {
   EXPECT_LE(p.fits.truncated.value->emax, 11.0);
   EXPECT_GE(p.fits.truncated.value->emin, 2.0);
   EXPECT_NE(pooledMarkdown(p).find("| `b` | 40 |"), std::string::npos) << pooledMarkdown(p);
+  EXPECT_EQ(p.wedgeDrop.n, 0u);  // no local slopes given: none pooled, none written
+  EXPECT_EQ(pooledJson(p).find("slope_drop_wedge"), std::string::npos);
+  // the local slopes: every run's events at once, theta_r = theta_m - delta
+  a.slopeMinGrains = b.slopeMinGrains = 10;
+  a.wedgeBeforeDeg = {46, 48, 44};
+  a.wedgeDropDeg = {2, 4, 0};
+  b.wedgeBeforeDeg = {45, 47};
+  b.wedgeDropDeg = {1, 3};
+  a.wedgeControl = meanInterval(std::vector<double>{0.1, 0.3, 0.2, 0.4});
+  b.wedgeControl = meanInterval(std::vector<double>{0.0, 0.2});
+  const PooledEvents q = poolEvents({a, b}, 2, 50);
+  EXPECT_EQ(q.wedgeDrop.n, 5u);
+  EXPECT_DOUBLE_EQ(q.wedgeDrop.mean, 2.0);
+  EXPECT_DOUBLE_EQ(q.wedgeBefore.mean, 46.0);
+  EXPECT_DOUBLE_EQ(q.wedgeAfter.mean, 44.0);
+  EXPECT_NEAR(q.wedgeControl.mean, 0.2, 1e-12);
+  EXPECT_EQ(q.wedgeControl.n, 6u);
+  EXPECT_NE(pooledJson(q).find("slope_drop_wedge"), std::string::npos);
+  EXPECT_NE(pooledMarkdown(q).find("δ = 2"), std::string::npos) << pooledMarkdown(q);
   PooledRun few;
   few.events = {lost(2, 1), lost(3, 2)};
   EXPECT_FALSE(poolEvents({few}).fits.size.error.empty());
