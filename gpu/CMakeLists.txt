@@ -39,5 +39,5 @@ add_custom_command(OUTPUT ${embedded}
   VERBATIM)
 
 sandpile_add_library(sandpile_gpu
-  SOURCES gl_context.cpp shader_program.cpp gpu_solver.cpp ${embedded}
+  SOURCES gl_context.cpp shader_program.cpp gpu_kernels.cpp gpu_solver.cpp gpu_storage.cpp gpu_support.cpp gpu_watch.cpp ${embedded}
   DEPS sandpile_solver PkgConfig::EPOXY)

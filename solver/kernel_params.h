@@ -3,6 +3,7 @@
 // of solver/shared/contact_law.glsl read, for any precision. One copy, used
 // by the CPU backend, the GPU backend and the tests.
 #include <cmath>
+#include <cstddef>
 
 #include "solver/contact_law.h"
 #include "solver/contact_model.h"
@@ -14,6 +15,15 @@ namespace sp {
 /// (both backends), so partners' data are near in memory and both backends
 /// sum each sphere's partners in the same order.
 constexpr int kReorderInterval = 200;
+
+/// Entries of the spatial hash's bucket table for n spheres (both backends):
+/// a power of two, at least 64 and at least 4 n, so that few cells share a
+/// bucket.
+constexpr std::size_t bucketTableEntries(std::size_t n) {
+  std::size_t table = 64;
+  while (table < 4 * n) table <<= 1;
+  return table;
+}
 
 template <class Real>
 typename Law<Real>::PairLaw convertLaw(const PairLawD& d) {

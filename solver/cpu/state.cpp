@@ -65,8 +65,7 @@ auto CpuSolver<Real>::resizeSphereArrays() -> void {
   sortedPos_.assign(n, real4(Real(0)));
   sortedGrain_.assign(n, 0);
   sortedKey_.assign(n, 0);
-  size_t table = 64;
-  while (table < 4 * n) table <<= 1;
+  const size_t table = bucketTableEntries(n);
   bucketStart_.assign(table + 1, 0);
   tableMask_ = unsigned(table - 1);
   touchedPile_.assign(pos_.size(), 0);
