@@ -77,7 +77,7 @@ const std::vector<std::string>& allFigureFiles() {
       "collapse.png",          "phase_ek_dek.png",        "phase_dek_d2ek.png",  "spectrum_pile.png",
       "spectrum_stream.png",   "spectrum_rotation.png",   "avalanche_sizes.png", "avalanche_durations.png",
       "pile_profile.png",      "flank_moved.png",         "flank_slope.png",     "plate_mass.png",
-      "mass_loss_sizes.png"};
+      "mass_loss_sizes.png",   "mass_loss_kinetic.png",   "mass_loss_waiting.png"};
   return files;
 }
 
@@ -404,6 +404,55 @@ std::vector<Figure> reportFigures(const Report& r) {
                                         1));
       c.legend = LegendPosition::Bottom;
       figs.push_back({"mass_loss_sizes.png", c});
+    }
+    if (r.avalancheEnergy.size() == r.time.size() && !r.time.empty()) {
+      // the slides seen as motion: the avalanche signal with the large events marked
+      PlotSpec k;
+      k.title = "The avalanche signal's kinetic energy, mass-loss events of >= " + std::to_string(r.rimSlopeMinGrains) +
+                " grains marked";
+      k.x.label = "time (s)";
+      k.y.label = "kinetic energy (J)";
+      Series kinetic{r.avalancheSignalName, {}, {}, SeriesStyle::Line, "#0072B2", 1.0, 6, true};
+      envelope(r.time, r.avalancheEnergy, 4000, kinetic.x, kinetic.y);
+      k.series.push_back(kinetic);
+      std::size_t large = 0;
+      for (const RimEvent& e : rim.events)
+        if (e.grainsLost >= r.rimSlopeMinGrains) {
+          k.verticalLines.push_back({e.tStart, "#D55E00"});
+          ++large;
+        }
+      k.verticalLinesName = "events of >= " + std::to_string(r.rimSlopeMinGrains) + " grains lost (" + std::to_string(large) + ")";
+      k.y.min = 0;
+      k.legend = LegendPosition::Bottom;
+      figs.push_back({"mass_loss_kinetic.png", k});
+    }
+    std::vector<double> waits;
+    for (const RimEvent& e : eventsOfAtLeast(rim.events, 5, rim.options.fromS))
+      if (e.waitingS > 0) waits.push_back(e.waitingS);
+    if (waits.size() >= 5) {
+      // against a Poisson process of the same rate (a straight line here):
+      // clustered events bend above it at short waits, periodic ones below
+      PlotSpec w;
+      w.title = "Waiting times between mass-loss events of >= 5 grains (" + std::to_string(waits.size()) + ")";
+      w.x.label = "waiting time (s)";
+      w.y.label = "P(T >= t) (1)";
+      w.y.log = true;
+      const Ccdf cc = empiricalCcdf(waits, 400);
+      w.series.push_back(ccdfSeries(cc, "events", 0));
+      double meanWait = 0, longest = 0;
+      for (double v : waits) {
+        meanWait += v / double(waits.size());
+        longest = std::max(longest, v);
+      }
+      Series poisson{"Poisson process, mean " + num(meanWait, 3) + " s", {}, {}, SeriesStyle::DashedLine, "#555555", 1.5, 6, true};
+      for (int i = 0; i <= 60; ++i) {
+        const double t = longest * i / 60.0;
+        poisson.x.push_back(t);
+        poisson.y.push_back(std::exp(-t / meanWait));
+      }
+      w.series.push_back(poisson);
+      w.legend = LegendPosition::Bottom;
+      figs.push_back({"mass_loss_waiting.png", w});
     }
   }
   if (r.flank.ok()) {

@@ -533,6 +533,8 @@ std::string reportMarkdown(const Report& r) {
       m << "\n";
       fig("plate_mass.png");
       fig("mass_loss_sizes.png");
+      fig("mass_loss_kinetic.png");
+      fig("mass_loss_waiting.png");
     }
     if (r.flank.ok() || !r.flank.error.empty()) {
       m << "\n### The avalanches against the frames (flank check)\n\n";

@@ -174,6 +174,8 @@ TEST(AnalyzeCommand, EndToEndOnASyntheticRun) {
   // and the plate's, made only where grains fall over a bounded plate's rim (test_cli.cpp)
   all.push_back("plate_mass.png");
   all.push_back("mass_loss_sizes.png");
+  all.push_back("mass_loss_kinetic.png");
+  all.push_back("mass_loss_waiting.png");
   EXPECT_EQ(all, sp::analysis::allFigureFiles());
   EXPECT_FALSE(fs::exists(out / "flank_moved.png"));
   for (const auto& f : expected) {

@@ -258,6 +258,7 @@ TEST(Cli, APileOnAPlateLosesGrainsOverTheRimAndAnalyzeCountsThem) {
   EXPECT_GE(m["events_by_gap"][1]["events"].get<int>(), m["events_by_gap"][2]["events"].get<int>());
   EXPECT_EQ(m["events_by_gap"][1]["events"].get<std::size_t>(), m["events"].size());
   EXPECT_TRUE(fs::exists(dir / "out" / "analysis" / "plate_mass.png"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "analysis" / "mass_loss_kinetic.png"));
   // A second seed, and the two pooled.
   nlohmann::json second = scene;
   second["seed"] = 2;
