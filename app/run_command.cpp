@@ -3,6 +3,8 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <csignal>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -27,7 +29,25 @@ namespace sp {
 namespace {
 
 constexpr int kExitOk = 0, kExitOther = 1, kExitBadInput = 2, kExitNumerical = 3;
+constexpr int kExitInterrupted = 4;      // SIGINT, SIGTERM or SIGUSR1: checkpointed, resume with --resume
 constexpr int kExitStoppedForTest = 75;  // SANDPILE_STOP_AFTER_WRITE
+
+// SIGINT, SIGTERM and SIGUSR1 (a batch system's preemption warning) ask the
+// run to stop at the next sample boundary with a checkpoint; the handler
+// only records the signal. It is installed once (SA_RESETHAND): a second
+// signal of the same kind takes its default action, so a run that does not
+// stop soon enough can still be killed with a second Ctrl-C.
+volatile std::sig_atomic_t gStopSignal = 0;
+extern "C" void recordStopSignal(int signal) { gStopSignal = signal; }
+void installStopHandlers() {
+  gStopSignal = 0;
+  struct sigaction a {};
+  a.sa_handler = recordStopSignal;
+  sigemptyset(&a.sa_mask);
+  a.sa_flags = SA_RESETHAND;
+  for (int signal : {SIGINT, SIGTERM, SIGUSR1}) sigaction(signal, &a, nullptr);
+}
+const char* signalName(int signal) { return signal == SIGINT ? "SIGINT" : signal == SIGTERM ? "SIGTERM" : "SIGUSR1"; }
 
 struct WriteStop {
   std::string boundary;  // empty: never
@@ -433,10 +453,32 @@ int runRunCommand(const RunOptions& o) {
     std::fprintf(stderr, "\r  t = %.4f / %.4f s  %5.1f%%  ETA %s  %.3g sphere-steps/s  grains %d   ", backend->time(), in.durationS,
                  100 * done, formatDuration(wall * (1 - doneHere) / std::max(doneHere, 1e-9)).c_str(), rate, backend->grainCount());
   };
+  hooks.stopRequested = [] { return gStopSignal != 0; };
+  installStopHandlers();
   RunLoop loop(*backend, schedule, hooks);
   int exitCode = kExitOk;
   try {
-    if (loop.run() == RunEnd::Watchdog) {
+    const RunEnd end = loop.run();
+    if (end == RunEnd::StopRequested) {
+      // At a sample boundary: the energy rows so far, then the checkpoint
+      // that counts them (resume goes on from here, bit-identically).
+      folder->flushEnergy();
+      writeCheckpoint();
+      const bool resumable = std::filesystem::exists(folder->path("checkpoint.bin"));
+      std::cerr << (tty ? "\n" : "") << "sandpile: " << signalName(gStopSignal) << ": stopped at t = " << backend->time() << " s"
+                << (resumable ? "; go on with: sandpile run --resume " + dir
+                              : std::string("; this backend writes no checkpoint, the run cannot be resumed"))
+                << "\n";
+      info["status"] = "interrupted";
+      info["interrupted"] = {{"signal", signalName(gStopSignal)}, {"time_s", backend->time()}, {"step", backend->stepCount()},
+                             {"resumable", resumable}};
+      info["simulated_time_s"] = backend->time();
+      info["frames"] = folder->frames().size();
+      info["events"] = events;
+      folder->writeRunInfo(info);
+      return kExitInterrupted;
+    }
+    if (end == RunEnd::Watchdog) {
       const Diagnostic& d = loop.diagnostic();
       std::cerr << "\nsandpile: " << d.message() << "; stopped, frames so far kept in " << dir << "\n";
       info["diagnostic"] = {{"step", d.step}, {"grain_id", d.grainId}, {"quantity", d.quantity}, {"value", std::isfinite(d.value) ? nlohmann::json(d.value) : nlohmann::json("nan")}, {"message", d.message()}};

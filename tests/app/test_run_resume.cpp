@@ -117,6 +117,54 @@ TEST(RunResume, KilledAtRandomMomentsAndResumedEqualsTheUninterruptedRun) {
   fs::remove_all(root);
 }
 
+// SIGTERM, SIGUSR1 (a batch system's warning before preemption) and SIGINT
+// stop a run at the next sample boundary with a checkpoint and exit code 4,
+// run.json saying so; resumed, it ends with the bytes of the uninterrupted
+// run (the stop falls between frames, so this also resumes from a
+// checkpoint that is not at a frame).
+TEST(RunResume, ASignalCheckpointsAndStopsAndTheResumedRunEqualsTheUninterruptedOne) {
+  const fs::path root = test::tempDir("sandpile-resume-", "signal");
+  fs::create_directories(root);
+  const fs::path scene = root / "scene.json";
+  std::ofstream(scene) << resumeScene(0.06).dump(2);
+  const std::string exe = SANDPILE_EXE;
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(test::run("run " + scene.string() + " -o " + (root / "whole").string() + " --quiet --threads 1").code, 0);
+  const int wallMs = int(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  int stopped = 0;
+  for (int signal : {SIGTERM, SIGUSR1, SIGINT}) {
+    SCOPED_TRACE(signal);
+    const fs::path dir = root / ("signal" + std::to_string(signal));
+    int status = 0;
+    bool signalled = false;
+    for (int delayMs = wallMs / 2; !signalled && delayMs > 0; delayMs /= 2) {  // earlier on a faster machine
+      fs::remove_all(dir);
+      const pid_t pid = test::startDetached({exe, "run", scene.string(), "-o", dir.string(), "--quiet", "--threads", "1"});
+      std::this_thread::sleep_for(std::chrono::milliseconds(delayMs));
+      signalled = waitpid(pid, &status, WNOHANG) == 0;  // still running
+      if (signalled) kill(pid, signal);
+      waitpid(pid, &status, 0);
+    }
+    // not signalled, or signalled before the handlers were in place (the
+    // default action), or finished between the check and the signal
+    if (!signalled || !WIFEXITED(status) || WEXITSTATUS(status) == 0) continue;
+    ASSERT_EQ(WEXITSTATUS(status), 4);
+    ++stopped;
+    ASSERT_TRUE(fs::exists(dir / "checkpoint.bin"));
+    const json info = json::parse(readAll(dir / "run.json"));
+    EXPECT_EQ(info["status"], "interrupted");
+    EXPECT_EQ(info["interrupted"]["signal"], signal == SIGTERM ? "SIGTERM" : signal == SIGUSR1 ? "SIGUSR1" : "SIGINT");
+    EXPECT_TRUE(info["interrupted"]["resumable"].get<bool>());
+    EXPECT_LT(info["interrupted"]["time_s"].get<double>(), 0.06);
+    const test::Result r = test::run("run --resume " + dir.string() + " --quiet --threads 1");
+    ASSERT_EQ(r.code, 0) << r.output;
+    expectSameRun(root / "whole", dir);
+    EXPECT_EQ(json::parse(readAll(dir / "run.json"))["status"], "finished");
+  }
+  EXPECT_GE(stopped, 2) << "the signals did not land mid-run: the test proved little";
+  fs::remove_all(root);
+}
+
 // A run stopped right after each write of a frame in turn (the energy rows,
 // the frame's file, the .pvd, the checkpoint), at the start, at the first
 // frame and mid-run, also while resuming: resumed, it ends with the bytes of
