@@ -105,6 +105,7 @@ AvalancheResult detectAvalanches(std::span<const double> t, std::span<const doub
       r.maxPeakSigmas = sig;
       r.maxPeakTime = t[ip];
     }
+    r.maxRelease = std::max(r.maxRelease, e[ip] - base[ip]);
     if (opt.peakK > 0 && !(sig > opt.peakK)) continue;
     if (!merged.empty() && b - merged.back().second <= opt.mergeGap) merged.back().second = en;
     else merged.emplace_back(b, en);

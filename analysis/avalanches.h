@@ -48,6 +48,10 @@ struct AvalancheResult {
   // the largest excursion above the baseline of any run above the threshold,
   // kept or not (in sigmas, and its time): how close the pour came to an event
   double maxPeakSigmas = 0, maxPeakTime = 0;
+  // and the largest energy any such run released above its baseline (J):
+  // where the baseline is silent (sleeping grains: E_k exactly 0), a single
+  // grain is millions of sigmas, and the size floor is what decides
+  double maxRelease = 0;
   std::vector<Avalanche> events;
 };
 

@@ -126,8 +126,11 @@ void addComparison(Report& r) {
     // The largest run above the k-sigma threshold, in sigmas; none at all
     // is said as such (it read "largest run 0.0 σ").
     const double peak = r.avalanches.value->maxPeakSigmas;
-    const std::string largest = peak > 0 ? "largest run " + fixed(peak, 1) + " σ"
-                                         : "no run above " + fixed(r.avalancheDefinition.k, 1) + " σ";
+    std::string largest = peak > 0 ? "largest run " + fixed(peak, 1) + " σ"
+                                   : "no run above " + fixed(r.avalancheDefinition.k, 1) + " σ";
+    if (peak > 0 && r.avalancheDefinition.minReleaseJ() > 0)  // the floor decides where the baseline is silent
+      largest += ", releasing at most " + num(r.avalanches.value->maxRelease) + " J of the " +
+                 num(r.avalancheDefinition.minReleaseJ()) + " J an event needs";
     row("avalanches during the pour (Fig. 3)", "\"for example five events of large energy dissipation\"",
         std::to_string(n) + " (" + largest + ")", n >= 5 ? "agrees" : "differs",
         "agreement: at least 5 events by the avalanche definition (docs/analysis-report.md)");

@@ -172,6 +172,7 @@ std::string reportJson(const Report& r) {
     o["count"] = a.events.size();
     o["max_peak_sigmas"] = number(a.maxPeakSigmas);
     o["max_peak_time"] = number(a.maxPeakTime);
+    o["max_release"] = number(a.maxRelease);
     Json ev = Json::array();
     for (std::size_t i = 0; i < a.events.size(); ++i) {
       const auto& e = a.events[i];
@@ -468,6 +469,10 @@ std::string reportMarkdown(const Report& r) {
       if (a.maxPeakSigmas > 0)
         m << " The largest excursion above the baseline reaches " << num(a.maxPeakSigmas, 2) << " sigma (at "
           << num(a.maxPeakTime, 4) << " s; an event needs " << num(r.avalancheDefinition.peakK, 2) << ").";
+      if (a.maxPeakSigmas > 0 && r.avalancheDefinition.minReleaseJ() > 0)
+        m << " The largest energy any run released above its baseline is " << num(a.maxRelease) << " J; an event needs "
+          << num(r.avalancheDefinition.minReleaseJ()) << " J (" << num(r.avalancheDefinition.minGrainLandings, 2)
+          << " grain landings).";
       if (r.avalancheSizeFit.ok())
         m << " Released energy: power-law tail β = " << num(r.avalancheSizeFit.value->beta) << " "
           << ci(r.avalancheSizeFit.value->betaCI) << " above " << num(r.avalancheSizeFit.value->xmin) << " J.";

@@ -45,6 +45,15 @@ TEST(Avalanches, SyntheticBurstsAreFoundWithTheirTimesAndSizes) {
     // excess ≈ integral of the half sine: amp * length * dt * 2/pi
     EXPECT_NEAR(a.excess, b.amp * static_cast<double>(b.length) * dt * 2 / std::numbers::pi, 0.1 * b.amp * static_cast<double>(b.length) * dt);
   }
+  // the largest release of any run is the largest burst's
+  EXPECT_NEAR(r.maxRelease, r.events[2].release, 1e-12);
+  // a floor above every burst keeps none, and still says how far they came
+  AvalancheOptions high;
+  high.minRelease = 2e-3;
+  const AvalancheResult none = detectAvalanches(t, e, high);
+  EXPECT_TRUE(none.events.empty());
+  EXPECT_NEAR(none.maxRelease, r.events[2].release, 1e-12);
+  EXPECT_GT(none.maxPeakSigmas, 1000.0);
 }
 
 TEST(Avalanches, MergeGapJoinsNearbyRuns) {
