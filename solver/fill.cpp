@@ -162,35 +162,17 @@ bool Fill::layerRates() const {
   return false;
 }
 
-FillResult buildInitialGrains(const Scene& scene) {
-  if (scene.hasExplicitGrains) return fromExplicit(scene);
-  FillResult r;
-  const Funnel& f = scene.funnel;
-  const GrainShape& shape = scene.shape;
-  const bool continuous = scene.fill.mode == FillMode::Continuous;
-  std::mt19937_64 rng(scene.seed);
-  const double bound = fillGrainBound(shape);
-  const double spacing = 2 * bound * (1 + scene.fill.latticeGapRatio);
-  const double clearance = bound * (1 + scene.fill.latticeGapRatio);
+// Hexagonal layers (ABC stacking offsets) of sites whose bounding sphere
+// (radius bound) is inside the funnel's inner surface and above the gate,
+// bottom-up and within a level in a fixed order: layer 0 is poured first.
+// The continuous fill uses them only to turn a layer's height_m into a
+// grain count.
+static std::vector<Vec3d> fillLattice(const Funnel& f, double bound, double latticeGapRatio) {
+  const double spacing = 2 * bound * (1 + latticeGapRatio);
+  const double clearance = bound * (1 + latticeGapRatio);
   const double cosTheta = std::cos(f.halfAngleDeg() * std::numbers::pi / 180.0);
   const double z0 = f.outletHeightM;
   const double zTop = z0 + f.coneHeightM + f.cylinderHeightM;
-  InsertionRegion region;
-  if (continuous) {
-    region = insertionRegion(scene);
-    if (!region.error.empty()) {
-      r.error = region.error;
-      return r;
-    }
-    if (!(scene.fill.insertionRateGrainsPerS > 0)) {
-      r.error = "fill.insertion_rate_grains_per_s must be > 0 in \"continuous\" mode";
-      return r;
-    }
-  }
-
-  // Hexagonal layers (ABC stacking offsets) of sites whose bounding sphere is
-  // inside the inner surface and above the gate. The continuous fill uses
-  // them only to turn a layer's height_m into a grain count.
   std::vector<Vec3d> sites;
   const double layerDz = spacing * std::sqrt(2.0 / 3.0);
   int level = 0;
@@ -209,9 +191,34 @@ FillResult buildInitialGrains(const Scene& scene) {
       }
     }
   }
-  r.siteCapacity = static_cast<int>(sites.size());
-  // Bottom-up, and within a level in a fixed order: layer 0 is poured first.
   std::stable_sort(sites.begin(), sites.end(), [](const Vec3d& a, const Vec3d& b) { return a.z < b.z; });
+  return sites;
+}
+
+FillResult buildInitialGrains(const Scene& scene) {
+  if (scene.hasExplicitGrains) return fromExplicit(scene);
+  FillResult r;
+  const Funnel& f = scene.funnel;
+  const GrainShape& shape = scene.shape;
+  const bool continuous = scene.fill.mode == FillMode::Continuous;
+  std::mt19937_64 rng(scene.seed);
+  const double bound = fillGrainBound(shape);
+  const double zTop = f.outletHeightM + f.coneHeightM + f.cylinderHeightM;
+  InsertionRegion region;
+  if (continuous) {
+    region = insertionRegion(scene);
+    if (!region.error.empty()) {
+      r.error = region.error;
+      return r;
+    }
+    if (!(scene.fill.insertionRateGrainsPerS > 0)) {
+      r.error = "fill.insertion_rate_grains_per_s must be > 0 in \"continuous\" mode";
+      return r;
+    }
+  }
+
+  const std::vector<Vec3d> sites = fillLattice(f, bound, scene.fill.latticeGapRatio);
+  r.siteCapacity = static_cast<int>(sites.size());
 
   size_t next = 0;  // lattice sites used so far (gate; continuous: by height_m layers)
   const bool apex = continuous && region.followsApex;
