@@ -9,6 +9,12 @@ auto CpuSolver<Real>::anyOutside(const real3& lo, const real3& hi) const -> bool
   static_assert(sizeof(real3) == 3 * sizeof(Real), "centres packed as x, y, z");
   const int ng = int(pos_.size());
   int any = 0;
+  // With grains asleep, only the awake ones can have left: a sleeper does
+  // not move, and it was inside the box at every step while it was awake.
+  if (awakeGrains_.size() < pos_.size()) {
+    for (const int g : awakeGrains_) any |= int(outsideBox(pos_[size_t(g)], lo, hi));
+    return any != 0;
+  }
   if constexpr (sizeof(Real) == 4) {
     const int blocks = ng / kGrainsABlock;
     constexpr int kReals = 3 * kGrainsABlock;

@@ -5,13 +5,14 @@
 namespace sp::cpu {
 
 // Stage: funnel -> stream by position; pile is sticky and set by contact
-// with the floor or with a pile grain.
+// with the floor or with a pile grain. Only awake grains can change: a
+// sleeper is a pile grain (only those fall asleep), and pile is for good.
 template <class Real>
 auto CpuSolver<Real>::updateRegions() -> void {
-  const int ng = int(pos_.size());
+  const int na = int(awakeGrains_.size());
   const RegionUpdate regions = regionUpdate();
-#pragma omp parallel for num_threads(threads_) schedule(static) if (ng > kParallelGrainPass)
-  for (int g = 0; g < ng; ++g) updateRegion(regions, g);
+#pragma omp parallel for num_threads(threads_) schedule(static) if (na > kParallelGrainPass)
+  for (int a = 0; a < na; ++a) updateRegion(regions, awakeGrains_[size_t(a)]);
 }
 
 // Stage: sleeping sets. Pile grains that stayed slow for sleep_time_s fall

@@ -4,13 +4,18 @@
 
 namespace sp::cpu {
 
-// Stage: stop on NaN/Inf or an overlap beyond the allowed fraction of a radius.
+// Stage: stop on NaN/Inf or an overlap beyond the allowed fraction of a
+// radius. Only awake grains change: a sleeper's position was finite at
+// every step while it was awake, and its motion is zero.
 template <class Real>
 auto CpuSolver<Real>::watchdog() -> void {
-  const int ng = int(pos_.size());
+  const int na = int(awakeGrains_.size());
   Bits anyBad = 0;
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(| : anyBad) if (ng > kParallelGrainPass)
-  for (int g = 0; g < ng; ++g) anyBad |= nonFiniteBits(pos_[g]) | nonFiniteBits(vel_[g]) | nonFiniteBits(angMom_[g]);
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(| : anyBad) if (na > kParallelGrainPass)
+  for (int a = 0; a < na; ++a) {
+    const int g = awakeGrains_[size_t(a)];
+    anyBad |= nonFiniteBits(pos_[g]) | nonFiniteBits(vel_[g]) | nonFiniteBits(angMom_[g]);
+  }
   judge(anyBad);
 }
 
