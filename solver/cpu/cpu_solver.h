@@ -60,8 +60,15 @@
 
 namespace sp::cpu {
 
+// A test's access to the stages one at a time (tests/solver/test_cpu_stages.cpp
+// defines it): it builds a stage's inputs and checks what the stage alone
+// made of them.
+template <class Real>
+struct StageProbe;
+
 template <class Real>
 class CpuSolver final : public Backend {
+  friend struct StageProbe<Real>;
   using L = Law<Real>;
   using real3 = Vec3<Real>;
   using real4 = Vec4<Real>;

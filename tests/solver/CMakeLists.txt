@@ -1,6 +1,6 @@
 sandpile_add_test(test_solver
   SOURCES test_binary_collisions.cpp test_dynamics.cpp test_funnel.cpp test_hard_cases.cpp test_flow_monitor.cpp test_gravity_tilt.cpp
-          test_plate_source.cpp
+          test_plate_source.cpp test_cpu_stages.cpp
   DEPS sandpile_solver
   LABELS solver)
 
