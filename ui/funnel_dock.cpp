@@ -1,9 +1,12 @@
 #include "ui/funnel_dock.h"
 
 #include <QCheckBox>
+#include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFormLayout>
+#include <QGroupBox>
 #include <QLabel>
+#include <QScrollArea>
 #include <QVBoxLayout>
 #include <cmath>
 #include <numbers>
@@ -13,7 +16,7 @@
 
 namespace sp::ui {
 
-FunnelDock::FunnelDock(SceneDocument* doc, QWidget* parent) : QDockWidget("Funnel geometry", parent) {
+FunnelDock::FunnelDock(SceneDocument* doc, QWidget* parent) : QDockWidget("Funnel, feed and plate", parent) {
   setObjectName("funnelDock");
   auto* body = new QWidget;
   auto* layout = new QVBoxLayout(body);
@@ -65,9 +68,62 @@ FunnelDock::FunnelDock(SceneDocument* doc, QWidget* parent) : QDockWidget("Funne
                                     [](Scene& s, double v) { s.fill.gateOpenTimeS = v; },
                                     "fill.gate_open_time_s: grains settle under the closed gate until then"));
   layout->addLayout(form);
+
+  // How grains arrive and what they land on: the feed (fill.mode, its rate
+  // and source) and the base (plate): the slow-feed plate scenes need them.
+  auto* feedBox = new QGroupBox("Feed and plate");
+  auto* feed = new QFormLayout(feedBox);
+  feed->addRow("Fill", fields_->addEnum<FillMode>(
+                           "fillMode", io::kFillModes, [](const Scene& s) { return s.fill.mode; },
+                           [](Scene& s, FillMode m) { s.fill.mode = m; },
+                           "fill.mode: gate (the funnel filled, then opened) or continuous (grains inserted over the pour)"));
+  feed->addRow("Feed rate", fields_->addDouble(
+                                "insertionRate", 0.0, 1e7, 1, 1.0, "grains/s",
+                                [](const Scene& s) { return s.fill.insertionRateGrainsPerS; },
+                                [](Scene& s, double v) { s.fill.insertionRateGrainsPerS = v; },
+                                "fill.insertion_rate_grains_per_s: the continuous feed (a layer may set its own)"));
+  feed->addRow("Source", fields_->addEnum<FillSourceKind>(
+                             "sourceKind", io::kFillSources, [](const Scene& s) { return s.fill.source.kind; },
+                             [](Scene& s, FillSourceKind k) { s.fill.source.kind = k; },
+                             "fill.source.kind: funnel-top (into the funnel) or apex (released at rest above the pile's top)"));
+  feed->addRow("Drop height", fields_->addDouble(
+                                  "dropHeight", 0.0, 10000.0, 3, mm, "mm",
+                                  [](const Scene& s) { return s.fill.source.dropHeightM; },
+                                  [](Scene& s, double v) { s.fill.source.dropHeightM = v; },
+                                  "fill.source.drop_height_m: apex source, the gap between a released grain and the pile's top"));
+  feed->addRow("Source radius", fields_->addDouble(
+                                    "sourceRadius", 0.0, 1000.0, 3, mm, "mm",
+                                    [](const Scene& s) { return s.fill.source.radiusM; },
+                                    [](Scene& s, double v) { s.fill.source.radiusM = v; },
+                                    "fill.source.radius_m: apex source, grains released in a disc of this radius"));
+  feed->addRow("Source centre x", fields_->addDouble(
+                                      "sourceX", -1000.0, 1000.0, 3, mm, "mm",
+                                      [](const Scene& s) { return s.fill.source.centreXM; },
+                                      [](Scene& s, double v) { s.fill.source.centreXM = v; }, "fill.source.centre_x_m"));
+  feed->addRow("Source centre y", fields_->addDouble(
+                                      "sourceY", -1000.0, 1000.0, 3, mm, "mm",
+                                      [](const Scene& s) { return s.fill.source.centreYM; },
+                                      [](Scene& s, double v) { s.fill.source.centreYM = v; }, "fill.source.centre_y_m"));
+  feed->addRow("Plate radius", fields_->addDouble(
+                                   "plateRadius", 0.0, 10000.0, 3, mm, "mm", [](const Scene& s) { return s.plate.radiusM; },
+                                   [](Scene& s, double v) { s.plate.radiusM = v; },
+                                   "plate.radius_m: a bounded floor whose rim grains fall from (0: the unbounded floor)"));
+  feed->addRow("Plate centre x", fields_->addDouble(
+                                     "plateX", -1000.0, 1000.0, 3, mm, "mm", [](const Scene& s) { return s.plate.centreXM; },
+                                     [](Scene& s, double v) { s.plate.centreXM = v; }, "plate.centre_x_m"));
+  feed->addRow("Plate centre y", fields_->addDouble(
+                                     "plateY", -1000.0, 1000.0, 3, mm, "mm", [](const Scene& s) { return s.plate.centreYM; },
+                                     [](Scene& s, double v) { s.plate.centreYM = v; }, "plate.centre_y_m"));
+  layout->addWidget(feedBox);
   layout->addWidget(message_);
   layout->addStretch(1);
-  setWidget(body);
+  // In a scroll area: the two groups are taller than the dock usually is,
+  // and the window must not grow to fit them.
+  auto* scroll = new QScrollArea;
+  scroll->setWidgetResizable(true);
+  scroll->setFrameShape(QFrame::NoFrame);
+  scroll->setWidget(body);
+  setWidget(scroll);
 }
 
 }  // namespace sp::ui

@@ -1,7 +1,8 @@
 #pragma once
-// Funnel geometry panel: outlet radius, top radius or half-angle, cone and
-// cylinder heights, outlet height above the floor, wall thickness, gate
-// opening time. Units beside every field; invalid values are refused with a
+// Funnel, feed and plate panel: outlet radius, top radius or half-angle, cone
+// and cylinder heights, outlet height above the floor, wall thickness, gate
+// opening time; the feed (fill mode, rate, source kind, drop height, radius
+// and centre) and the plate (radius, centre). Units beside every field; invalid values are refused with a
 // message naming the scene key; the preview follows every accepted edit.
 #include <QDockWidget>
 

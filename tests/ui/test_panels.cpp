@@ -2,6 +2,7 @@
 // refused with nothing changed, a new layer adds grains of its colour.
 #include <gtest/gtest.h>
 
+#include <QComboBox>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
 #include <QMouseEvent>
@@ -121,6 +122,44 @@ TEST(GuiPanels, AnInvalidValueIsRefusedAndNothingChanges) {
   ASSERT_TRUE(dt);
   dt->setValue(0.0);
   EXPECT_DOUBLE_EQ(w->document()->scene().integration.timeStepS, before.integration.timeStepS);
+}
+
+// The feed and the plate: a plate scene's values show in the Funnel dock's
+// fields, an edit reaches the scene, and a bad one is refused by its key.
+TEST(GuiPanels, TheFeedAndPlateFieldsShowAndEditThePlateScene) {
+  auto w = makeWindow(sourcePath("tests/ui/scenes/small_plate.json"));
+  ASSERT_TRUE(w);
+  QDockWidget* dock = w->funnelDock();
+  auto* plate = dock->findChild<QDoubleSpinBox*>("plateRadius");
+  auto* drop = dock->findChild<QDoubleSpinBox*>("dropHeight");
+  auto* rate = dock->findChild<QDoubleSpinBox*>("insertionRate");
+  auto* source = dock->findChild<QComboBox*>("sourceKind");
+  auto* mode = dock->findChild<QComboBox*>("fillMode");
+  ASSERT_TRUE(plate && drop && rate && source && mode);
+  EXPECT_NEAR(plate->value(), 1.5, 1e-9);  // mm
+  EXPECT_NEAR(drop->value(), 0.5, 1e-9);
+  EXPECT_NEAR(rate->value(), 150, 1e-9);
+  EXPECT_EQ(source->currentText(), "apex");
+  EXPECT_EQ(mode->currentText(), "continuous");
+  plate->setValue(2.0);
+  EXPECT_NEAR(w->document()->scene().plate.radiusM, 2e-3, 1e-12);
+  EXPECT_TRUE(w->funnelDock()->message()->isHidden());
+  // a drop height the domain cannot hold is refused, naming the key
+  const Scene before = w->document()->scene();
+  drop->setValue(2000.0);  // 2 m: above the 1 m the key allows
+  EXPECT_DOUBLE_EQ(w->document()->scene().fill.source.dropHeightM, before.fill.source.dropHeightM);
+  QLabel* msg = w->funnelDock()->message();
+  EXPECT_FALSE(msg->isHidden());
+  EXPECT_TRUE(msg->text().contains("drop_height_m")) << msg->text().toStdString();
+  emit drop->editingFinished();  // leaving the field puts the scene's value back
+  EXPECT_NEAR(drop->value(), 0.5, 1e-9);
+  // the funnel top needs a funnel, which this scene has not: refused, the apex stays
+  source->setCurrentIndex(0);
+  EXPECT_EQ(w->document()->scene().fill.source.kind, FillSourceKind::Apex);
+  EXPECT_TRUE(msg->text().contains("fill.source") || msg->text().contains("funnel")) << "[" << msg->text().toStdString() << "] visible " << msg->isVisible();
+  // a gate fill cannot feed an apex source either
+  mode->setCurrentIndex(0);
+  EXPECT_EQ(w->document()->scene().fill.mode, FillMode::Continuous);
 }
 
 TEST(GuiPanels, AddingALayerAddsGrainsOfTheNewColour) {
