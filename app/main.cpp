@@ -16,6 +16,11 @@
 #include "app/calibrate_command.h"
 #endif
 
+// Under -DSANDPILE_SANITIZE=ON: fontconfig (loaded by Qt's font database
+// when `analyze` draws its figures) keeps a few hundred bytes to the end of
+// the process; not ours (the tests that draw carry the same suppression).
+extern "C" const char* __lsan_default_suppressions() { return "leak:libfontconfig\n"; }
+
 int main(int argc, char** argv) {
   // libgomp reads OMP_WAIT_POLICY and GOMP_SPINCOUNT when it loads, before
   // main. Its default spins 300,000 times at every barrier, which on a
