@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <string>
 
 #include "analysis/stats.h"
 
@@ -78,20 +79,30 @@ LineFit fitFlank(const Profile& p, double R, const AngleOptions& opt) {
 }
 
 double toDeg(double rad) { return rad * 180.0 / std::numbers::pi; }
-}  // namespace
 
-AngleOfRepose fitAngleOfRepose(const GrainPositions& g, const AngleOptions& opt) {
+// The grains a fit reads: those of opt.region (all when -1 or no regions
+// are given) with finite centres. `what` names the fit in the error.
+GrainPositions grainsToFit(const GrainPositions& g, const AngleOptions& opt, const char* what) {
   const std::size_t n = g.x.size();
   if (g.y.size() != n || g.z.size() != n || (!g.region.empty() && g.region.size() != n))
-    throw AnalysisError("angle of repose: position arrays differ in length");
-  std::vector<double> x, y, z;
+    throw AnalysisError(std::string(what) + ": position arrays differ in length");
+  GrainPositions kept;
   for (std::size_t i = 0; i < n; ++i) {
     if (opt.region >= 0 && !g.region.empty() && g.region[i] != opt.region) continue;
     if (!std::isfinite(g.x[i]) || !std::isfinite(g.y[i]) || !std::isfinite(g.z[i])) continue;
-    x.push_back(g.x[i]);
-    y.push_back(g.y[i]);
-    z.push_back(g.z[i]);
+    kept.x.push_back(g.x[i]);
+    kept.y.push_back(g.y[i]);
+    kept.z.push_back(g.z[i]);
   }
+  return kept;
+}
+}  // namespace
+
+AngleOfRepose fitAngleOfRepose(const GrainPositions& g, const AngleOptions& opt) {
+  const GrainPositions kept = grainsToFit(g, opt, "angle of repose");
+  const std::vector<double>& x = kept.x;
+  const std::vector<double>& y = kept.y;
+  const std::vector<double>& z = kept.z;
   if (x.size() < opt.minGrains)
     throw AnalysisError("angle of repose: only " + std::to_string(x.size()) + " pile grains, need at least " +
                         std::to_string(opt.minGrains));
@@ -162,16 +173,12 @@ AngleOfRepose fitAngleOfRepose(const GrainPositions& g, const AngleOptions& opt)
 
 std::vector<double> wedgeAnglesDeg(const GrainPositions& g, const AngleOfRepose& geometry, std::size_t n, double widthRad,
                                    const AngleOptions& opt) {
-  const std::size_t count = g.x.size();
-  if (g.y.size() != count || g.z.size() != count || (!g.region.empty() && g.region.size() != count))
-    throw AnalysisError("wedge angles: position arrays differ in length");
-  std::vector<double> r, phi, z;
-  for (std::size_t i = 0; i < count; ++i) {
-    if (opt.region >= 0 && !g.region.empty() && g.region[i] != opt.region) continue;
-    if (!std::isfinite(g.x[i]) || !std::isfinite(g.y[i]) || !std::isfinite(g.z[i])) continue;
-    r.push_back(std::hypot(g.x[i] - geometry.apexX, g.y[i] - geometry.apexY));
-    phi.push_back(std::atan2(g.y[i] - geometry.apexY, g.x[i] - geometry.apexX));
-    z.push_back(g.z[i]);
+  const GrainPositions kept = grainsToFit(g, opt, "wedge angles");
+  const std::vector<double>& z = kept.z;
+  std::vector<double> r, phi;
+  for (std::size_t i = 0; i < z.size(); ++i) {
+    r.push_back(std::hypot(kept.x[i] - geometry.apexX, kept.y[i] - geometry.apexY));
+    phi.push_back(std::atan2(kept.y[i] - geometry.apexY, kept.x[i] - geometry.apexX));
   }
   std::vector<double> angles(n, std::numeric_limits<double>::quiet_NaN());
   for (std::size_t w = 0; w < n; ++w) {

@@ -69,7 +69,7 @@ FlankFrame measureFlankFrame(const FrameGrains& g, const FlankOptions& opt) {
     f.grainSpacing = a.grainSpacing;
     f.radius = a.radius;
     f.height = a.height;
-    f.wedgeAnglesDeg = wedgeAngles(p, f, opt);
+    if (opt.wedges > 0) f.wedgeAnglesDeg = wedgeAngles(p, f, opt);
   } catch (const std::exception& e) {
     f.angleError = e.what();
   }

@@ -69,6 +69,17 @@ Series truncatedLine(const TruncatedParetoFit& f, std::size_t nAll, const std::s
   return s;
 }
 
+// The mass-loss events of at least minGrains as vertical lines at their starts.
+void markRimEvents(PlotSpec& s, const std::vector<RimEvent>& events, int minGrains) {
+  std::size_t marked = 0;
+  for (const RimEvent& e : events)
+    if (e.grainsLost >= minGrains) {
+      s.verticalLines.push_back({e.tStart, "#D55E00"});
+      ++marked;
+    }
+  s.verticalLinesName = "events of >= " + std::to_string(minGrains) + " grains lost (" + std::to_string(marked) + ")";
+}
+
 }  // namespace
 
 const std::vector<std::string>& allFigureFiles() {
@@ -376,13 +387,7 @@ std::vector<Figure> reportFigures(const Report& r) {
     Series line{"pile_mass", {}, {}, SeriesStyle::Line, "#0072B2", 1.5, 6, true};
     envelope(r.time, r.pileMass, 4000, line.x, line.y);
     s.series.push_back(line);
-    std::size_t marked = 0;
-    for (const RimEvent& e : rim.events)
-      if (e.grainsLost >= r.rimFitMinGrains) {
-        s.verticalLines.push_back({e.tStart, "#D55E00"});
-        ++marked;
-      }
-    s.verticalLinesName = "events of >= " + std::to_string(r.rimFitMinGrains) + " grains lost (" + std::to_string(marked) + ")";
+    markRimEvents(s, rim.events, r.rimFitMinGrains);
     s.legend = LegendPosition::Bottom;
     figs.push_back({"plate_mass.png", s});
     std::vector<double> sizes;
@@ -415,13 +420,7 @@ std::vector<Figure> reportFigures(const Report& r) {
       Series kinetic{r.avalancheSignalName, {}, {}, SeriesStyle::Line, "#0072B2", 1.0, 6, true};
       envelope(r.time, r.avalancheEnergy, 4000, kinetic.x, kinetic.y);
       k.series.push_back(kinetic);
-      std::size_t large = 0;
-      for (const RimEvent& e : rim.events)
-        if (e.grainsLost >= r.rimSlopeMinGrains) {
-          k.verticalLines.push_back({e.tStart, "#D55E00"});
-          ++large;
-        }
-      k.verticalLinesName = "events of >= " + std::to_string(r.rimSlopeMinGrains) + " grains lost (" + std::to_string(large) + ")";
+      markRimEvents(k, rim.events, r.rimSlopeMinGrains);
       k.y.min = 0;
       k.legend = LegendPosition::Bottom;
       figs.push_back({"mass_loss_kinetic.png", k});

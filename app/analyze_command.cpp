@@ -113,7 +113,10 @@ int runAnalyzeCommand(const AnalyzeOptions& options) {
       try {
         const double p0 = report.pour.ok() ? report.pour.value->tStart : report.tStart;
         const double p1 = report.pour.ok() ? report.pour.value->tEnd : report.tEnd;
-        report.flank.value = checkFlankOfRunFolder(dir, report.avalanches.value->events, p0, p1, options.flank);
+        // the wedges' local slopes serve only the mass-loss events (addRimSlopeChanges)
+        analysis::FlankOptions flank = options.flank;
+        if (!report.rimEvents.ok()) flank.wedges = 0;
+        report.flank.value = checkFlankOfRunFolder(dir, report.avalanches.value->events, p0, p1, flank);
       } catch (const std::exception& e) {
         report.flank.error = e.what();
       }
